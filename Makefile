@@ -1,0 +1,50 @@
+# The two commands of the README: `make reproduce` (the main job) and `make test`.
+# Both set everything up from nothing: a virtual environment in .venv with the project
+# installed (editable) with its test extra. Only Python >= 3.11 with pip and venv is
+# assumed; set PYTHON=... to choose the interpreter.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+# one sanitize file, used identically here and in CI
+NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with .ci/nbval-sanitize.cfg
+export MPLBACKEND := Agg
+
+.PHONY: help install test lint unit reproduce lab bench clean
+
+help:
+	@echo "make reproduce  execute every notebook, write figures/ and REPORT.md"
+	@echo "make test       lint, unit tests and nbval over notebooks/"
+	@echo "make lab        open the notebooks in JupyterLab"
+	@echo "make bench      run the benchmarks (benchmarks/)"
+
+$(STAMP): pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "vbi needs Python >= 3.11; set PYTHON=python3.11 or newer")'
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+lint: $(STAMP)
+	$(BIN)/ruff check vbi tests benchmarks
+
+test: lint
+	$(BIN)/python -m pytest $(NBVAL) tests notebooks
+
+unit: $(STAMP)
+	$(BIN)/python -m pytest tests
+
+reproduce: $(STAMP)
+	$(BIN)/python -m vbi reproduce
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab notebooks/
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/run.py
+
+clean:
+	rm -rf build figures REPORT.md .pytest_cache

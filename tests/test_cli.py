@@ -1,0 +1,116 @@
+"""The command line: listings, one-line errors with exit code 2, the reproduce job."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from vbi.cli import main
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "vbi", *args], capture_output=True,
+                          text=True, cwd=cwd, timeout=300)
+
+
+def test_help_exits_zero_and_names_the_subcommands():
+    out = run("--help")
+    assert out.returncode == 0
+    for command in ("cases", "simulate", "sweep", "reproduce"):
+        assert command in out.stdout
+
+
+def test_cases_lists_the_four_cases():
+    out = run("cases")
+    assert out.returncode == 0
+    names = [line.split()[0] for line in out.stdout.splitlines()]
+    assert names == ["table2", "moving-force", "moving-mass", "moving-oscillator"]
+
+
+def test_cases_show_prints_units_and_sources(capsys):
+    assert main(["cases", "table2"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    row = next(line for line in lines if line.startswith("k4 "))
+    assert "4.6e+06" in row and "N/m" in row and "Table 2" in row
+    assert len(lines) == 23
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["simulate", "table2", "--set", "m1=-5"], "'m1'"),
+    (["simulate", "table2", "--set", "P_ratio=1.2"], "'P_ratio'"),
+    (["simulate", "table2", "--set", "wheels=4"], "unknown parameter 'wheels'"),
+    (["simulate", "table2", "--set", "V"], "NAME=VALUE"),
+    (["simulate", "table2", "--set", "V=fast"], "'V'"),
+    (["simulate", "table2", "--dt", "0"], "'dt'"),
+    (["simulate", "table2", "--model", "softening"], "unknown model 'softening'"),
+    (["simulate", "bridge"], "unknown case 'bridge'"),
+    (["simulate", "table2", "--road", "Z"], "unknown road class 'Z'"),
+    (["simulate", "table2", "--modes", "0"], "'n_modes'"),
+    (["sweep", "table2", "--param", "V", "--values=-5:5:5"], "'V'"),
+    (["sweep", "table2", "--param", "V"], "one --values per --param"),
+    (["simulate", "table2", "--no-such-flag"], "unrecognized arguments"),
+])
+def test_bad_input_exits_2_with_one_line_and_no_traceback(args, needle):
+    out = run(*args)
+    assert out.returncode == 2
+    assert out.stdout == ""
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1, out.stderr
+    assert needle in lines[0]
+    assert "Traceback" not in out.stderr
+
+
+def test_console_script_is_installed():
+    script = Path(sys.executable).parent / "vbi"
+    if not script.exists():
+        pytest.skip("vbi is not installed as a package in this interpreter")
+    out = subprocess.run([str(script), "cases"], capture_output=True, text=True)
+    assert out.returncode == 0 and "table2" in out.stdout
+
+
+def test_reproduce_on_an_empty_notebook_folder_succeeds_and_says_so(tmp_path):
+    (tmp_path / "notebooks").mkdir()
+    out = run("reproduce", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "nothing to execute" in out.stdout
+    assert "No notebooks to execute yet" in (tmp_path / "REPORT.md").read_text()
+
+
+def _notebook(cells):
+    return {"cells": [{"cell_type": "code", "metadata": {}, "source": src, "outputs": [],
+                       "execution_count": None} for src in cells],
+            "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                        "language": "python"}},
+            "nbformat": 4, "nbformat_minor": 5}
+
+
+def test_reproduce_executes_copies_and_writes_figures(tmp_path):
+    pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    nbdir = tmp_path / "notebooks"
+    nbdir.mkdir()
+    source = json.dumps(_notebook([
+        "import matplotlib.pyplot as plt\nfrom vbi import figures\n"
+        "fig, ax = plt.subplots()\nax.plot([0, 1], [0, 1])\n"
+        "print(figures.reproducing(), figures.save(fig, 'line').name)",
+    ]))
+    (nbdir / "demo.ipynb").write_text(source)
+    out = run("reproduce", cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert (tmp_path / "figures" / "line.png").stat().st_size > 0
+    assert (nbdir / "demo.ipynb").read_text() == source  # the committed notebook is untouched
+    executed = json.loads((tmp_path / "build" / "notebooks" / "demo.ipynb").read_text())
+    assert "".join(executed["cells"][0]["outputs"][0]["text"]) == "True line.png\n"
+    assert "| demo.ipynb | ok |" in (tmp_path / "REPORT.md").read_text()
+
+
+def test_reproduce_fails_when_a_notebook_fails(tmp_path):
+    pytest.importorskip("nbclient")
+    nbdir = tmp_path / "notebooks"
+    nbdir.mkdir()
+    (nbdir / "bad.ipynb").write_text(json.dumps(_notebook(["1 / 0"])))
+    out = run("reproduce", cwd=tmp_path)
+    assert out.returncode == 1
+    assert "FAILED" in (tmp_path / "REPORT.md").read_text()

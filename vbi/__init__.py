@@ -1,0 +1,46 @@
+"""vbi -- reference workbook for the nonlinear vehicle-bridge interaction of
+Sheng & Wang (2017), *The geometrically nonlinear dynamic responses of simply supported
+beams under moving loads*, Appl. Math. Model., doi:10.1016/j.apm.2017.03.064.
+
+Importing :mod:`vbi` is cheap and has no side effects: it loads no plotting backend,
+touches no network and does not import SymPy (derivations import it when they run).
+The model is specified in SPEC.md; the derivation notebook walks through it.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .cases import case_entries, list_cases, load_case, roughness_classes
+from .errors import ParameterError, VbiInputError
+from .options import MODELS, SolverOptions
+from .params import (
+    Beam,
+    G,
+    HalfCar,
+    MovingForceCase,
+    MovingMassCase,
+    MovingOscillatorCase,
+    Table2Case,
+)
+
+try:
+    __version__ = version("vbi-workbook")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0+unknown"
+
+__all__ = [
+    "G",
+    "MODELS",
+    "Beam",
+    "HalfCar",
+    "MovingForceCase",
+    "MovingMassCase",
+    "MovingOscillatorCase",
+    "ParameterError",
+    "SolverOptions",
+    "Table2Case",
+    "VbiInputError",
+    "case_entries",
+    "list_cases",
+    "load_case",
+    "roughness_classes",
+]

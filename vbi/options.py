@@ -1,0 +1,140 @@
+"""Solver options (model, initial conditions, modes, time step, road) with validation.
+
+The physics of each option is in SPEC sections 2-5; this module only checks that the
+choice exists and the numbers make sense.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from .cases import roughness_classes
+from .errors import ParameterError, VbiInputError
+from .params import to_number
+
+#: Beam models of SPEC section 2.
+MODELS = ("linear", "local", "integrated")
+#: Initial conditions of SPEC section 5.
+INITIAL_CONDITIONS = ("zero", "static")
+#: Largest number of Galerkin modes accepted. Sine modes to 50 resolve wavelengths of
+#: L/25 -- far below anything a vehicle on a beam excites -- and keep the cubic tensor
+#: (n^4 entries) under 50 MB.
+MAX_MODES = 50
+
+
+def check_choice(kind: str, value: str, allowed) -> str:
+    if value not in allowed:
+        raise VbiInputError(f"unknown {kind} '{value}'; allowed: {', '.join(allowed)}")
+    return value
+
+
+def road_names() -> tuple[str, ...]:
+    return ("none", *roughness_classes())
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """How to integrate a crossing.
+
+    Parameters
+    ----------
+    model : {"linear", "local", "integrated"}
+        Beam model (SPEC section 2). Default ``"local"``, the paper's nonlinear model.
+    ics : {"zero", "static"}
+        Initial conditions (SPEC section 5). Default ``"zero"`` as the paper.
+    n_modes : int
+        Number of sine modes, 1..50. Default 3 as the paper.
+    dt, t_end : float or None
+        Time step and duration in s; ``None`` picks the case's converged default.
+    road : {"none", "A", "B", "C", "D", "E"}
+        Road roughness class (Table 1); ``"none"`` is a smooth road.
+    seed : int
+        Seed of the road's random phases (>= 0); the same seed gives the same road.
+    unilateral : bool
+        Tyres cannot pull: contact force ``max(0, .)``, wheel free while airborne.
+    newton_tol : float
+        Newton-Raphson tolerance on the relative residual, > 0 and < 1.
+    newton_max_iter : int
+        Newton-Raphson iteration cap per step, >= 1.
+    """
+
+    model: str = "local"
+    ics: str = "zero"
+    n_modes: int = 3
+    dt: float | None = None
+    t_end: float | None = None
+    road: str = "none"
+    seed: int = 0
+    unilateral: bool = False
+    newton_tol: float = 1e-10
+    newton_max_iter: int = 30
+
+    def __post_init__(self) -> None:
+        check_choice("model", self.model, MODELS)
+        check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
+        check_choice("road class", self.road, road_names())
+        n = _integer("n_modes", self.n_modes)
+        if not 1 <= n <= MAX_MODES:
+            raise ParameterError("n_modes", self.n_modes, f"an integer from 1 to {MAX_MODES}")
+        object.__setattr__(self, "n_modes", n)
+        seed = _integer("seed", self.seed)
+        if seed < 0:
+            raise ParameterError("seed", self.seed, "an integer >= 0")
+        object.__setattr__(self, "seed", seed)
+        for name in ("dt", "t_end"):
+            raw = getattr(self, name)
+            if raw is None:
+                continue
+            value = to_number(name, raw)
+            if value <= 0:
+                raise ParameterError(name, raw, "a finite number of seconds > 0")
+            object.__setattr__(self, name, value)
+        if self.dt is not None and self.t_end is not None and self.dt >= self.t_end:
+            raise ParameterError("dt", self.dt, f"smaller than t_end = {self.t_end:g} s")
+        tol = to_number("newton_tol", self.newton_tol)
+        if not 0 < tol < 1:
+            raise ParameterError("newton_tol", self.newton_tol, "a number in (0, 1)")
+        object.__setattr__(self, "newton_tol", tol)
+        it = _integer("newton_max_iter", self.newton_max_iter)
+        if it < 1:
+            raise ParameterError("newton_max_iter", self.newton_max_iter, "an integer >= 1")
+        object.__setattr__(self, "newton_max_iter", it)
+        if not isinstance(self.unilateral, bool):
+            raise ParameterError("unilateral", self.unilateral, "True or False")
+
+    def replace(self, **changes) -> SolverOptions:
+        return replace(self, **changes)
+
+
+def _integer(name: str, raw: object) -> int:
+    if isinstance(raw, bool):
+        raise ParameterError(name, raw, "an integer")
+    if isinstance(raw, int):
+        return raw
+    value = to_number(name, raw)
+    if value != math.floor(value):
+        raise ParameterError(name, raw, "an integer")
+    return int(value)
+
+
+def parse_values(name: str, text: str) -> list[float]:
+    """Parse a sweep's ``--values``: ``"A:B:STEP"`` (inclusive of B) or ``"v1,v2,..."``."""
+    text = text.strip()
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise VbiInputError(f"--values for '{name}': expected A:B:STEP, got '{text}'")
+        a, b, step = (to_number(name, p) for p in parts)
+        if step <= 0 or b < a:
+            raise VbiInputError(
+                f"--values for '{name}': need STEP > 0 and B >= A, got '{text}'"
+            )
+        count = math.floor((b - a) / step + 1e-9) + 1
+        if count > 100_000:
+            raise VbiInputError(f"--values for '{name}': {count} values is too many")
+        return [a + i * step for i in range(count)]
+    values = [to_number(name, p) for p in text.split(",") if p.strip()]
+    if not values:
+        raise VbiInputError(f"--values for '{name}': no values in '{text}'")
+    return values

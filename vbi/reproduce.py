@@ -1,0 +1,78 @@
+"""The main job: execute every notebook headlessly and write the figures and the report.
+
+Notebooks are executed as copies under ``build/`` (the committed notebooks, whose stored
+outputs are nbval's reference, are never rewritten). Each notebook saves its figures
+through :func:`vbi.figures.save`, which writes to the folder named by the environment
+variable ``VBI_FIGURES_DIR``; this module sets it to ``figures/``. ``VBI_REPRODUCE=1``
+tells a notebook to run its full-resolution grids rather than the quicker CI ones.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+
+def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
+              figures: str | Path = "figures", report: str | Path = "REPORT.md",
+              timeout: int = 1800) -> int:
+    """Execute every ``*.ipynb`` in ``notebooks``; return 0 if all ran, 1 otherwise."""
+    import nbformat
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError
+
+    notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
+    paths = sorted(notebooks.glob("*.ipynb"))
+    figures.mkdir(parents=True, exist_ok=True)
+    (build / "notebooks").mkdir(parents=True, exist_ok=True)
+    os.environ["VBI_FIGURES_DIR"] = str(figures.resolve())
+    os.environ["VBI_REPRODUCE"] = "1"
+    os.environ.setdefault("MPLBACKEND", "Agg")
+
+    rows: list[tuple[str, str, float]] = []
+    if not paths:
+        print(f"vbi reproduce: no notebooks in {notebooks}/ yet; nothing to execute.")
+    for path in paths:
+        copy = build / "notebooks" / path.name
+        shutil.copyfile(path, copy)
+        nb = nbformat.read(copy, as_version=4)
+        client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                                resources={"metadata": {"path": str(copy.parent)}})
+        start = time.perf_counter()
+        print(f"vbi reproduce: executing {path} ...", flush=True)
+        try:
+            client.execute()
+            status = "ok"
+        except CellExecutionError as exc:
+            status = "FAILED: " + str(exc).strip().splitlines()[-1][:200]
+        elapsed = time.perf_counter() - start
+        nbformat.write(nb, copy)
+        rows.append((path.name, status, elapsed))
+        print(f"vbi reproduce: {path.name}: {status} ({elapsed:.1f} s)", flush=True)
+
+    pngs = sorted(p.name for p in figures.glob("*.png"))
+    _write_report(Path(report), rows, pngs, figures)
+    print(f"vbi reproduce: {len(rows)} notebook(s), {len(pngs)} figure(s) in {figures}/, "
+          f"report in {report}")
+    return 0 if all(status == "ok" for _, status, _ in rows) else 1
+
+
+def _write_report(path: Path, rows, pngs, figures: Path) -> None:
+    lines = [
+        "# Reproduction report",
+        "",
+        "Written by `make reproduce` (`python -m vbi reproduce`). Each notebook was executed",
+        "headlessly as a copy under `build/notebooks/`; its figures are in "
+        f"`{figures}/`.",
+        "",
+    ]
+    if rows:
+        lines += ["| notebook | status | time (s) |", "|---|---|---|"]
+        lines += [f"| {name} | {status} | {elapsed:.1f} |" for name, status, elapsed in rows]
+    else:
+        lines.append("No notebooks to execute yet.")
+    lines += ["", f"Figures ({len(pngs)}):", ""]
+    lines += [f"- `{figures}/{name}`" for name in pngs] or ["- none yet"]
+    path.write_text("\n".join(lines) + "\n")
