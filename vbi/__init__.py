@@ -27,10 +27,25 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
+_LAZY = {"galerkin_system": "vbi.galerkin", "BeamConstants": "vbi.galerkin",
+         "GalerkinSystem": "vbi.galerkin", "coupled_halfcar_matrices": "vbi.galerkin"}
+
+
+def __getattr__(name):
+    """Numerical names are imported on first use, so that ``import vbi`` stays light."""
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'vbi' has no attribute {name!r}")
+
+
 __all__ = [
     "G",
     "MODELS",
     "Beam",
+    "BeamConstants",
+    "GalerkinSystem",
     "HalfCar",
     "MovingForceCase",
     "MovingMassCase",
@@ -40,6 +55,8 @@ __all__ = [
     "Table2Case",
     "VbiInputError",
     "case_entries",
+    "coupled_halfcar_matrices",
+    "galerkin_system",
     "list_cases",
     "load_case",
     "roughness_classes",

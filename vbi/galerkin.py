@@ -1,0 +1,373 @@
+"""NumPy arrays of the Galerkin system, generated from the SymPy derivation.
+
+Scope: turns the closed forms of :mod:`vbi.symbolic` (symbolic mode indices) into arrays
+for ``n`` modes, and the generated half-car coupling blocks into matrices for given contact
+positions. SymPy is imported only the first time a model is derived in a process; the
+arrays and the lambdified functions are cached in memory. No coefficient is typed here.
+
+Conventions (SPEC sections 1-2): displacements positive upward; modes
+``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, ``i = 1..n``, mass-normalised so the modal mass
+matrix is the identity; modal equation of mode ``i``::
+
+    q̈_i + Σ_j C_ij q̇_j + Σ_j K_ij q_j + Σ_jkl K_ijkl q_j q_k q_l
+        + Σ_jkl C_ijkl q_j q_k q̇_l = Σ_a −F_a φ_i(x_a)
+
+with ``K_ijkl`` symmetric in ``j, k, l`` and ``C_ijkl`` symmetric in ``j, k`` (``l``
+indexes the velocity). Array index 0 is mode 1.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cache, lru_cache
+
+import numpy as np
+
+from .errors import ParameterError
+from .options import MAX_MODES, MODELS, check_choice
+from .params import Beam, G, HalfCar, check_rule, to_number
+
+
+def _kronecker(a, b):
+    return np.equal(a, b).astype(float)
+
+
+_MODULES = [{"kdelta": _kronecker}, "numpy"]
+
+
+def _lambdify(args, expr):
+    """``sympy.lambdify`` that vectorises Kronecker deltas over index grids (SymPy's own
+    printer writes them as a scalar ``if``)."""
+    import sympy as sp
+
+    expr = sp.sympify(expr).replace(sp.KroneckerDelta, sp.Function("kdelta"))
+    return sp.lambdify(args, expr, modules=_MODULES)
+
+
+@dataclass(frozen=True)
+class BeamConstants:
+    """The numbers a beam equation needs (SI units).
+
+    Parameters
+    ----------
+    L : float
+        Span, m (> 0).
+    rhoA : float
+        Mass per length, kg/m (> 0). For an equation already divided by ``ρA`` (Example 1)
+        use ``rhoA = 1`` and ``EI = EI/ρA``.
+    EI : float
+        Bending stiffness, N m^2 (> 0).
+    EA : float
+        Axial stiffness, N (>= 0; only the nonlinear models use it).
+    eta : float
+        Kelvin-Voigt constant, s (>= 0).
+    P : float
+        Axial compression, N (< P_cr = π² EI / L²; negative is tension).
+    c_d : float
+        External viscous damping per unit ρA, 1/s (>= 0): modal coefficient ``c_d``.
+    zeta : float
+        Modal damping ratio of every mode, in [0, 1): modal coefficient ``2 ζ ω_i``, with
+        ``ω_i`` the prestressed frequency. Not a PDE term: a modal assumption (Example 2).
+    """
+
+    L: float
+    rhoA: float
+    EI: float
+    EA: float = 0.0
+    eta: float = 0.0
+    P: float = 0.0
+    c_d: float = 0.0
+    zeta: float = 0.0
+
+    def __post_init__(self):
+        rules = {"L": "positive", "rhoA": "positive", "EI": "positive", "EA": "nonnegative",
+                 "eta": "nonnegative", "c_d": "nonnegative", "zeta": "unit_interval"}
+        for name in ("L", "rhoA", "EI", "EA", "eta", "P", "c_d", "zeta"):
+            value = to_number(name, getattr(self, name))
+            if name in rules:
+                check_rule(name, value, rules[name])
+            object.__setattr__(self, name, value)
+        P_cr = math.pi**2 * self.EI / self.L**2
+        if self.P >= P_cr:
+            raise ParameterError("P", self.P, f"below the Euler buckling load P_cr = "
+                                 f"{P_cr:.6g} N", "the beam has buckled")
+
+    @classmethod
+    def from_beam(cls, beam: Beam, *, c_d: float = 0.0, zeta: float = 0.0) -> BeamConstants:
+        """From a :class:`~vbi.params.Beam` (Table 2 names)."""
+        return cls(L=beam.L, rhoA=beam.rhoA, EI=beam.EI, EA=beam.EA, eta=beam.eta, P=beam.P,
+                   c_d=c_d, zeta=zeta)
+
+    def symbol_values(self) -> tuple[float, ...]:
+        """Values in the order of :data:`vbi.symbolic.PARAMETERS`
+        ``(L, rhoA, EI, EA, eta, P, c_d)``."""
+        return (self.L, self.rhoA, self.EI, self.EA, self.eta, self.P, self.c_d)
+
+
+@cache
+def _lambdified(model: str):
+    """Lambdified closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
+    from . import symbolic as S
+
+    forms = S.derive(model)
+    two = (S.i, S.j, *S.PARAMETERS)
+    four = (S.i, S.j, S.k, S.l, *S.PARAMETERS)
+    return {
+        "mass": _lambdify(two, forms.mass),
+        "damping": _lambdify(two, forms.damping),
+        "stiffness": _lambdify(two, forms.stiffness),
+        "K3": _lambdify(four, forms.cubic_stiffness),
+        "C3": _lambdify(four, forms.cubic_damping),
+    }
+
+
+@cache
+def _mode_functions():
+    """Lambdified φ_i(x), φ_i'(x), φ_i''(x) as functions of (i, x, L, rhoA)."""
+    import sympy as sp
+
+    from . import symbolic as S
+
+    phi = S.mode_shape(S.i)
+    args = (S.i, S.x, S.L, S.rhoA)
+    return tuple(sp.lambdify(args, phi.diff(S.x, order), modules="numpy")
+                 for order in (0, 1, 2))
+
+
+def _grid(n: int, dims: int):
+    idx = np.arange(1, n + 1, dtype=float)
+    return np.meshgrid(*([idx] * dims), indexing="ij")
+
+
+def _full(value, shape):
+    return np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
+
+
+@dataclass(frozen=True, eq=False)
+class GalerkinSystem:
+    """Modal matrices and cubic tensors of one beam model with ``n_modes`` sine modes.
+
+    Attributes
+    ----------
+    mass, damping, stiffness : ndarray, shape (n, n)
+        Linear modal matrices (mass is the identity; damping includes Kelvin-Voigt
+        ``η ω_i0²``, external ``c_d`` and modal ``2ζω_i``; stiffness ``ω_i²`` with prestress).
+    K3 : ndarray, shape (n, n, n, n)
+        Cubic stiffness, coefficient of ``q_j q_k q_l`` in row ``i``; zero for ``linear``.
+    C3 : ndarray, shape (n, n, n, n)
+        Cubic damping, coefficient of ``q_j q_k q̇_l`` in row ``i``.
+    """
+
+    model: str
+    n_modes: int
+    beam: BeamConstants
+    mass: np.ndarray = field(repr=False)
+    damping: np.ndarray = field(repr=False)
+    stiffness: np.ndarray = field(repr=False)
+    K3: np.ndarray = field(repr=False)
+    C3: np.ndarray = field(repr=False)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Circular frequencies with prestress, rad/s, shape (n,)."""
+        return np.sqrt(np.diag(self.stiffness))
+
+    @property
+    def is_linear(self) -> bool:
+        return not np.any(self.K3) and not np.any(self.C3)
+
+    # ---------------------------------------------------------------- mode shapes
+    def _modes(self, x, order: int) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        i = np.arange(1, self.n_modes + 1, dtype=float)
+        f = _mode_functions()[order]
+        return _full(f(i, x[..., None], self.beam.L, self.beam.rhoA), (*x.shape, self.n_modes))
+
+    def phi(self, x) -> np.ndarray:
+        """φ_i(x), shape ``x.shape + (n,)``, 1/sqrt(kg)."""
+        return self._modes(x, 0)
+
+    def dphi(self, x) -> np.ndarray:
+        """φ_i'(x), shape ``x.shape + (n,)``."""
+        return self._modes(x, 1)
+
+    def ddphi(self, x) -> np.ndarray:
+        """φ_i''(x), shape ``x.shape + (n,)``."""
+        return self._modes(x, 2)
+
+    def modal_load(self, x_c: float, force: float = 1.0) -> np.ndarray:
+        """Generalised force of a **downward** point force ``force`` (N) at ``x_c``:
+        ``−force φ_i(x_c)``, zero off the beam; shape (n,)."""
+        if not 0.0 <= x_c <= self.beam.L:
+            return np.zeros(self.n_modes)
+        return -force * self.phi(x_c)
+
+    # ---------------------------------------------------------------- cubic terms
+    def cubic_force(self, q, qd) -> np.ndarray:
+        """``Σ K_ijkl q_j q_k q_l + Σ C_ijkl q_j q_k q̇_l``, shape (n,)."""
+        return (np.einsum("ijkl,j,k,l->i", self.K3, q, q, q)
+                + np.einsum("ijkl,j,k,l->i", self.C3, q, q, qd))
+
+    def cubic_jacobians(self, q, qd) -> tuple[np.ndarray, np.ndarray]:
+        """Consistent tangents ``(∂N/∂q, ∂N/∂q̇)`` of :meth:`cubic_force`, each (n, n)."""
+        dq = 3.0 * np.einsum("ijkl,k,l->ij", self.K3, q, q)
+        dq += 2.0 * np.einsum("ijkl,k,l->ij", self.C3, q, qd)  # C symmetric in j, k
+        dqd = np.einsum("ijkl,j,k->il", self.C3, q, q)
+        return dq, dqd
+
+    def quartic_energy(self, q) -> float:
+        """Stretching energy ``U = ¼ Σ K_ijkl q_i q_j q_k q_l`` (J), valid because
+        ``Σ K q q q q = 4U`` for both nonlinear models (SPEC section 2)."""
+        return 0.25 * float(np.einsum("ijkl,i,j,k,l->", self.K3, q, q, q, q))
+
+    def deflection(self, q, x) -> np.ndarray:
+        """``w(x) = Σ φ_i(x) q_i`` for modal coordinates ``q`` of shape (..., n)."""
+        return np.einsum("...i,xi->...x", np.asarray(q), self.phi(np.atleast_1d(x)))
+
+
+def check_model(model: str) -> str:
+    return check_choice("model", model, MODELS)
+
+
+def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
+                    c_d: float = 0.0, zeta: float = 0.0) -> GalerkinSystem:
+    """Arrays of the Galerkin system of ``model`` with ``n_modes`` modes.
+
+    Parameters
+    ----------
+    model : {"linear", "local", "integrated"}
+        Beam model of SPEC section 2.
+    n_modes : int
+        Number of sine modes, 1..50.
+    beam : BeamConstants or Beam
+        The beam; a :class:`~vbi.params.Beam` is converted with ``c_d`` and ``zeta``.
+    c_d, zeta : float
+        External viscous damping (1/s) and modal damping ratio, used with a ``Beam``.
+
+    Returns
+    -------
+    GalerkinSystem
+        Cached: the same arguments return the same (read-only) object.
+    """
+    check_model(model)
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int | np.integer) \
+            or not 1 <= n_modes <= MAX_MODES:
+        raise ParameterError("n_modes", n_modes, f"an integer from 1 to {MAX_MODES}")
+    if isinstance(beam, Beam):
+        beam = BeamConstants.from_beam(beam, c_d=c_d, zeta=zeta)
+    return _build(model, int(n_modes), beam)
+
+
+@lru_cache(maxsize=256)
+def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
+    f = _lambdified(model)
+    p = beam.symbol_values()
+    I2, J2 = _grid(n, 2)
+    I4, J4, K4, L4 = _grid(n, 4)
+    mass = _full(f["mass"](I2, J2, *p), (n, n))
+    stiffness = _full(f["stiffness"](I2, J2, *p), (n, n))
+    damping = _full(f["damping"](I2, J2, *p), (n, n))
+    if beam.zeta:
+        damping += np.diag(2.0 * beam.zeta * np.sqrt(np.diag(stiffness)))
+    K3 = _full(f["K3"](I4, J4, K4, L4, *p), (n,) * 4)
+    C3 = _full(f["C3"](I4, J4, K4, L4, *p), (n,) * 4)
+    for a in (mass, damping, stiffness, K3, C3):
+        a.setflags(write=False)
+    return GalerkinSystem(model, n, beam, mass, damping, stiffness, K3, C3)
+
+
+def clear_caches() -> None:
+    """Forget every derivation and array (for benchmarks of the cold path)."""
+    from . import symbolic as S
+
+    _build.cache_clear()
+    _lambdified.cache_clear()
+    _mode_functions.cache_clear()
+    _halfcar_functions.cache_clear()
+    for fn in (S.derive, S.halfcar_equations, S.coupled_halfcar_blocks):
+        fn.cache_clear()
+
+
+# ------------------------------------------------------------------- the half-car
+@cache
+def _halfcar_functions():
+    """Every element of every coupling block, lambdified as a scalar function of the
+    contact values, the speed and the vehicle parameters (row-major lists)."""
+    import sympy as sp
+
+    from . import symbolic as S
+
+    b = S.coupled_halfcar_blocks()
+    phi_i, phi_j, dphi_j, r, dr = b.contact_symbols
+    args = (*phi_i, *phi_j, *dphi_j, *r, *dr, S.V, *S.VEHICLE_PARAMETERS)
+    out = {}
+    for name in ("C_bb", "K_bb", "C_bv", "K_bv", "F_b", "C_vb", "K_vb", "M_vv", "C_vv",
+                 "K_vv", "F_v"):
+        block = sp.Matrix([getattr(b, name)]) if not isinstance(getattr(b, name), sp.Matrix) \
+            else getattr(b, name)
+        out[name] = (block.shape, [sp.lambdify(args, e, modules="numpy") for e in block])
+    return out
+
+
+def halfcar_values(car: HalfCar) -> tuple[float, ...]:
+    """Vehicle parameters in the order of :data:`vbi.symbolic.VEHICLE_PARAMETERS`."""
+    return (car.m1, car.I1, car.e1, car.e2, car.m2, car.m3, car.k1, car.k2, car.k3,
+            car.k4, car.c1, car.c2, car.c3, car.c4, G)
+
+
+@dataclass(frozen=True)
+class CoupledMatrices:
+    """``M Ẍ + C Ẋ + K X + N = F`` at one instant, ``X = (q_1..q_n, u1, θ, u2, u3)``;
+    ``N`` is the beam's cubic force (:meth:`GalerkinSystem.cubic_force`), not included."""
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    F: np.ndarray
+
+
+def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
+                             x_contacts, road=(0.0, 0.0), road_slope=(0.0, 0.0)
+                             ) -> CoupledMatrices:
+    """Assemble the coupled matrices from the generated blocks for tyre positions
+    ``x_contacts = (x1, x2)`` (rear, front) in m, at speed ``V`` (m/s).
+
+    A wheel with ``x_a`` outside ``[0, L]`` is on the rigid approach: its mode values are
+    zero (``H_a = 0``); the road height ``road[a]`` (m) and slope ``road_slope[a]``
+    (dr/dx) act on every wheel.
+    """
+    n = system.n_modes
+    L = system.beam.L
+    on = [1.0 if 0.0 <= xa <= L else 0.0 for xa in x_contacts]
+    phi = [on[a] * system.phi(x_contacts[a]) for a in range(2)]
+    dphi = [on[a] * system.dphi(x_contacts[a]) for a in range(2)]
+    funcs = _halfcar_functions()
+    p = (*road, *road_slope, V, *halfcar_values(car))
+    zero = (0.0, 0.0)
+
+    def block(name, phi_i, phi_j, dphi_j, element_shape):
+        shape, fs = funcs[name]
+        values = [_full(f(*phi_i, *phi_j, *dphi_j, *p), element_shape) for f in fs]
+        return np.array(values).reshape(*shape, *element_shape)
+
+    col = [phi[a][:, None] for a in range(2)]  # beam row i
+    row = [phi[a][None, :] for a in range(2)]  # beam column j
+    drow = [dphi[a][None, :] for a in range(2)]
+    M = np.zeros((n + 4, n + 4))
+    C = np.zeros_like(M)
+    K = np.zeros_like(M)
+    F = np.zeros(n + 4)
+    M[:n, :n] = system.mass
+    C[:n, :n] = system.damping + block("C_bb", col, row, drow, (n, n))[0, 0]
+    K[:n, :n] = system.stiffness + block("K_bb", col, row, drow, (n, n))[0, 0]
+    C[:n, n:] = block("C_bv", phi, zero, zero, (n,))[0].T
+    K[:n, n:] = block("K_bv", phi, zero, zero, (n,))[0].T
+    F[:n] = block("F_b", phi, zero, zero, (n,))[0, 0]
+    C[n:, :n] = block("C_vb", zero, phi, dphi, (n,))[:, 0]
+    K[n:, :n] = block("K_vb", zero, phi, dphi, (n,))[:, 0]
+    M[n:, n:] = block("M_vv", zero, zero, zero, ())
+    C[n:, n:] = block("C_vv", zero, zero, zero, ())
+    K[n:, n:] = block("K_vv", zero, zero, zero, ())
+    F[n:] = block("F_v", zero, zero, zero, ())[:, 0]
+    return CoupledMatrices(M, C, K, F)
