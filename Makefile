@@ -9,7 +9,8 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 # one sanitize file, used identically here and in CI
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with .ci/nbval-sanitize.cfg
-export MPLBACKEND := Agg
+# notebooks use the kernel's inline backend, whatever the calling shell sets
+unexport MPLBACKEND
 
 .PHONY: help install test lint unit reproduce lab bench clean
 

@@ -29,7 +29,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     (build / "notebooks").mkdir(parents=True, exist_ok=True)
     os.environ["VBI_FIGURES_DIR"] = str(figures.resolve())
     os.environ["VBI_REPRODUCE"] = "1"
-    os.environ.setdefault("MPLBACKEND", "Agg")
+    os.environ.pop("MPLBACKEND", None)  # the kernel's inline backend, as under nbval
 
     rows: list[tuple[str, str, float]] = []
     if not paths:
