@@ -66,7 +66,82 @@ def symbolic_section() -> list[str]:
     return rows
 
 
-SECTIONS = {"symbolic": symbolic_section}
+def crossing_section() -> list[str]:
+    """One table2 crossing (local, n = 3, smooth road, zero ICs, t in [0, 3] s): our
+    Newmark-Newton at the default dt vs scipy's solve_ivp (LSODA, Radau) on the same
+    equations, each at the loosest tolerance that is at least as accurate as ours.
+    Accuracy: the largest midspan-deflection error over the run, relative to its peak,
+    against a reference Newmark run with dt/16 (second order: 256x smaller error)."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from vbi import SolverOptions, load_case
+    from vbi.solver import build_problem, default_dt, newmark
+
+    case = load_case("table2")
+    options = SolverOptions(model="local", n_modes=3)
+    problem = build_problem(case, options)
+    dt = default_dt(case)
+    L = case.beam.L
+
+    def run(step):
+        return newmark(problem, step, options)
+
+    run(dt)  # warm: derivation and lambdify happen once per process
+    ours = _timed(lambda: run(dt), repeat=5)
+    t, X, *_ , iters, _flags = run(dt)
+    tr, Xr, *_ = run(dt / 16)
+    phi_mid = problem.beam.phi(L / 2)
+    w_ref = Xr[::16, :3] @ phi_mid
+    peak = np.max(np.abs(w_ref))
+    err_ours = np.max(np.abs(X[:, :3] @ phi_mid - w_ref)) / peak
+
+    n, N = problem.n, problem.size
+    beam = problem.beam
+
+    assembly = [0.0]
+
+    def rhs(tt, y):
+        x, v = y[:N], y[N:]
+        start = time.perf_counter()
+        M, C, K, F = (a[0] for a in problem.matrices(np.array([tt])))
+        assembly[0] += time.perf_counter() - start
+        f = F - C @ v - K @ x
+        f[:n] -= beam.cubic_force(x[:n], v[:n])
+        return np.concatenate([v, np.linalg.solve(M, f)])
+
+    rows = ["| integrator | tolerance | max error / peak | wall time (s) | RHS evaluations "
+            "| ratio to ours | ratio, matrix assembly not counted |",
+            "|---|---|---|---|---|---|---|",
+            f"| Newmark-Newton (compiled loop), dt = {dt:g} s | Newton 1e-10 | "
+            f"{err_ours:.2e} | {ours:.4f} | {len(t) - 1} steps, "
+            f"{ours / (len(t) - 1) * 1e6:.1f} us/step, Newton max {iters.max()} mean "
+            f"{iters.mean():.2f} | 1 | 1 |"]
+    numpy_loop = _timed(lambda: newmark(problem, dt, options, engine="numpy"))
+    rows.append(f"| Newmark-Newton (NumPy reference loop) | same | same | {numpy_loop:.3f} | "
+                f"same | {numpy_loop / ours:.0f}x slower | |")
+    y0 = np.zeros(2 * N)
+    for method in ("LSODA", "Radau"):
+        chosen = None
+        for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+            assembly[0] = 0.0
+            start = time.perf_counter()
+            sol = solve_ivp(rhs, (t[0], t[-1]), y0, method=method, t_eval=t, rtol=rtol,
+                            atol=rtol * 1e-2)
+            wall = time.perf_counter() - start
+            err = np.max(np.abs(sol.y[:3].T @ phi_mid - w_ref)) / peak
+            chosen = (rtol, err, wall, sol.nfev, assembly[0])
+            if err <= err_ours:
+                break
+        rtol, err, wall, nfev, asm = chosen
+        note = "" if err <= err_ours else " (did not reach our accuracy)"
+        rows.append(f"| solve_ivp {method} | rtol {rtol:g}, atol {rtol * 1e-2:g} | {err:.2e}"
+                    f"{note} | {wall:.3f} | {nfev} | {wall / ours:.0f}x slower | "
+                    f"{(wall - asm) / ours:.0f}x slower |")
+    return rows
+
+
+SECTIONS = {"symbolic": symbolic_section, "crossing": crossing_section}
 
 
 def main() -> None:

@@ -125,7 +125,7 @@ def test_time_step_longer_than_the_run_is_rejected():
     with pytest.raises(ParameterError, match="smaller than t_end"):
         SolverOptions(dt=1.0, t_end=0.5)
     with pytest.raises(ParameterError, match="'t_end'"):
-        SolverOptions(t_end=-3)
+        SolverOptions(t_end="soon")
 
 
 @pytest.mark.parametrize(("field", "value", "match"), [

@@ -14,6 +14,7 @@ import sys
 from .cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
 from .errors import VbiInputError
 from .options import INITIAL_CONDITIONS, MODELS, SolverOptions, parse_values, road_names
+from .params import to_number
 
 EXIT_OK, EXIT_NOT_BUILT, EXIT_USAGE = 0, 3, 2
 
@@ -27,8 +28,9 @@ class _Parser(argparse.ArgumentParser):
 
 def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("case", help=f"case name: {', '.join(CASE_TYPES)}")
-    p.add_argument("--model", default="local", help=f"beam model: {', '.join(MODELS)} "
-                   "(default: local, the paper's nonlinear model)")
+    p.add_argument("--model", default=None, help=f"beam model: {', '.join(MODELS)} "
+                   "(default: local, the paper's nonlinear model, for table2 and "
+                   "moving-force; linear for moving-mass and moving-oscillator)")
     p.add_argument("--ics", default="zero", help=f"initial conditions: "
                    f"{', '.join(INITIAL_CONDITIONS)} (default: zero, as the paper)")
     p.add_argument("--modes", default="3", help="number of sine modes, 1-50 (default: 3)")
@@ -39,6 +41,8 @@ def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--road", default="none", help=f"road class: {', '.join(road_names())} "
                    "(default: none, a smooth road)")
     p.add_argument("--seed", default="0", help="seed of the road's random phases (default: 0)")
+    p.add_argument("--approach", default="0", help="run-in distance on the approach road "
+                   "before the beam, m (default: 0, the paper's start)")
     p.add_argument("--unilateral", action="store_true",
                    help="tyres cannot pull: contact force max(0, .)")
     p.add_argument("--set", dest="assignments", action="append", nargs="+", default=[],
@@ -115,8 +119,23 @@ def _not_built(what: str, issue: int) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    _case_and_options(args)
-    return _not_built("the solver behind 'vbi simulate'", 4)
+    import json
+
+    from .solver import simulate
+
+    case, options = _case_and_options(args)
+    result = simulate(case, options, approach=to_number("approach", args.approach))
+    if args.csv:
+        result.to_csv(args.csv)
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        width = max(len(k) for k in summary)
+        for key, value in summary.items():
+            text = f"{value:.6g}" if isinstance(value, float) else str(value)
+            print(f"{key:<{width}}  {text}")
+    return EXIT_OK
 
 
 def _cmd_sweep(args) -> int:

@@ -216,6 +216,27 @@ class GalerkinSystem:
         dqd = np.einsum("ijkl,j,k->il", self.C3, q, q)
         return dq, dqd
 
+    def cubic_terms(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(N, ∂N/∂q, ∂N/∂q̇)`` together, by reshaped matrix products (the solver's hot
+        path; the same numbers as :meth:`cubic_force` and :meth:`cubic_jacobians`)."""
+        n = self.n_modes
+        Kr, Cr, Ct = self._flat
+        T2 = ((Kr @ q).reshape(n * n, n) @ q).reshape(n, n)  # Σ_kl K_ijkl q_k q_l
+        U2 = ((Cr @ qd).reshape(n * n, n) @ q).reshape(n, n)  # Σ_kl C_ijkl q_k q̇_l
+        dqd = ((Ct @ q).reshape(n * n, n) @ q).reshape(n, n)  # Σ_jk C_ijkl q_j q_k
+        return T2 @ q + U2 @ q, 3.0 * T2 + 2.0 * U2, dqd
+
+    @property
+    def _flat(self):
+        """K3 and C3 reshaped for :meth:`cubic_terms` (computed once)."""
+        flat = self.__dict__.get("_flat_cache")
+        if flat is None:
+            n = self.n_modes
+            flat = (self.K3.reshape(n**3, n), self.C3.reshape(n**3, n),
+                    np.ascontiguousarray(self.C3.transpose(0, 3, 1, 2)).reshape(n**3, n))
+            object.__setattr__(self, "_flat_cache", flat)
+        return flat
+
     def quartic_energy(self, q) -> float:
         """Stretching energy ``U = ¼ Σ K_ijkl q_i q_j q_k q_l`` (J), valid because
         ``Σ K q q q q = 4U`` for both nonlinear models (SPEC section 2)."""
@@ -284,16 +305,20 @@ def clear_caches() -> None:
     _build.cache_clear()
     _lambdified.cache_clear()
     _mode_functions.cache_clear()
-    _halfcar_functions.cache_clear()
+    _halfcar_kernel.cache_clear()
     for fn in (S.derive, S.halfcar_equations, S.coupled_halfcar_blocks):
         fn.cache_clear()
 
 
 # ------------------------------------------------------------------- the half-car
+_BLOCKS = ("C_bb", "K_bb", "C_bv", "K_bv", "F_b", "C_vb", "K_vb", "M_vv", "C_vv", "K_vv",
+           "F_v")
+
+
 @cache
-def _halfcar_functions():
-    """Every element of every coupling block, lambdified as a scalar function of the
-    contact values, the speed and the vehicle parameters (row-major lists)."""
+def _halfcar_kernel():
+    """One lambdified function returning every element of every coupling block of
+    :func:`vbi.symbolic.coupled_halfcar_blocks`, and the layout of the blocks."""
     import sympy as sp
 
     from . import symbolic as S
@@ -301,13 +326,13 @@ def _halfcar_functions():
     b = S.coupled_halfcar_blocks()
     phi_i, phi_j, dphi_j, r, dr = b.contact_symbols
     args = (*phi_i, *phi_j, *dphi_j, *r, *dr, S.V, *S.VEHICLE_PARAMETERS)
-    out = {}
-    for name in ("C_bb", "K_bb", "C_bv", "K_bv", "F_b", "C_vb", "K_vb", "M_vv", "C_vv",
-                 "K_vv", "F_v"):
-        block = sp.Matrix([getattr(b, name)]) if not isinstance(getattr(b, name), sp.Matrix) \
-            else getattr(b, name)
-        out[name] = (block.shape, [sp.lambdify(args, e, modules="numpy") for e in block])
-    return out
+    layout, exprs = [], []
+    for name in _BLOCKS:
+        block = getattr(b, name)
+        block = block if isinstance(block, sp.Matrix) else sp.Matrix([[block]])
+        layout.append((name, block.shape))
+        exprs.extend(block)
+    return layout, sp.lambdify(args, exprs, modules="numpy")
 
 
 def halfcar_values(car: HalfCar) -> tuple[float, ...]:
@@ -318,8 +343,10 @@ def halfcar_values(car: HalfCar) -> tuple[float, ...]:
 
 @dataclass(frozen=True)
 class CoupledMatrices:
-    """``M Ẍ + C Ẋ + K X + N = F`` at one instant, ``X = (q_1..q_n, u1, θ, u2, u3)``;
-    ``N`` is the beam's cubic force (:meth:`GalerkinSystem.cubic_force`), not included."""
+    """``M Ẍ + C Ẋ + K X + N = F`` with ``X = (q_1..q_n, u1, θ, u2, u3)``; ``N`` is the
+    beam's cubic force (:meth:`GalerkinSystem.cubic_force`), not included. Arrays carry
+    any leading axes of the inputs (e.g. one per time step): ``M`` is (..., n+4, n+4),
+    ``F`` is (..., n+4)."""
 
     M: np.ndarray
     C: np.ndarray
@@ -328,46 +355,68 @@ class CoupledMatrices:
 
 
 def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
-                             x_contacts, road=(0.0, 0.0), road_slope=(0.0, 0.0)
-                             ) -> CoupledMatrices:
-    """Assemble the coupled matrices from the generated blocks for tyre positions
-    ``x_contacts = (x1, x2)`` (rear, front) in m, at speed ``V`` (m/s).
+                             x_contacts, road=(0.0, 0.0), road_slope=(0.0, 0.0),
+                             tyre_scale=(1.0, 1.0)) -> CoupledMatrices:
+    """Assemble the coupled matrices from the generated blocks.
 
-    A wheel with ``x_a`` outside ``[0, L]`` is on the rigid approach: its mode values are
-    zero (``H_a = 0``); the road height ``road[a]`` (m) and slope ``road_slope[a]``
-    (dr/dx) act on every wheel.
+    Parameters
+    ----------
+    system : GalerkinSystem
+        The beam (its linear modal matrices are included; the cubic terms are not).
+    car : HalfCar
+    V : float
+        Speed, m/s (enters through the total rate ``ẇ + V w_x`` seen by a tyre).
+    x_contacts : (x1, x2)
+        Rear and front tyre positions, m; floats or arrays of one shape (e.g. per time step).
+        A tyre outside ``[0, L]`` is on the rigid approach: its mode values are zero.
+    road, road_slope : (r1, r2), (r1', r2')
+        Road height (m) and slope dr/dx under each tyre; same shapes as ``x_contacts``.
+    tyre_scale : (s1, s2)
+        Factor on each tyre's stiffness and damping; 0 is a wheel in the air (unilateral
+        contact), 1 the full tyre.
     """
     n = system.n_modes
+    x1, x2 = (np.asarray(xa, dtype=float) for xa in x_contacts)
+    shape = np.broadcast(x1, x2).shape
     L = system.beam.L
-    on = [1.0 if 0.0 <= xa <= L else 0.0 for xa in x_contacts]
-    phi = [on[a] * system.phi(x_contacts[a]) for a in range(2)]
-    dphi = [on[a] * system.dphi(x_contacts[a]) for a in range(2)]
-    funcs = _halfcar_functions()
-    p = (*road, *road_slope, V, *halfcar_values(car))
-    zero = (0.0, 0.0)
-
-    def block(name, phi_i, phi_j, dphi_j, element_shape):
-        shape, fs = funcs[name]
-        values = [_full(f(*phi_i, *phi_j, *dphi_j, *p), element_shape) for f in fs]
-        return np.array(values).reshape(*shape, *element_shape)
-
-    col = [phi[a][:, None] for a in range(2)]  # beam row i
-    row = [phi[a][None, :] for a in range(2)]  # beam column j
-    drow = [dphi[a][None, :] for a in range(2)]
-    M = np.zeros((n + 4, n + 4))
+    phi, dphi = [], []
+    for xa in (x1, x2):
+        on = ((xa >= 0.0) & (xa <= L)).astype(float)[..., None]
+        phi.append(on * system.phi(xa))
+        dphi.append(on * system.dphi(xa))
+    layout, kernel = _halfcar_kernel()
+    vals = list(halfcar_values(car))
+    s1, s2 = (np.asarray(s, dtype=float)[..., None, None] for s in tyre_scale)
+    vals[7], vals[11] = car.k2 * s1, car.c2 * s1  # k2, c2
+    vals[9], vals[13] = car.k4 * s2, car.c4 * s2  # k4, c4
+    r = [np.asarray(v, dtype=float)[..., None, None] for v in (*road, *road_slope)]
+    out = kernel(phi[0][..., :, None], phi[1][..., :, None], phi[0][..., None, :],
+                 phi[1][..., None, :], dphi[0][..., None, :], dphi[1][..., None, :],
+                 *r, V, *vals)
+    full = (*shape, n, n)
+    blocks, pos = {}, 0
+    for name, (rows, cols) in layout:
+        elements = [np.broadcast_to(np.asarray(e, dtype=float), full)
+                    for e in out[pos:pos + rows * cols]]
+        pos += rows * cols
+        blocks[name] = [elements[a * cols:(a + 1) * cols] for a in range(rows)]
+    N = n + 4
+    M = np.zeros((*shape, N, N))
     C = np.zeros_like(M)
     K = np.zeros_like(M)
-    F = np.zeros(n + 4)
-    M[:n, :n] = system.mass
-    C[:n, :n] = system.damping + block("C_bb", col, row, drow, (n, n))[0, 0]
-    K[:n, :n] = system.stiffness + block("K_bb", col, row, drow, (n, n))[0, 0]
-    C[:n, n:] = block("C_bv", phi, zero, zero, (n,))[0].T
-    K[:n, n:] = block("K_bv", phi, zero, zero, (n,))[0].T
-    F[:n] = block("F_b", phi, zero, zero, (n,))[0, 0]
-    C[n:, :n] = block("C_vb", zero, phi, dphi, (n,))[:, 0]
-    K[n:, :n] = block("K_vb", zero, phi, dphi, (n,))[:, 0]
-    M[n:, n:] = block("M_vv", zero, zero, zero, ())
-    C[n:, n:] = block("C_vv", zero, zero, zero, ())
-    K[n:, n:] = block("K_vv", zero, zero, zero, ())
-    F[n:] = block("F_v", zero, zero, zero, ())[:, 0]
+    F = np.zeros((*shape, N))
+    M[..., :n, :n] = system.mass
+    C[..., :n, :n] = system.damping + blocks["C_bb"][0][0]
+    K[..., :n, :n] = system.stiffness + blocks["K_bb"][0][0]
+    F[..., :n] = blocks["F_b"][0][0][..., :, 0]
+    for m in range(4):
+        C[..., :n, n + m] = blocks["C_bv"][0][m][..., :, 0]
+        K[..., :n, n + m] = blocks["K_bv"][0][m][..., :, 0]
+        C[..., n + m, :n] = blocks["C_vb"][m][0][..., 0, :]
+        K[..., n + m, :n] = blocks["K_vb"][m][0][..., 0, :]
+        F[..., n + m] = blocks["F_v"][m][0][..., 0, 0]
+        for c in range(4):
+            M[..., n + m, n + c] = blocks["M_vv"][m][c][..., 0, 0]
+            C[..., n + m, n + c] = blocks["C_vv"][m][c][..., 0, 0]
+            K[..., n + m, n + c] = blocks["K_vv"][m][c][..., 0, 0]
     return CoupledMatrices(M, C, K, F)

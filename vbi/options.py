@@ -39,14 +39,20 @@ class SolverOptions:
 
     Parameters
     ----------
-    model : {"linear", "local", "integrated"}
-        Beam model (SPEC section 2). Default ``"local"``, the paper's nonlinear model.
+    model : {"linear", "local", "integrated"} or None
+        Beam model (SPEC section 2). ``None`` (default) is the case's own: ``"local"``, the
+        paper's nonlinear model, for ``table2`` and ``moving-force``; ``"linear"`` for the
+        validation cases ``moving-mass`` and ``moving-oscillator``, whose beams the paper
+        defines without an axial stiffness.
     ics : {"zero", "static"}
         Initial conditions (SPEC section 5). Default ``"zero"`` as the paper.
     n_modes : int
         Number of sine modes, 1..50. Default 3 as the paper.
-    dt, t_end : float or None
-        Time step and duration in s; ``None`` picks the case's converged default.
+    dt : float or None
+        Time step in s (> 0); ``None`` picks the case's converged default.
+    t_end : float or None
+        End time in s (``t = 0`` when the front load reaches the beam; it must be later
+        than the start, which is negative with an approach run-in); ``None``: per case.
     road : {"none", "A", "B", "C", "D", "E"}
         Road roughness class (Table 1); ``"none"`` is a smooth road.
     seed : int
@@ -59,7 +65,7 @@ class SolverOptions:
         Newton-Raphson iteration cap per step, >= 1.
     """
 
-    model: str = "local"
+    model: str | None = None
     ics: str = "zero"
     n_modes: int = 3
     dt: float | None = None
@@ -71,7 +77,8 @@ class SolverOptions:
     newton_max_iter: int = 30
 
     def __post_init__(self) -> None:
-        check_choice("model", self.model, MODELS)
+        if self.model is not None:
+            check_choice("model", self.model, MODELS)
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         check_choice("road class", self.road, road_names())
         n = _integer("n_modes", self.n_modes)
@@ -82,15 +89,14 @@ class SolverOptions:
         if seed < 0:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         object.__setattr__(self, "seed", seed)
-        for name in ("dt", "t_end"):
-            raw = getattr(self, name)
-            if raw is None:
-                continue
-            value = to_number(name, raw)
-            if value <= 0:
-                raise ParameterError(name, raw, "a finite number of seconds > 0")
-            object.__setattr__(self, name, value)
-        if self.dt is not None and self.t_end is not None and self.dt >= self.t_end:
+        if self.dt is not None:
+            dt = to_number("dt", self.dt)
+            if dt <= 0:
+                raise ParameterError("dt", self.dt, "a finite number of seconds > 0")
+            object.__setattr__(self, "dt", dt)
+        if self.t_end is not None:
+            object.__setattr__(self, "t_end", to_number("t_end", self.t_end))
+        if self.dt is not None and self.t_end is not None and 0 < self.t_end <= self.dt:
             raise ParameterError("dt", self.dt, f"smaller than t_end = {self.t_end:g} s")
         tol = to_number("newton_tol", self.newton_tol)
         if not 0 < tol < 1:

@@ -1,0 +1,127 @@
+"""Random road profiles of SPEC section 4 (paper eqs. 32-35, Table 1, ISO 8608).
+
+``r(x) = Σ_k a_k cos(2π n_k x + θ_k)`` with ``a_k = sqrt(2 S(n_k) Δn)``,
+``S(n) = S(n0) (n/n0)^-2``, ``n0 = 0.1`` cycle/m, ``n_k`` the midpoints of ``N`` equal bands of
+``[n_min, n_max] = [0.01, 10]`` cycle/m, and phases ``θ_k`` uniform on ``[0, 2π)`` drawn from
+NumPy's PCG64 generator with the given seed -- the same seed gives the same road on every
+machine. The profile repeats every ``1/Δn`` m; the default ``N`` makes that 3.3 km.
+On a uniform grid of points (the wheel positions of a constant-speed crossing) the sum is
+evaluated exactly by SciPy's chirp z-transform, in O((N + M) log(N + M)) operations.
+Heights in m, positive up; ``x`` is the position along the road in m (the beam starts at 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cases import roughness_classes
+from .errors import ParameterError
+from .params import check_rule, to_number
+
+N0 = 0.1  #: reference spatial frequency, cycle/m
+N_MIN, N_MAX = 0.01, 10.0  #: band of the sum, cycle/m
+#: Default number of harmonics: the profile repeats every N / (n_max - n_min) = 3.3 km,
+#: far longer than any wheel path here (at most a few hundred metres).
+N_HARMONICS = 32_768
+
+
+def psd(n, Sn0: float):
+    """Displacement PSD ``S(n) = S(n0) (n/n0)^-2`` in m^3 (one-sided, per cycle/m)."""
+    return Sn0 * (np.asarray(n, dtype=float) / N0) ** -2.0
+
+
+@dataclass(frozen=True, eq=False)
+class RoadProfile:
+    """A seeded random road of roughness ``Sn0`` (m^3).
+
+    Parameters
+    ----------
+    Sn0 : float
+        ``S(n0)`` in m^3 (>= 0; 0 is a smooth road). Table 1 gives the classes.
+    seed : int
+        Seed of the random phases (>= 0).
+    n_harmonics : int
+        Number of cosines ``N``.
+    """
+
+    Sn0: float
+    seed: int = 0
+    n_harmonics: int = N_HARMONICS
+    frequencies: np.ndarray = field(init=False, repr=False)
+    amplitudes: np.ndarray = field(init=False, repr=False)
+    phases: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        Sn0 = to_number("Sn0", self.Sn0)
+        check_rule("Sn0", Sn0, "nonnegative")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer) \
+                or self.seed < 0:
+            raise ParameterError("seed", self.seed, "an integer >= 0")
+        if not isinstance(self.n_harmonics, int | np.integer) or self.n_harmonics < 1:
+            raise ParameterError("n_harmonics", self.n_harmonics, "an integer >= 1")
+        dn = (N_MAX - N_MIN) / self.n_harmonics
+        n = N_MIN + (np.arange(1, self.n_harmonics + 1) - 0.5) * dn
+        rng = np.random.Generator(np.random.PCG64(int(self.seed)))
+        phases = rng.uniform(0.0, 2.0 * np.pi, size=self.n_harmonics)
+        object.__setattr__(self, "Sn0", Sn0)
+        object.__setattr__(self, "frequencies", n)
+        object.__setattr__(self, "amplitudes", np.sqrt(2.0 * psd(n, Sn0) * dn))
+        object.__setattr__(self, "phases", phases)
+
+    @classmethod
+    def from_class(cls, road_class: str, seed: int = 0, **kw) -> RoadProfile:
+        """A road of ISO class ``"A"`` .. ``"E"`` (Table 1)."""
+        classes = roughness_classes()
+        if road_class not in classes:
+            raise ParameterError("road", road_class, f"one of {', '.join(classes)}")
+        return cls(classes[road_class], seed, **kw)
+
+    @property
+    def repeat_length(self) -> float:
+        """The profile is periodic with this length, m."""
+        return self.n_harmonics / (N_MAX - N_MIN)
+
+    def height_and_slope(self, x, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
+        """``r(x)`` (m) and ``dr/dx`` at the points ``x`` (m), each of the shape of ``x``."""
+        x = np.asarray(x, dtype=float)
+        flat = x.ravel()
+        r = np.zeros_like(flat)
+        s = np.zeros_like(flat)
+        if self.Sn0 == 0.0:
+            return r.reshape(x.shape), s.reshape(x.shape)
+        k = 2.0 * np.pi * self.frequencies
+        for start in range(0, flat.size, chunk):
+            arg = np.outer(flat[start:start + chunk], k) + self.phases
+            r[start:start + chunk] = np.cos(arg) @ self.amplitudes
+            s[start:start + chunk] = -np.sin(arg) @ (self.amplitudes * k)
+        return r.reshape(x.shape), s.reshape(x.shape)
+
+    def on_grid(self, x0: float, h: float, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """``r`` and ``dr/dx`` at ``x_m = x0 + m h``, ``m = 0..count-1`` (m, m/m).
+
+        ``Σ_k a_k e^{i(2π n_k x_m + θ_k)}`` with ``n_k = n_1 + (k-1)Δn`` is a chirp
+        z-transform in ``k``: ``Σ_k c_k w^{km}``, ``w = e^{2πiΔn h}``,
+        ``c_k = a_k e^{i(2π n_k x0 + θ_k)}``, times ``e^{2πi n_1 h m}``.
+        """
+        from scipy.signal import czt
+
+        if self.Sn0 == 0.0 or count == 0:
+            return np.zeros(count), np.zeros(count)
+        n, a = self.frequencies, self.amplitudes
+        dn = n[1] - n[0] if n.size > 1 else 1.0
+        m = np.arange(count)
+        carrier = np.exp(2j * np.pi * n[0] * h * m)
+        c = a * np.exp(1j * (2.0 * np.pi * n * x0 + self.phases))
+        w = np.exp(2j * np.pi * dn * h)  # scipy: X[m] = sum_k x[k] * (a * w**-m)**-k
+        z = czt(c, m=count, w=w, a=1.0) * carrier
+        zs = czt(c * (2j * np.pi * n), m=count, w=w, a=1.0) * carrier
+        return z.real, zs.real
+
+    def height(self, x) -> np.ndarray:
+        """``r(x)`` in m."""
+        return self.height_and_slope(x)[0]
+
+
+SMOOTH = RoadProfile(0.0)
