@@ -79,6 +79,12 @@ class Problem:
     def on_beam(self, x: np.ndarray) -> np.ndarray:
         return ((x >= 0.0) & (x <= self.beam.beam.L)).astype(float)
 
+    def _modes(self, t):
+        """φ, φ', φ'' at the (first) contact, zero while it is off the beam; (T, n) each."""
+        x = self.contact_positions(t)[:, 0]
+        on = self.on_beam(x)[:, None]
+        return on * self.beam.phi(x), on * self.beam.dphi(x), on * self.beam.ddphi(x)
+
     # tyre forces for unilateral contact (half-car only)
     def contact_forces(self, t, X, Xd, Xdd, scale=None) -> np.ndarray:
         raise NotImplementedError
@@ -116,11 +122,6 @@ class MovingMassProblem(Problem):
     mass: float = 0.0  # m / ρA, m
     convective: bool = True
 
-    def _modes(self, t):
-        x = self.contact_positions(t)[:, 0]
-        on = self.on_beam(x)[:, None]
-        return on * self.beam.phi(x), on * self.beam.dphi(x), on * self.beam.ddphi(x)
-
     def matrices(self, t, scale=None):
         phi, dphi, ddphi = self._modes(t)
         m, V = self.mass, self.V
@@ -152,11 +153,6 @@ class MovingOscillatorProblem(Problem):
     m2: float = 1.0
     k: float = 1.0
     c: float = 0.0
-
-    def _modes(self, t):
-        x = self.contact_positions(t)[:, 0]
-        on = self.on_beam(x)[:, None]
-        return on * self.beam.phi(x), on * self.beam.dphi(x), on * self.beam.ddphi(x)
 
     def matrices(self, t, scale=None):
         phi, dphi, ddphi = self._modes(t)
