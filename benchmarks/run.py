@@ -79,7 +79,7 @@ def crossing_section() -> list[str]:
     from vbi.solver import build_problem, default_dt, newmark
 
     case = load_case("table2")
-    options = SolverOptions(model="local", n_modes=3)
+    options = SolverOptions(model="local", n_modes=3, road="none")
     problem = build_problem(case, options)
     dt = default_dt(case)
     L = case.beam.L

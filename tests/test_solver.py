@@ -166,7 +166,8 @@ def test_vehicle_alone_on_a_rigid_smooth_road_conserves_its_energy():
     spring + gravity energy is constant (average acceleration is exactly conservative for
     a linear system)."""
     case = TABLE2.replace(c1=0.0, c2=0.0, c3=0.0, c4=0.0)
-    r = simulate(case, model="linear", t_end=0.0, dt=1e-3, approach=2 * 15.0, static=False)
+    r = simulate(case, model="linear", road="none", t_end=0.0, dt=1e-3, approach=2 * 15.0,
+                 static=False)
     n = r.n
     car = case.vehicle
     M = np.diag([car.m1, car.I1, car.m2, car.m3])
@@ -184,9 +185,10 @@ def test_vehicle_alone_on_a_rigid_smooth_road_conserves_its_energy():
 
 # ---------------------------------------------------------------------- convergence
 @pytest.mark.parametrize("model", ["linear", "local"])
-def test_table2_defaults_are_converged_in_dt(model):
-    base = simulate("table2", model=model).summary()
-    fine = simulate("table2", model=model, dt=base["dt"] / 2).summary()
+@pytest.mark.parametrize("road", [None, "none"])  # the case's class B road, and smooth
+def test_table2_defaults_are_converged_in_dt(model, road):
+    base = simulate("table2", model=model, road=road).summary()
+    fine = simulate("table2", model=model, road=road, dt=base["dt"] / 2).summary()
     for key, tol in (("w_mid_peak", 2e-3), ("body_disp_min", 2e-3), ("impact_factor", 1e-2)):
         assert abs(fine[key] - base[key]) <= tol * abs(fine[key]), (key, base[key], fine[key])
 
@@ -262,7 +264,8 @@ def test_static_ics_keep_a_parked_oscillator_at_rest_before_it_enters():
 
 
 def test_static_ics_halfcar_starts_in_equilibrium_on_the_approach():
-    r = simulate("table2", model="linear", ics="static", t_end=-0.5, approach=15.0)
+    r = simulate("table2", model="linear", road="none", ics="static", t_end=-0.5,
+                 approach=15.0)
     assert np.max(np.abs(r.Xdd[:, r.n:])) < 1e-9
     F1s, F2s = TABLE2.vehicle.static_axle_loads
     np.testing.assert_allclose(r.contact_force[-1], [F1s, F2s], rtol=1e-10)
@@ -327,7 +330,7 @@ def test_unilateral_contact_never_pulls_and_reports_flight():
 
 
 def test_smooth_road_static_ics_keep_contact():
-    s = simulate("table2", model="linear", ics="static").summary()
+    s = simulate("table2", model="linear", road="none", ics="static").summary()
     assert not s["contact_lost"] and s["contact_force_min"] > 0
 
 

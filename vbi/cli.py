@@ -38,8 +38,9 @@ def _case_options(p: argparse.ArgumentParser) -> None:
                    "default)")
     p.add_argument("--t-end", default=None, help="duration in s (default: per case; 3 s for "
                    "table2)")
-    p.add_argument("--road", default="none", help=f"road class: {', '.join(road_names())} "
-                   "(default: none, a smooth road)")
+    p.add_argument("--road", default=None, help=f"road class: {', '.join(road_names())} "
+                   "(default: the case's Sn0 -- class B for table2, as the paper; none is a "
+                   "smooth road; --set Sn0=... gives any S(n0))")
     p.add_argument("--seed", default="0", help="seed of the road's random phases (default: 0)")
     p.add_argument("--approach", default="0", help="run-in distance on the approach road "
                    "before the beam, m (default: 0, the paper's start)")

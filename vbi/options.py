@@ -53,8 +53,9 @@ class SolverOptions:
     t_end : float or None
         End time in s (``t = 0`` when the front load reaches the beam; it must be later
         than the start, which is negative with an approach run-in); ``None``: per case.
-    road : {"none", "A", "B", "C", "D", "E"}
-        Road roughness class (Table 1); ``"none"`` is a smooth road.
+    road : {None, "none", "A", "B", "C", "D", "E"}
+        Road roughness. ``None`` (default): the case's own ``Sn0`` (Table 2: class B, as the
+        paper); ``"none"``: a smooth road; a letter: that class of Table 1.
     seed : int
         Seed of the road's random phases (>= 0); the same seed gives the same road.
     unilateral : bool
@@ -70,7 +71,7 @@ class SolverOptions:
     n_modes: int = 3
     dt: float | None = None
     t_end: float | None = None
-    road: str = "none"
+    road: str | None = None
     seed: int = 0
     unilateral: bool = False
     newton_tol: float = 1e-10
@@ -80,7 +81,8 @@ class SolverOptions:
         if self.model is not None:
             check_choice("model", self.model, MODELS)
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
-        check_choice("road class", self.road, road_names())
+        if self.road is not None:
+            check_choice("road class", self.road, road_names())
         n = _integer("n_modes", self.n_modes)
         if not 1 <= n <= MAX_MODES:
             raise ParameterError("n_modes", self.n_modes, f"an integer from 1 to {MAX_MODES}")

@@ -476,9 +476,10 @@ class Result:
             cols[f"{name}_ddot_{unit}_s2"] = self.vehicle(name, 2)
         for a in range(self.contact_force.shape[1]):
             cols[f"contact_force_{a + 1}_N"] = self.contact_force[:, a]
+        road = getattr(self.problem, "road", None)
+        road = f"S(n0) {road.Sn0:g} m^3, seed {road.seed}" if road is not None else "smooth"
         header = (f"# vbi {self.case.case_name}, model {self.options.model}, ics "
-                  f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road "
-                  f"{self.options.road}, seed {self.options.seed}\n")
+                  f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")
         data = np.column_stack(list(cols.values()))
         with open(path, "w") as fh:
             fh.write(header)
@@ -702,7 +703,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
         raise VbiInputError(f"t_end = {t_end:g} s must be later than the start t0 = {t0:g} s "
                             "(t = 0 is when the front load reaches the beam; an approach "
                             "run-in starts earlier)")
-    if options.road != "none" and not isinstance(case, Table2Case):
+    if options.road not in (None, "none") and not isinstance(case, Table2Case):
         raise VbiInputError(f"--road applies to the table2 case only, not '{case.case_name}'")
     if options.unilateral and not isinstance(case, Table2Case):
         raise VbiInputError("--unilateral applies to the table2 case only")
@@ -710,8 +711,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     if isinstance(case, Table2Case):
         beam = galerkin_system(model, n, case.beam)
         if road is None:
-            road = (RoadProfile.from_class(options.road, options.seed)
-                    if options.road != "none" else None)
+            road = road_for(case, options)
         return HalfCarProblem(beam, **common, dof_names=("u1", "theta", "u2", "u3"),
                               unilateral=options.unilateral, car=case.vehicle, road=road,
                               dt=dt or options.dt or default_dt(case))
@@ -729,6 +729,16 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
         return MovingOscillatorProblem(beam, **common, dof_names=("z2",), m1=a["m1"],
                                        m2=a["m2"], k=a["k"], c=a["c"])
     raise VbiInputError(f"unsupported case {type(case).__name__}")
+
+
+def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
+    """The road of a table2 run: the case's ``Sn0`` unless ``options.road`` names a class
+    or ``"none"`` (smooth); ``None`` for a smooth road."""
+    if options.road == "none":
+        return None
+    if options.road is None:
+        return RoadProfile(case.Sn0, options.seed) if case.Sn0 > 0 else None
+    return RoadProfile.from_class(options.road, options.seed)
 
 
 def static_crossing(problem: Problem, t: np.ndarray) -> dict:

@@ -1,0 +1,71 @@
+"""Road profiles (SPEC section 4): the spectrum is ISO 8608's, seeds reproduce, and the
+grid evaluation equals the direct sum."""
+
+import numpy as np
+import pytest
+from scipy.signal import welch
+
+from vbi import ParameterError, SolverOptions, load_case
+from vbi.road import N0, RoadProfile, psd
+from vbi.solver import build_problem
+
+
+def test_same_seed_same_road_other_seed_other_road():
+    x = np.linspace(-5, 60, 300)
+    a, b, c = (RoadProfile(64e-6, seed=s).height(x) for s in (7, 7, 8))
+    np.testing.assert_array_equal(a, b)
+    assert np.max(np.abs(a - c)) > 1e-3
+
+
+def test_variance_is_the_integral_of_the_psd():
+    """σ² = ∫ S(n) dn = S(n0) n0² (1/n_min − 1/n_max) over the band, for a long stretch."""
+    road = RoadProfile(256e-6, seed=1)
+    r, _ = road.on_grid(0.0, 0.01, 300_000)  # 3 km, 1 cm spacing
+    expected = 256e-6 * N0**2 * (1 / 0.01 - 1 / 10.0)
+    assert np.var(r) == pytest.approx(expected, rel=0.1)
+
+
+def test_spectrum_follows_iso_8608():
+    road = RoadProfile(64e-6, seed=2)
+    h = 0.02
+    r, _ = road.on_grid(0.0, h, 2**17)  # 2.6 km
+    n, P = welch(r, fs=1 / h, nperseg=2**14)  # one-sided PSD, m^3
+    band = (n > 0.05) & (n < 5.0)
+    ratio = P[band] / psd(n[band], 64e-6)
+    assert np.median(ratio) == pytest.approx(1.0, rel=0.1)
+    assert np.all((ratio > 0.2) & (ratio < 5))
+
+
+def test_grid_evaluation_equals_the_direct_sum_with_slope():
+    road = RoadProfile(1024e-6, seed=5)
+    x0, h, m = -4.27, 0.015, 2001
+    r, s = road.on_grid(x0, h, m)
+    x = x0 + h * np.arange(m)
+    pick = np.arange(0, m, 50)
+    rd, sd = road.height_and_slope(x[pick])
+    np.testing.assert_allclose(r[pick], rd, atol=1e-8 * np.abs(rd).max())
+    np.testing.assert_allclose(s[pick], sd, atol=1e-7 * np.abs(sd).max())
+    # the slope is the derivative of the height
+    np.testing.assert_allclose(np.gradient(r, h)[5:-5:50], s[5:-5:50], rtol=0,
+                               atol=0.05 * np.abs(s).max())
+
+
+def test_profile_repeats_far_beyond_any_wheel_path():
+    assert RoadProfile(64e-6).repeat_length > 3000.0
+
+
+def test_table2_uses_its_class_b_road_by_default():
+    case = load_case("table2")
+    assert build_problem(case, SolverOptions()).road.Sn0 == 64e-6
+    assert build_problem(case, SolverOptions(road="none")).road is None
+    assert build_problem(case, SolverOptions(road="D")).road.Sn0 == 1024e-6
+    assert build_problem(case.replace(Sn0=0.0), SolverOptions()).road is None
+
+
+def test_bad_road_inputs():
+    with pytest.raises(ParameterError, match="'Sn0'"):
+        RoadProfile(-1e-6)
+    with pytest.raises(ParameterError, match="'seed'"):
+        RoadProfile(1e-6, seed=-2)
+    with pytest.raises(ParameterError, match="'road'"):
+        RoadProfile.from_class("Z")
