@@ -121,14 +121,15 @@ class MovingMassProblem(Problem):
 
     mass: float = 0.0  # m / ρA, m
     convective: bool = True
+    inertia: bool = True  #: False: the mass's weight only, i.e. a moving force m g
 
     def matrices(self, t, scale=None):
         phi, dphi, ddphi = self._modes(t)
         m, V = self.mass, self.V
-        M = self.beam.mass + m * _outer(phi, phi)
+        M = self.beam.mass + (m if self.inertia else 0.0) * _outer(phi, phi)
         C = np.broadcast_to(self.beam.damping, M.shape).copy()
         K = np.broadcast_to(self.beam.stiffness, M.shape).copy()
-        if self.convective:
+        if self.convective and self.inertia:
             C += 2.0 * m * V * _outer(phi, dphi)
             K += m * V**2 * _outer(phi, ddphi)
         return M, C, K, -m * G * phi
@@ -136,6 +137,8 @@ class MovingMassProblem(Problem):
     def contact_forces(self, t, X, Xd, Xdd, scale=None):
         """``m (g + d²w/dt²)`` under the mass (per unit ρA, m²/s²)."""
         phi, dphi, ddphi = self._modes(t)
+        if not self.inertia:
+            return np.full((len(t), 1), self.mass * G)
         acc = np.einsum("ti,ti->t", phi, Xdd)
         if self.convective:
             acc += 2 * self.V * np.einsum("ti,ti->t", dphi, Xd)
@@ -684,7 +687,7 @@ def _span_speed(case) -> tuple[float, float]:
 
 
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
-                  convective: bool = True, t_end: float | None = None,
+                  convective: bool = True, inertia: bool = True, t_end: float | None = None,
                   dt: float | None = None, road: RoadProfile | None = None) -> Problem:
     """The :class:`Problem` of ``case`` under ``options``.
 
@@ -721,7 +724,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
         beam = galerkin_system(model, n, BeamConstants(L=case.L, rhoA=1.0,
                                                        EI=case.EI_per_rhoA, c_d=case.Cd))
         return MovingMassProblem(beam, **common, mass=case.mass_ratio * case.L,
-                                 convective=convective)
+                                 convective=convective, inertia=inertia)
     if isinstance(case, MovingOscillatorCase):
         a = case.absolute()
         beam = galerkin_system("linear", n, BeamConstants(L=case.L, rhoA=case.rhoA,
@@ -770,7 +773,7 @@ def static_crossing(problem: Problem, t: np.ndarray) -> dict:
 
 
 def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
-             approach: float = 0.0, convective: bool = True,
+             approach: float = 0.0, convective: bool = True, inertia: bool = True,
              road_profile: RoadProfile | None = None, static: bool = True,
              **option_overrides) -> Result:
     """Simulate one crossing.
@@ -787,6 +790,8 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
         then enters the beam in its own bouncing state).
     convective : bool
         Moving mass only: keep ``2V w_xt + V² w_xx`` in the mass's acceleration.
+    inertia : bool
+        Moving mass only: ``False`` drops the mass's inertia (a moving force ``m g``).
     road_profile : RoadProfile, optional
         An explicit road (overrides ``options.road``/``seed``), e.g. ``RoadProfile(S_n0)``.
     static : bool
@@ -800,12 +805,21 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
 
     if isinstance(case, str):
         case = load_case(case)
-    options = (options or SolverOptions()).replace(**option_overrides) if option_overrides \
-        else (options or SolverOptions())
+    options = options or SolverOptions()
+    if option_overrides:
+        options = options.replace(**option_overrides)
     options = resolve_options(case, options)
     start = _time.perf_counter()
     problem = build_problem(case, options, approach=approach, convective=convective,
-                            road=road_profile)
+                            inertia=inertia, road=road_profile)
+    return run(problem, case, options, static=static, start=start)
+
+
+def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: bool = True,
+        start: float | None = None) -> Result:
+    """Integrate a ready :class:`Problem` (e.g. a limit case built by hand on the beam of
+    ``case``) and collect the :class:`Result`."""
+    start = _time.perf_counter() if start is None else start
     dt = options.dt or default_dt(case)
     t, X, Xd, Xdd, iters, flags = newmark(problem, dt, options)
     if isinstance(problem, HalfCarProblem):

@@ -1,0 +1,54 @@
+"""The notebooks' widgets: changing a control re-runs the model and replaces the figure."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("ipywidgets")
+
+from vbi import apps, load_case  # noqa: E402
+from vbi.solver import simulate  # noqa: E402
+
+
+def _png(app):
+    return app.output.outputs[0]["data"]["image/png"]
+
+
+def test_moving_mass_app_redraws_on_every_control():
+    app = apps.moving_mass_app()
+    assert app.redraws == 1 and len(_png(app)) > 1000
+    before, summary = _png(app), app.summary
+    app.controls["Cd"].value = 9.0
+    assert app.redraws == 2 and _png(app) != before and app.summary != summary
+    # the summary is the model's answer for the new value
+    wc, _ = simulate(load_case("moving-mass", Cd=9.0), static=False).contact_deflection()
+    assert f"peak {-wc.min():.4f} m" in app.summary
+    for name, value in (("V", 12.0), ("mass_ratio", 0.5), ("n_modes", 5),
+                        ("convective", False)):
+        count = app.redraws
+        app.controls[name].value = value
+        assert app.redraws == count + 1, name
+    assert app.output.outputs[1]["text"].startswith("moving mass: peak")
+
+
+def test_oscillator_app_redraws_on_every_control():
+    app = apps.oscillator_app()
+    first = app.summary
+    for name, value in (("mu", 0.5), ("alpha", 0.3), ("kappa", 2.0), ("zeta_v", 0.3),
+                        ("unsprung_ratio", 0.0)):
+        count = app.redraws
+        app.controls[name].value = value
+        assert app.redraws == count + 1, name
+    assert app.summary != first and "κ=2" in app.summary
+
+
+def test_oscillator_limits_bracket_the_oscillator():
+    """The rigid limit (moving mass) and the moving force are the two ends: a very stiff
+    suspension approaches the moving mass, and the moving force has no inertia."""
+    case = load_case("moving-oscillator")
+    from vbi.options import SolverOptions
+
+    limits = apps.oscillator_limits(case, SolverOptions(model="linear"))
+    stiff = simulate(case.replace(kappa=40.0, zeta_v=0.0), ics="static", static=False)
+    _, _, dd_mass = apps.response_factors(limits["moving mass"], case)
+    _, _, dd_stiff = apps.response_factors(stiff, case)
+    assert np.max(np.abs(dd_stiff - dd_mass)) < 0.05 * np.max(np.abs(dd_mass))

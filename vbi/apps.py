@@ -1,0 +1,180 @@
+"""Interactive figures for the notebooks (ipywidgets + Matplotlib).
+
+A :class:`FigureApp` is a set of controls and an ``Output`` widget; changing any control
+re-runs the model and replaces the output with the new figure (as PNG) and a one-line
+numeric summary. The output is set directly (not captured from a running kernel), so the
+tests can drive the callbacks without a notebook: set ``app.controls[name].value`` and
+read ``app.summary`` / ``app.output.outputs``.
+
+Scope: the validation apps of notebooks 02 (moving mass, Fig. 4) and 03 (moving
+oscillator, Fig. 6). Imported by notebooks only; ``import vbi`` does not load it.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+from collections.abc import Callable
+
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .cases import load_case
+from .galerkin import BeamConstants, galerkin_system
+from .options import SolverOptions
+from .params import G
+from .solver import MovingForceProblem, MovingMassProblem, run, simulate
+
+
+def figure_png(fig) -> str:
+    """The figure as base64 PNG text (what a notebook stores)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=90, bbox_inches="tight")
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+class FigureApp:
+    """Controls + an output area redrawn on every change.
+
+    Parameters
+    ----------
+    controls : dict of name -> ipywidgets value widget
+    draw : callable
+        ``draw(**values) -> (figure, summary text)``.
+    """
+
+    def __init__(self, controls: dict[str, widgets.ValueWidget],
+                 draw: Callable[..., tuple[object, str]]):
+        self.controls = controls
+        self.draw = draw
+        self.output = widgets.Output()
+        self.redraws = 0
+        self.summary = ""
+        for control in controls.values():
+            control.observe(self._changed, names="value")
+        self.ui = widgets.VBox([widgets.HBox(list(controls.values())[:3]),
+                                widgets.HBox(list(controls.values())[3:]), self.output])
+        self.refresh()
+
+    def values(self) -> dict:
+        return {name: control.value for name, control in self.controls.items()}
+
+    def _changed(self, _change) -> None:
+        self.refresh()
+
+    def refresh(self) -> None:
+        """Re-run and replace the figure and the summary in the output area."""
+        fig, text = self.draw(**self.values())
+        png = figure_png(fig)
+        plt.close(fig)
+        self.summary = text
+        self.output.outputs = (
+            {"output_type": "display_data", "metadata": {},
+             "data": {"image/png": png, "text/plain": "<figure>"}},
+            {"output_type": "stream", "name": "stdout", "text": text + "\n"},
+        )
+        self.redraws += 1
+
+    def _ipython_display_(self):
+        from IPython.display import display
+
+        display(self.ui)
+
+
+def _slider(value, lo, hi, step, description, readout_format=".2f"):
+    return widgets.FloatSlider(value=value, min=lo, max=hi, step=step,
+                               description=description, readout_format=readout_format,
+                               continuous_update=False)
+
+
+# ----------------------------------------------------------------- notebook 02: Fig. 4
+def moving_mass_app() -> FigureApp:
+    """Example 1: deflection under the mass; C_d, speed, mass ratio, modes, convective."""
+    case = load_case("moving-mass")
+    controls = {
+        "Cd": _slider(0.0, 0.0, 12.0, 0.5, "C_d (1/s)", ".1f"),
+        "V": _slider(case.V, 1.0, 30.0, 0.5, "V (m/s)", ".1f"),
+        "mass_ratio": _slider(case.mass_ratio, 0.01, 1.0, 0.01, "m/(ρA L)"),
+        "n_modes": widgets.IntSlider(value=3, min=1, max=10, description="modes",
+                                     continuous_update=False),
+        "convective": widgets.Checkbox(value=True, description="convective terms"),
+    }
+
+    def draw(Cd, V, mass_ratio, n_modes, convective):
+        c = case.replace(Cd=Cd, V=V, mass_ratio=mass_ratio)
+        opts = SolverOptions(n_modes=n_modes)
+        mass = simulate(c, opts, convective=convective, static=False)
+        force = simulate(c, opts, inertia=False, static=False)
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        rows = []
+        for label, r, style in (("moving mass", mass, "-"),
+                                ("moving force (no inertia)", force, "--")):
+            wc, _ = r.contact_deflection()
+            ax.plot(r.t, -wc, style, label=label)
+            i = int(np.argmax(-wc))
+            rows.append(f"{label}: peak {-wc[i]:.4f} m at t = {r.t[i]:.3f} s")
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("deflection under the load, positive down (m)")
+        ax.set_title(f"C_d = {Cd:g} 1/s, V = {V:g} m/s, m/(ρA L) = {mass_ratio:g}, "
+                     f"n = {n_modes}")
+        ax.legend()
+        return fig, "; ".join(rows)
+
+    return FigureApp(controls, draw)
+
+
+# ----------------------------------------------------------------- notebook 03: Fig. 6
+def oscillator_limits(case, options: SolverOptions):
+    """The moving-force and moving-mass limits of a moving-oscillator case on its beam:
+    its weight ``(m1 + m2) g`` as a constant force (a spring so soft the sprung mass's
+    weight is passed on statically and its inertia never), and ``m1 + m2`` rigidly attached
+    (``k → ∞``). Returns ``{"moving force": Result, "moving mass": Result}``."""
+    a = case.absolute()
+    beam = galerkin_system("linear", options.n_modes,
+                           BeamConstants(L=case.L, rhoA=case.rhoA, EI=case.EI, zeta=case.zeta))
+    common = {"V": a["V"], "t0": 0.0, "t_end": case.L / a["V"]}
+    total = a["m1"] + a["m2"]
+    problems = {
+        "moving force": MovingForceProblem(beam, **common, F=total * G),
+        "moving mass": MovingMassProblem(beam, **common, mass=total),
+    }
+    return {name: run(p, case, options, static=False) for name, p in problems.items()}
+
+
+def response_factors(result, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(tV/L, D_d at the contact, D_d at midspan)``, D_d = −w / D_st (positive down)."""
+    tau = result.t * result.problem.V / case.L
+    wc, on = result.contact_deflection()
+    return tau, np.where(on, -wc / case.D_st, np.nan), -result.midspan / case.D_st
+
+
+def oscillator_app() -> FigureApp:
+    """Example 2: D_d at the contact point and at midspan; μ, α, κ, ζ_v, m1/m2."""
+    case = load_case("moving-oscillator")
+    controls = {
+        "mu": _slider(case.mu, 0.02, 1.0, 0.02, "μ"),
+        "alpha": _slider(case.alpha, 0.05, 1.5, 0.05, "α"),
+        "kappa": _slider(case.kappa, 0.1, 5.0, 0.1, "κ"),
+        "zeta_v": _slider(case.zeta_v, 0.0, 1.0, 0.025, "ζ_v", ".3f"),
+        "unsprung_ratio": _slider(case.unsprung_ratio, 0.0, 2.0, 0.05, "m1/m2"),
+    }
+
+    def draw(mu, alpha, kappa, zeta_v, unsprung_ratio):
+        c = case.replace(mu=mu, alpha=alpha, kappa=kappa, zeta_v=zeta_v,
+                         unsprung_ratio=unsprung_ratio)
+        r = simulate(c, static=False)
+        tau, dd_c, dd_m = response_factors(r, c)
+        fig, axes = plt.subplots(1, 2, figsize=(9, 3.5), sharex=True)
+        axes[0].plot(tau, dd_c)
+        axes[1].plot(tau, dd_m)
+        for ax, title in zip(axes, ("(a) at the contact point", "(b) at midspan"),
+                             strict=True):
+            ax.set_xlabel("tV/L")
+            ax.set_ylabel("response factor D_d")
+            ax.set_title(title)
+        text = (f"peak D_d: contact {np.nanmax(dd_c):.3f}, midspan {np.max(dd_m):.3f} "
+                f"(μ={mu:g}, α={alpha:g}, κ={kappa:g}, ζ_v={zeta_v:g}, m1/m2={unsprung_ratio:g})")
+        return fig, text
+
+    return FigureApp(controls, draw)
