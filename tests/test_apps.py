@@ -52,3 +52,22 @@ def test_oscillator_limits_bracket_the_oscillator():
     _, _, dd_mass = apps.response_factors(limits["moving mass"], case)
     _, _, dd_stiff = apps.response_factors(stiff, case)
     assert np.max(np.abs(dd_stiff - dd_mass)) < 0.05 * np.max(np.abs(dd_mass))
+
+
+@pytest.mark.parametrize("quantity", ["beam", "body"])
+def test_time_history_app_redraws(quantity):
+    app = apps.time_history_app(quantity)
+    first = app.summary
+    for name, value in (("model", "integrated"), ("ics", "static"), ("road", "none"),
+                        ("seed", 3), ("V", 30.0)):
+        count = app.redraws
+        app.controls[name].value = value
+        assert app.redraws == count + 1, name
+    assert app.summary != first
+
+
+def test_impact_app_redraws():
+    app = apps.impact_app("V", [10.0, 40.0], "V (m/s)")
+    first = app.summary
+    app.controls["ics"].value = "static"
+    assert app.redraws == 2 and app.summary != first

@@ -178,3 +178,71 @@ def oscillator_app() -> FigureApp:
         return fig, text
 
     return FigureApp(controls, draw)
+
+
+# ------------------------------------------------------- notebooks 04-08: Figs. 7-12
+def _study_controls(road="B", model="local"):
+    return {
+        "model": widgets.Dropdown(options=["local", "integrated"], value=model,
+                                  description="nonlinear"),
+        "ics": widgets.Dropdown(options=["zero", "static"], value="zero",
+                                description="initial"),
+        "road": widgets.Dropdown(options=["none", "A", "B", "C", "D", "E"], value=road,
+                                 description="road"),
+        "seed": widgets.IntText(value=0, description="seed"),
+    }
+
+
+def time_history_app(quantity: str = "beam") -> FigureApp:
+    """Figs. 7 (``quantity="beam"``: midspan w, w_t, w_tt) and 8 (``"body"``: u1 and its
+    rates), linear against the chosen nonlinear model; speed as a control."""
+    case = load_case("table2")
+    controls = _study_controls()
+    controls["V"] = _slider(case.V, 5.0, 85.0, 1.0, "V (m/s)", ".0f")
+
+    def draw(model, ics, road, seed, V):
+        c = case.replace(V=V)
+        runs = {m: simulate(c, model=m, ics=ics, road=road, seed=seed, static=False)
+                for m in ("linear", model)}
+        fig, axes = plt.subplots(1, 3, figsize=(12, 3.3))
+        text = []
+        for name, r in runs.items():
+            if quantity == "beam":
+                L = c.beam.L
+                series = (r.midspan, r.w_t(L / 2), r.w_tt(L / 2))
+                labels = ("w(L/2) (m)", "w_t(L/2) (m/s)", "w_tt(L/2) (m/s²)")
+            else:
+                series = (r.vehicle("u1"), r.vehicle("u1", 1), r.vehicle("u1", 2))
+                labels = ("u1 (m)", "du1/dt (m/s)", "d²u1/dt² (m/s²)")
+            for ax, y, label in zip(axes, series, labels, strict=True):
+                ax.plot(r.t, y, label=name)
+                ax.set_xlabel("t (s)")
+                ax.set_ylabel(label)
+            text.append(f"{name}: min {series[0].min():.5f} m")
+        axes[0].legend()
+        return fig, "; ".join(text)
+
+    return FigureApp(controls, draw)
+
+
+def impact_app(param: str, values, xlabel: str, case=None) -> FigureApp:
+    """Figs. 10-12: impact factor against ``param``, linear and nonlinear."""
+    from .studies import impact_sweep
+
+    case = case or load_case("table2")
+    controls = _study_controls()
+
+    def draw(model, ics, road, seed):
+        ip = impact_sweep(param, values, models=("linear", model), case=case, ics=ics,
+                          road=road, seed=seed, progress=False)
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for name, y in ip.items():
+            ax.plot(values, y, "o-", label=name)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("impact factor IP")
+        ax.legend()
+        i = int(np.argmax(ip[model]))
+        return fig, (f"{model}: IP max {ip[model][i]:.3f} at {param} = {values[i]:g}; "
+                     f"linear max {np.max(ip['linear']):.3f}")
+
+    return FigureApp(controls, draw)

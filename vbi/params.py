@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
@@ -60,7 +61,7 @@ def to_number(name: str, raw: object) -> float:
     """
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "a finite number", "got a boolean")
-    if isinstance(raw, int | float):
+    if isinstance(raw, numbers.Real):  # Python and NumPy numbers
         value = float(raw)
     elif isinstance(raw, str):
         try:

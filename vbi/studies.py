@@ -1,0 +1,82 @@
+"""The paper's parameter studies (Figs. 7-12) as functions returning tidy data, shared by
+the notebooks and ``make reproduce``.
+
+Every study runs the Table 2 case with the paper's settings unless told otherwise: zero
+initial conditions, class B road (its ``Sn0``) with seed 0, n = 3, the ``local`` model as
+"nonlinear". Impact factors use ``t_end`` from :func:`until_clear`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .cases import load_case
+from .options import SolverOptions
+from .params import Table2Case
+from .sweep import sweep
+
+#: where ``make reproduce`` writes the curves (CSV)
+REPRODUCED = Path(__file__).resolve().parent.parent / "data" / "reproduced"
+
+
+def until_clear(case: Table2Case) -> float:
+    """End time for an impact factor, s: the rear axle leaves the beam at ``(L + ℓ)/V``;
+    one more period of the beam's first mode catches a maximum in the free vibration."""
+    L, ell, V = case.beam.L, case.vehicle.wheelbase, case.V
+    return (L + ell) / V + 2.0 * math.pi / case.beam.omega(1)
+
+
+def full_grids() -> bool:
+    """True under ``make reproduce`` (``VBI_REPRODUCE=1``): the full-resolution grids."""
+    return os.environ.get("VBI_REPRODUCE") == "1"
+
+
+def options(model: str = "local", **kw) -> SolverOptions:
+    """The paper's solver settings with ``model`` (and any overrides)."""
+    return SolverOptions(model=model, **kw)
+
+
+def impact_sweep(param: str, values, models=("linear", "local"), case=None, seeds=None,
+                 progress=True, executor=None, **opts) -> dict[str, np.ndarray]:
+    """Impact factor against one parameter for each model: ``{model: IP array}`` (with
+    ``seeds``: shape (len(values), len(seeds)))."""
+    case = case or load_case("table2")
+    out = {}
+    for model in models:
+        rows = sweep(case, {param: list(values)}, options(model, **opts), seeds=seeds,
+                     progress=progress, executor=executor, t_end_rule=until_clear)
+        ip = np.array([r["impact_factor"] for r in rows])
+        out[model] = ip.reshape(len(values), -1) if seeds is not None else ip
+    return out
+
+
+def modal_damping_ratios(eta: float, case=None, modes=3) -> np.ndarray:
+    """Kelvin-Voigt damping ratios η ω_i0² / (2 ω_i) of the first modes (SPEC section 2)."""
+    beam = (case or load_case("table2")).beam.replace(eta=eta)
+    out = []
+    for i in range(1, modes + 1):
+        omega0_sq = beam.EI * (i * math.pi / beam.L) ** 4 / beam.rhoA
+        out.append(eta * omega0_sq / (2.0 * beam.omega(i)))
+    return np.array(out)
+
+
+def write_csv(name: str, columns: dict[str, np.ndarray], settings: str,
+              folder: Path | None = None) -> Path | None:
+    """Write a reproduced curve to ``data/reproduced/<name>.csv`` under ``make reproduce``
+    (does nothing otherwise); the header names the units (in the column names) and the
+    settings."""
+    if not full_grids() and folder is None:
+        return None
+    folder = folder or REPRODUCED
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.csv"
+    data = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
+    with open(path, "w") as fh:
+        fh.write(f"# {settings}\n")
+        np.savetxt(fh, data, delimiter=",", header=",".join(columns), comments="",
+                   fmt="%.8g")
+    return path
