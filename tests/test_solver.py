@@ -406,3 +406,17 @@ def test_compiled_loop_equals_the_numpy_reference(case, model, road):
         assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(scale, 1e-300)), \
             np.max(np.abs(a - b) / np.maximum(scale, 1e-300))
     np.testing.assert_array_equal(out["compiled"][4], out["numpy"][4])
+
+
+def test_reversed_sign_aid_softens_and_refuses_the_linear_model():
+    """The labelled reproduction aid (SPEC section 8, point 1) flips only the sign of the
+    cubic terms: the beam softens, so the deflection exceeds the linear one."""
+    heavy = load_case("moving-force", F=3e5)  # ~0.4 r: a softening beam does not snap yet
+    lin = simulate(heavy, model="linear").summary()["w_mid_peak"]
+    hard = simulate(heavy, model="integrated").summary()["w_mid_peak"]
+    soft = simulate(heavy, model="integrated", reverse_cubic_sign=True).summary()["w_mid_peak"]
+    assert hard < lin < soft
+    with pytest.raises(VbiInputError, match="nonlinear model"):
+        simulate(heavy, model="linear", reverse_cubic_sign=True)
+    # the cached, derived system is untouched
+    assert galerkin_system("integrated", 3, heavy.beam).K3[0, 0, 0, 0] > 0

@@ -31,3 +31,17 @@ def save(fig, name: str, dpi: int = 150) -> Path | None:
 def reproducing() -> bool:
     """True under ``make reproduce``: notebooks run their full-resolution grids."""
     return os.environ.get("VBI_REPRODUCE") == "1"
+
+
+def report_row(item: str, paper: str, ours: str, verdict: str, reason: str) -> None:
+    """One row of REPORT.md: a paper figure or table, the paper's claim, our number, the
+    verdict (agrees / differs / not checkable) and why. Printed (so nbval checks it) and,
+    under ``make reproduce``, appended to the rows file the report is built from."""
+    row = {"item": item, "paper": paper, "ours": ours, "verdict": verdict, "reason": reason}
+    print(f"REPORT | {item} | {verdict} | ours: {ours}")
+    path = os.environ.get("VBI_REPORT_ROWS")
+    if path:
+        import json
+
+        with open(path, "a") as fh:
+            fh.write(json.dumps(row) + "\n")

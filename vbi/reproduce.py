@@ -29,12 +29,17 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     (build / "notebooks").mkdir(parents=True, exist_ok=True)
     os.environ["VBI_FIGURES_DIR"] = str(figures.resolve())
     os.environ["VBI_REPRODUCE"] = "1"
+    rows_file = (build / "report_rows.jsonl").resolve()
+    rows_file.unlink(missing_ok=True)
+    os.environ["VBI_REPORT_ROWS"] = str(rows_file)
     os.environ.pop("MPLBACKEND", None)  # the kernel's inline backend, as under nbval
+
+    from tqdm.auto import tqdm
 
     rows: list[tuple[str, str, float]] = []
     if not paths:
         print(f"vbi reproduce: no notebooks in {notebooks}/ yet; nothing to execute.")
-    for path in paths:
+    for path in tqdm(paths, desc="notebooks", unit="nb"):
         copy = build / "notebooks" / path.name
         shutil.copyfile(path, copy)
         nb = nbformat.read(copy, as_version=4)
@@ -53,21 +58,36 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
         print(f"vbi reproduce: {path.name}: {status} ({elapsed:.1f} s)", flush=True)
 
     pngs = sorted(p.name for p in figures.glob("*.png"))
-    _write_report(Path(report), rows, pngs, figures)
+    findings = []
+    if rows_file.exists():
+        import json
+
+        findings = [json.loads(line) for line in rows_file.read_text().splitlines() if line]
+    _write_report(Path(report), rows, pngs, figures, findings)
     print(f"vbi reproduce: {len(rows)} notebook(s), {len(pngs)} figure(s) in {figures}/, "
           f"report in {report}")
     return 0 if all(status == "ok" for _, status, _ in rows) else 1
 
 
-def _write_report(path: Path, rows, pngs, figures: Path) -> None:
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _write_report(path: Path, rows, pngs, figures: Path, findings=()) -> None:
     lines = [
         "# Reproduction report",
         "",
         "Written by `make reproduce` (`python -m vbi reproduce`). Each notebook was executed",
-        "headlessly as a copy under `build/notebooks/`; its figures are in "
-        f"`{figures}/`.",
+        "headlessly as a copy under `build/notebooks/` with its full-resolution grids; its",
+        f"figures are in `{figures}/`, the curves in `data/reproduced/`.",
         "",
     ]
+    if findings:
+        lines += ["## The paper's results against ours", "",
+                  "| item | the paper | ours | verdict | why |", "|---|---|---|---|---|"]
+        lines += [f"| {_cell(f['item'])} | {_cell(f['paper'])} | {_cell(f['ours'])} | "
+                  f"{_cell(f['verdict'])} | {_cell(f['reason'])} |" for f in findings]
+        lines += ["", "## Notebooks", ""]
     if rows:
         lines += ["| notebook | status | time (s) |", "|---|---|---|"]
         lines += [f"| {name} | {status} | {elapsed:.1f} |" for name, status, elapsed in rows]

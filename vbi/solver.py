@@ -14,6 +14,7 @@ Limits: constant speed; the load moves in +x; wheels off the beam run on a rigid
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 from dataclasses import dataclass, field
@@ -686,13 +687,25 @@ def _span_speed(case) -> tuple[float, float]:
     raise VbiInputError(f"unsupported case {type(case).__name__}")
 
 
+def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
+    """REPRODUCTION AID ONLY: the beam with the sign of its cubic terms flipped (a
+    softening beam, what the paper's figures would need; SPEC section 8, point 1). Not a
+    physical model: the derived coefficients come from a positive quartic energy."""
+    K3, C3 = -beam.K3, -beam.C3
+    for a in (K3, C3):
+        a.setflags(write=False)
+    return dataclasses.replace(beam, K3=K3, C3=C3)
+
+
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
                   convective: bool = True, inertia: bool = True, t_end: float | None = None,
-                  dt: float | None = None, road: RoadProfile | None = None) -> Problem:
+                  dt: float | None = None, road: RoadProfile | None = None,
+                  reverse_cubic_sign: bool = False) -> Problem:
     """The :class:`Problem` of ``case`` under ``options``.
 
     ``approach`` (m, >= 0): the load starts this far before the beam (run-in on the
     approach road), i.e. the integration starts at ``t0 = −approach/V``.
+    ``reverse_cubic_sign``: see :func:`reversed_cubic_sign` (a labelled reproduction aid).
     """
     if approach < 0 or not math.isfinite(approach):
         raise VbiInputError(f"approach = {approach!r} m is not allowed: it must be >= 0")
@@ -711,15 +724,22 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     if options.unilateral and not isinstance(case, Table2Case):
         raise VbiInputError("--unilateral applies to the table2 case only")
     common = {"V": V, "t0": t0, "t_end": t_end}
+    if reverse_cubic_sign and model == "linear":
+        raise VbiInputError("reverse_cubic_sign needs a nonlinear model (local or integrated)")
     if isinstance(case, Table2Case):
         beam = galerkin_system(model, n, case.beam)
+        if reverse_cubic_sign:
+            beam = reversed_cubic_sign(beam)
         if road is None:
             road = road_for(case, options)
         return HalfCarProblem(beam, **common, dof_names=("u1", "theta", "u2", "u3"),
                               unilateral=options.unilateral, car=case.vehicle, road=road,
                               dt=dt or options.dt or default_dt(case))
     if isinstance(case, MovingForceCase):
-        return MovingForceProblem(galerkin_system(model, n, case.beam), **common, F=case.F)
+        beam = galerkin_system(model, n, case.beam)
+        if reverse_cubic_sign:
+            beam = reversed_cubic_sign(beam)
+        return MovingForceProblem(beam, **common, F=case.F)
     if isinstance(case, MovingMassCase):
         beam = galerkin_system(model, n, BeamConstants(L=case.L, rhoA=1.0,
                                                        EI=case.EI_per_rhoA, c_d=case.Cd))
@@ -775,7 +795,7 @@ def static_crossing(problem: Problem, t: np.ndarray) -> dict:
 def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
              approach: float = 0.0, convective: bool = True, inertia: bool = True,
              road_profile: RoadProfile | None = None, static: bool = True,
-             **option_overrides) -> Result:
+             reverse_cubic_sign: bool = False, **option_overrides) -> Result:
     """Simulate one crossing.
 
     Parameters
@@ -796,6 +816,9 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
         An explicit road (overrides ``options.road``/``seed``), e.g. ``RoadProfile(S_n0)``.
     static : bool
         Also compute the static crossing (for the impact factor).
+    reverse_cubic_sign : bool
+        REPRODUCTION AID ONLY (SPEC section 8, point 1): flip the sign of the derived cubic
+        terms to see what the paper's "softening" curves would need. Never a default.
 
     Returns
     -------
@@ -811,7 +834,8 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     options = resolve_options(case, options)
     start = _time.perf_counter()
     problem = build_problem(case, options, approach=approach, convective=convective,
-                            inertia=inertia, road=road_profile)
+                            inertia=inertia, road=road_profile,
+                            reverse_cubic_sign=reverse_cubic_sign)
     return run(problem, case, options, static=static, start=start)
 
 

@@ -41,14 +41,17 @@ def options(model: str = "local", **kw) -> SolverOptions:
 
 
 def impact_sweep(param: str, values, models=("linear", "local"), case=None, seeds=None,
-                 progress=True, executor=None, **opts) -> dict[str, np.ndarray]:
+                 progress=True, executor=None, simulate_kwargs=None,
+                 **opts) -> dict[str, np.ndarray]:
     """Impact factor against one parameter for each model: ``{model: IP array}`` (with
-    ``seeds``: shape (len(values), len(seeds)))."""
+    ``seeds``: shape (len(values), len(seeds))). ``opts`` are solver options,
+    ``simulate_kwargs`` go to :func:`vbi.solver.simulate` (e.g. ``approach``)."""
     case = case or load_case("table2")
     out = {}
     for model in models:
         rows = sweep(case, {param: list(values)}, options(model, **opts), seeds=seeds,
-                     progress=progress, executor=executor, t_end_rule=until_clear)
+                     progress=progress, executor=executor, t_end_rule=until_clear,
+                     **(simulate_kwargs or {}))
         ip = np.array([r["impact_factor"] for r in rows])
         out[model] = ip.reshape(len(values), -1) if seeds is not None else ip
     return out

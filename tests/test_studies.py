@@ -1,0 +1,73 @@
+"""Parameter studies and sweeps: the settings the notebooks rely on are converged, sweeps
+are the same whichever way they run, the CSV files say what they contain."""
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from vbi import VbiInputError, load_case
+from vbi.solver import simulate
+from vbi.studies import impact_sweep, modal_damping_ratios, until_clear, write_csv
+from vbi.sweep import grid, sweep
+
+
+@pytest.mark.parametrize("overrides", [{"V": 85.0}, {"V": 5.0}, {"L": 12.0, "eta": 0.05},
+                                       {"P_ratio": 0.4}])
+def test_impact_factor_is_converged_at_the_ends_of_the_sweeps(overrides):
+    case = load_case("table2", **overrides)
+    t_end = until_clear(case)
+    ip = simulate(case, t_end=t_end).impact_factor
+    assert abs(simulate(case, t_end=t_end, dt=5e-4).impact_factor - ip) < 1e-4
+    assert abs(simulate(case, t_end=t_end, n_modes=5).impact_factor - ip) < 1.5e-3
+
+
+def test_until_clear_covers_the_crossing_and_a_period():
+    case = load_case("table2", V=20.0)
+    expected = (20.0 + 4.27) / 20.0 + 2 * np.pi / case.beam.omega(1)
+    assert until_clear(case) == pytest.approx(expected)
+
+
+def test_modal_damping_ratio_of_table2():
+    z = modal_damping_ratios(0.02)
+    omega10 = (np.pi / 20) ** 2 * np.sqrt(6.72e8 / 1500)
+    assert z[0] == pytest.approx(0.02 * omega10**2 / (2 * omega10 * np.sqrt(0.8)))
+
+
+def test_sweep_rows_follow_the_grid_and_seeds():
+    rows = sweep("table2", {"V": [10.0, 20.0], "model": ["linear", "local"]}, seeds=[0, 1],
+                 progress=False, static=False)
+    assert [(r["V"], r["model"], r["seed"]) for r in rows] == [
+        (v, m, s) for v in (10.0, 20.0) for m in ("linear", "local") for s in (0, 1)]
+    assert grid({"a": [1, 2], "b": [3]}) == [{"a": 1, "b": 3}, {"a": 2, "b": 3}]
+
+
+def test_sweep_on_an_executor_equals_the_serial_sweep():
+    params = {"V": [12.0, 30.0, 60.0]}
+    serial = sweep("table2", params, progress=False)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        parallel = sweep("table2", params, progress=False, executor=pool)
+    for a, b in zip(serial, parallel, strict=True):
+        for key in ("w_mid_peak", "impact_factor", "body_acc_peak"):
+            assert a[key] == b[key]
+
+
+def test_sweep_validates_every_value_before_running():
+    with pytest.raises(VbiInputError, match="cannot sweep 'speed'"):
+        sweep("table2", {"speed": [1.0]}, progress=False)
+    with pytest.raises(VbiInputError, match="'V'"):
+        sweep("table2", {"V": [10.0, -1.0]}, progress=False)
+
+
+def test_impact_sweep_shapes():
+    ip = impact_sweep("V", [10.0, 20.0], models=("linear",), seeds=[0, 1, 2], progress=False)
+    assert ip["linear"].shape == (2, 3)
+
+
+def test_write_csv_names_units_and_settings(tmp_path):
+    path = write_csv("demo", {"V_m_s": np.array([1.0, 2.0]), "IP": np.array([0.1, 0.2])},
+                     "a setting", folder=tmp_path)
+    lines = path.read_text().splitlines()
+    assert lines[0] == "# a setting"
+    assert lines[1] == "V_m_s,IP"
+    assert np.loadtxt(path, delimiter=",", skiprows=2).shape == (2, 2)
