@@ -22,6 +22,24 @@ def _timed(fn, repeat: int = 1) -> float:
     return best
 
 
+def _ivp(problem, t, method, rtol):
+    """solve_ivp on the first-order form of ``problem`` (same generated matrices)."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    n, N, beam = problem.n, problem.size, problem.beam
+
+    def rhs(tt, y):
+        x, v = y[:N], y[N:]
+        M, C, K, F = (a[0] for a in problem.matrices(np.array([tt])))
+        f = F - C @ v - K @ x
+        f[:n] -= beam.cubic_force(x[:n], v[:n])
+        return np.concatenate([v, np.linalg.solve(M, f)])
+
+    return solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * N), method=method, t_eval=t, rtol=rtol,
+                     atol=rtol * 1e-2)
+
+
 def symbolic_section() -> list[str]:
     """Time to obtain the Galerkin arrays, cold (derivation + lambdify + evaluation) and
     cached, for n = 3, 10, 20; baseline: SymPy's general ``integrate`` of the local
@@ -141,7 +159,51 @@ def crossing_section() -> list[str]:
     return rows
 
 
-SECTIONS = {"symbolic": symbolic_section, "crossing": crossing_section}
+def sweep_section() -> list[str]:
+    """The Fig. 12 sweep: 81 speeds x (linear, local), class B road seed 0, n = 3, default
+    dt, each run until the vehicle has left the beam plus a period (vbi.studies), static
+    crossing and impact factor included; serial and on a 2-process pool. Peak resident
+    memory of this process (ru_maxrss) after the sweeps."""
+    import resource
+    from concurrent.futures import ProcessPoolExecutor
+
+    import numpy as np
+
+    from vbi.studies import impact_sweep
+
+    speeds = np.arange(5.0, 85.01, 1.0)
+    impact_sweep("V", speeds[:2], progress=False)  # warm: derivation, compiled loop
+    serial = _timed(lambda: impact_sweep("V", speeds, progress=False))
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        impact_sweep("V", speeds[:4], progress=False, executor=pool)  # warm the workers
+        pooled = _timed(lambda: impact_sweep("V", speeds, progress=False, executor=pool))
+    runs = 2 * speeds.size
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB -> MB (Linux)
+    # solve_ivp (Radau at the tolerance that matched our accuracy in the crossing section,
+    # smooth road as there) on every 10th speed of the sweep, local model, against ours
+    from vbi import SolverOptions, load_case
+    from vbi.solver import build_problem, newmark
+    from vbi.studies import until_clear
+
+    ours = ivp = 0.0
+    for V in speeds[::10]:
+        case = load_case("table2", V=float(V))
+        options = SolverOptions(model="local", road="none", t_end=until_clear(case))
+        problem = build_problem(case, options)
+        ours += _timed(lambda p=problem, o=options: newmark(p, 1e-3, o))
+        t = newmark(problem, 1e-3, options)[0]
+        ivp += _timed(lambda p=problem, t=t: _ivp(p, t, "Radau", 1e-3))
+    return ["| how | runs | wall time (s) | crossings per second |", "|---|---|---|---|",
+            f"| serial | {runs} | {serial:.2f} | {runs / serial:.0f} |",
+            f"| ProcessPoolExecutor, 2 workers | {runs} | {pooled:.2f} | {runs / pooled:.0f} |",
+            "", f"Peak resident memory of the benchmark process: {rss:.0f} MB (summaries only; "
+            "no histories are kept).", "",
+            f"solve_ivp (Radau, rtol 1e-3) on {speeds[::10].size} of the sweep's speeds "
+            f"(local, smooth road): {ivp:.2f} s against {ours:.3f} s for our integrator on the "
+            f"same runs: {ivp / ours:.0f}x."]
+
+
+SECTIONS = {"symbolic": symbolic_section, "crossing": crossing_section, "sweep": sweep_section}
 
 
 def main() -> None:

@@ -114,3 +114,14 @@ def test_reproduce_fails_when_a_notebook_fails(tmp_path):
     out = run("reproduce", cwd=tmp_path)
     assert out.returncode == 1
     assert "FAILED" in (tmp_path / "REPORT.md").read_text()
+
+
+def test_sweep_prints_one_json_row_per_run_and_writes_csv(tmp_path):
+    path = tmp_path / "sweep.csv"
+    out = run("sweep", "moving-oscillator", "--param", "kappa", "--values", "0.5,2",
+              "--seeds", "1", "--json", "--csv", str(path))
+    assert out.returncode == 0, out.stderr
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [r["kappa"] for r in rows] == [0.5, 2.0]
+    assert all("dd_mid_peak" in r for r in rows)
+    assert path.read_text().splitlines()[0].startswith("kappa,")

@@ -71,3 +71,18 @@ def test_write_csv_names_units_and_settings(tmp_path):
     assert lines[0] == "# a setting"
     assert lines[1] == "V_m_s,IP"
     assert np.loadtxt(path, delimiter=",", skiprows=2).shape == (2, 2)
+
+
+def test_sweep_on_a_dask_cluster_equals_the_serial_sweep():
+    """A Dask distributed Client is a concurrent.futures.Executor: the same code runs a
+    sweep on a real cluster given its scheduler address (Client("tcp://host:8786"))."""
+    distributed = pytest.importorskip("distributed")
+    params = {"kappa": [0.5, 1.0, 2.0]}
+    serial = sweep("moving-oscillator", params, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        executor = client.get_executor()
+        on_cluster = sweep("moving-oscillator", params, progress=False, executor=executor)
+    for a, b in zip(serial, on_cluster, strict=True):
+        assert a["dd_mid_peak"] == b["dd_mid_peak"] and a["kappa"] == b["kappa"]

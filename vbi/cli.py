@@ -16,7 +16,7 @@ from .errors import VbiInputError
 from .options import INITIAL_CONDITIONS, MODELS, SolverOptions, parse_values, road_names
 from .params import to_number
 
-EXIT_OK, EXIT_NOT_BUILT, EXIT_USAGE = 0, 3, 2
+EXIT_OK, EXIT_USAGE = 0, 2
 
 
 class _Parser(argparse.ArgumentParser):
@@ -74,7 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="parameter to sweep (repeat for a grid)")
     p.add_argument("--values", action="append", default=[], metavar="A:B:STEP|v1,v2,...",
                    help="its values, one --values per --param")
-    p.add_argument("--seeds", default="1", help="repeat every run over this many road seeds")
+    p.add_argument("--seeds", default="1", help="repeat every run over road seeds 0..K-1 "
+                   "(default: 1, the --seed given)")
 
     p = sub.add_parser("reproduce", help="execute every notebook; write figures/ and "
                        "REPORT.md", description="Execute every notebook headlessly (copies "
@@ -113,12 +114,6 @@ def _cmd_cases(args) -> int:
     return EXIT_OK
 
 
-def _not_built(what: str, issue: int) -> int:
-    print(f"vbi: {what} is not built yet (tracked as issue {issue}); the inputs are valid.",
-          file=sys.stderr)
-    return EXIT_NOT_BUILT
-
-
 def _cmd_simulate(args) -> int:
     import json
 
@@ -140,16 +135,36 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    case, _ = _case_and_options(args)
+    import csv
+    import json
+
+    from .sweep import sweep
+
+    case, options = _case_and_options(args)
     if not args.param:
         raise VbiInputError("sweep needs at least one --param NAME with its --values")
     if len(args.param) != len(args.values):
         raise VbiInputError(f"sweep: {len(args.param)} --param but {len(args.values)} "
                             "--values; give one --values per --param")
-    for name, text in zip(args.param, args.values, strict=True):
-        for value in parse_values(name, text):
-            case.replace(**{name: value})  # every value of the sweep must be valid
-    return _not_built("'vbi sweep'", 7)
+    params = {name: parse_values(name, text)
+              for name, text in zip(args.param, args.values, strict=True)}
+    seeds = None
+    if args.seeds != "1":
+        count = to_number("seeds", args.seeds)
+        if count < 1 or count != int(count):
+            raise VbiInputError(f"--seeds must be a whole number >= 1, got '{args.seeds}'")
+        seeds = range(int(count))
+    rows = sweep(case, params, options, seeds=seeds, progress=True,
+                 approach=to_number("approach", args.approach))
+    if args.csv:
+        with open(args.csv, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    if args.json or not args.csv:
+        for row in rows:
+            print(json.dumps(row))
+    return EXIT_OK
 
 
 def _cmd_reproduce(args) -> int:

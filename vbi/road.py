@@ -98,26 +98,31 @@ class RoadProfile:
             s[start:start + chunk] = -np.sin(arg) @ (self.amplitudes * k)
         return r.reshape(x.shape), s.reshape(x.shape)
 
-    def on_grid(self, x0: float, h: float, count: int) -> tuple[np.ndarray, np.ndarray]:
+    def on_grid(self, x0, h: float, count: int) -> tuple[np.ndarray, np.ndarray]:
         """``r`` and ``dr/dx`` at ``x_m = x0 + m h``, ``m = 0..count-1`` (m, m/m).
 
-        ``Σ_k a_k e^{i(2π n_k x_m + θ_k)}`` with ``n_k = n_1 + (k-1)Δn`` is a chirp
-        z-transform in ``k``: ``Σ_k c_k w^{km}``, ``w = e^{2πiΔn h}``,
-        ``c_k = a_k e^{i(2π n_k x0 + θ_k)}``, times ``e^{2πi n_1 h m}``.
+        ``x0`` may be a sequence of starts (e.g. one per wheel): the results then have
+        shape ``(len(x0), count)``. ``Σ_k a_k e^{i(2π n_k x_m + θ_k)}`` with
+        ``n_k = n_1 + (k-1)Δn`` is a chirp z-transform in ``k``: ``Σ_k c_k w^{km}``,
+        ``w = e^{2πiΔn h}``, ``c_k = a_k e^{i(2π n_k x0 + θ_k)}``, times ``e^{2πi n_1 h m}``;
+        one transform serves every start, height and slope.
         """
-        from scipy.signal import czt
+        from scipy.signal import CZT
 
+        starts = np.atleast_1d(np.asarray(x0, dtype=float))
+        shape = (count,) if np.ndim(x0) == 0 else (starts.size, count)
         if self.Sn0 == 0.0 or count == 0:
-            return np.zeros(count), np.zeros(count)
+            return np.zeros(shape), np.zeros(shape)
         n, a = self.frequencies, self.amplitudes
         dn = n[1] - n[0] if n.size > 1 else 1.0
         m = np.arange(count)
         carrier = np.exp(2j * np.pi * n[0] * h * m)
-        c = a * np.exp(1j * (2.0 * np.pi * n * x0 + self.phases))
-        w = np.exp(2j * np.pi * dn * h)  # scipy: X[m] = sum_k x[k] * (a * w**-m)**-k
-        z = czt(c, m=count, w=w, a=1.0) * carrier
-        zs = czt(c * (2j * np.pi * n), m=count, w=w, a=1.0) * carrier
-        return z.real, zs.real
+        c = a * np.exp(1j * (2.0 * np.pi * np.outer(starts, n) + self.phases))
+        # scipy: X[m] = sum_k x[k] * (a * w**-m)**-k, i.e. sum_k x[k] w**(k m) for a = 1
+        transform = CZT(n.size, m=count, w=np.exp(2j * np.pi * dn * h), a=1.0)
+        z = transform(np.concatenate([c, c * (2j * np.pi * n)]), axis=-1) * carrier
+        r, s = z[:starts.size].real, z[starts.size:].real
+        return r.reshape(shape), s.reshape(shape)
 
     def height(self, x) -> np.ndarray:
         """``r(x)`` in m."""

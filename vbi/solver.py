@@ -230,13 +230,9 @@ class HalfCarProblem(Problem):
     def _grid_road(self, steps: int):
         key = steps
         if key not in self._road_cache:
-            h = self.V * self.dt
-            out = []
-            for offset in (-self.wheelbase, 0.0):
-                out.append(self.road.on_grid(self.V * self.t0 + offset, h, steps + 1))
-            r = np.stack([out[0][0], out[1][0]], axis=-1)
-            s = np.stack([out[0][1], out[1][1]], axis=-1)
-            self._road_cache[key] = (r, s)
+            x0 = self.V * self.t0 + np.array([-self.wheelbase, 0.0])  # rear, front
+            r, s = self.road.on_grid(x0, self.V * self.dt, steps + 1)
+            self._road_cache[key] = (r.T, s.T)
         return self._road_cache[key]
 
     def road_at_steps(self, index: np.ndarray, steps: int):
