@@ -12,7 +12,7 @@ NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with .ci/nbval-sanitize.c
 # notebooks use the kernel's inline backend, whatever the calling shell sets
 unexport MPLBACKEND
 
-.PHONY: help install test lint unit reproduce lab bench clean
+.PHONY: help install test lint fe-check unit reproduce lab bench clean
 
 help:
 	@echo "make reproduce  execute every notebook, write figures/ and REPORT.md"
@@ -32,13 +32,28 @@ install: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check vbi tests benchmarks
 
-test: lint
+# The FE notebook needs OpenSeesPy, whose shared library needs the system BLAS/LAPACK
+# runtime. As root on a Debian-like machine (CI) it is installed; otherwise we say what to do.
+FE_IMPORT := $(BIN)/python -c "import openseespy.opensees" >/dev/null 2>&1
+fe-check: $(STAMP)
+	@$(FE_IMPORT) || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "make: installing libblas3 liblapack3 (the BLAS/LAPACK runtime of OpenSeesPy)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	      libblas3 liblapack3 >/dev/null; \
+	  fi; \
+	  $(FE_IMPORT) || { \
+	    echo "make: openseespy cannot load: it needs the BLAS/LAPACK runtime."; \
+	    echo "      On Debian/Ubuntu: apt-get install libblas3 liblapack3"; \
+	    exit 1; }; }
+
+test: lint fe-check
 	$(BIN)/python -m pytest $(NBVAL) tests notebooks
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest tests
 
-reproduce: $(STAMP)
+reproduce: $(STAMP) fe-check
 	$(BIN)/python -m vbi reproduce
 
 lab: $(STAMP)
