@@ -71,3 +71,13 @@ def test_impact_app_redraws():
     first = app.summary
     app.controls["ics"].value = "static"
     assert app.redraws == 2 and app.summary != first
+
+
+def test_roughness_app_redraws():
+    app = apps.roughness_app()
+    first = app.summary
+    for name, value in (("road", "D"), ("unilateral", True), ("seed", 2), ("V", 30.0)):
+        count = app.redraws
+        app.controls[name].value = value
+        assert app.redraws == count + 1, name
+    assert app.summary != first and "class D" in app.summary

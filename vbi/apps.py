@@ -246,3 +246,33 @@ def impact_app(param: str, values, xlabel: str, case=None) -> FigureApp:
                      f"linear max {np.max(ip['linear']):.3f}")
 
     return FigureApp(controls, draw)
+
+
+def roughness_app() -> FigureApp:
+    """Fig. 9: body and midspan accelerations for a road class, seed and speed; optional
+    unilateral tyres (a wheel may leave the road)."""
+    case = load_case("table2")
+    controls = _study_controls(road="C")
+    controls["V"] = _slider(case.V, 5.0, 85.0, 1.0, "V (m/s)", ".0f")
+    controls["unilateral"] = widgets.Checkbox(value=False, description="unilateral tyres")
+
+    def draw(model, ics, road, seed, V, unilateral):
+        c = case.replace(V=V)
+        r = simulate(c, model=model, ics=ics, road=road, seed=seed, unilateral=unilateral,
+                     static=False)
+        L = c.beam.L
+        fig, axes = plt.subplots(2, 1, figsize=(8, 4.5), sharex=True)
+        axes[0].plot(r.t, r.vehicle("u1", 2), lw=0.8)
+        axes[1].plot(r.t, r.w_tt(L / 2), lw=0.8)
+        axes[0].set_ylabel("body acc. (m/s²)")
+        axes[1].set_ylabel("midspan acc. (m/s²)")
+        axes[1].set_xlabel("t (s)")
+        s = r.summary()
+        late = r.t > 0.2
+        rms = float(np.sqrt(np.mean(r.vehicle("u1", 2)[late] ** 2)))
+        lost = f"contact lost at t = {s['t_contact_lost']:.3f} s" if s["contact_lost"] \
+            else "tyres stay on the road"
+        return fig, (f"class {road}, seed {seed}, V = {V:g} m/s: body RMS {rms:.3f} m/s², "
+                     f"midspan peak {s['a_mid_peak']:.3f} m/s², {lost}")
+
+    return FigureApp(controls, draw)
