@@ -420,3 +420,23 @@ def test_reversed_sign_aid_softens_and_refuses_the_linear_model():
         simulate(heavy, model="linear", reverse_cubic_sign=True)
     # the cached, derived system is untouched
     assert galerkin_system("integrated", 3, heavy.beam).K3[0, 0, 0, 0] > 0
+
+
+def test_unilateral_tyres_never_pull_even_at_the_first_step():
+    """Zero ICs on a rough road pre-load the tyres by k r(x0): a tyre that starts in
+    tension must start in the air (reviewer finding)."""
+    for seed in range(4):
+        r = simulate("table2", model="linear", road="C", seed=seed, unilateral=True)
+        assert np.all(r.contact_force >= 0.0), seed
+        # where a tyre is in the air its compression is not positive or it would push
+        comp = r.problem.tyre_compression(r.t, r.X, r.problem.road_at_steps(
+            np.arange(len(r.t)), len(r.t) - 1))
+        active = r.contact_active > 0
+        assert np.all(comp[active] > 0)
+
+
+def test_impact_factor_needs_a_complete_crossing():
+    slow = simulate(load_case("table2", V=3.0), model="linear")  # 3 s: front at 9 m
+    s = slow.summary()
+    assert not s["crossing_complete"] and s["impact_factor"] is None
+    assert simulate("table2", model="linear").summary()["crossing_complete"]

@@ -86,3 +86,18 @@ def test_sweep_on_a_dask_cluster_equals_the_serial_sweep():
         on_cluster = sweep("moving-oscillator", params, progress=False, executor=executor)
     for a, b in zip(serial, on_cluster, strict=True):
         assert a["dd_mid_peak"] == b["dd_mid_peak"] and a["kappa"] == b["kappa"]
+
+
+def test_sweep_accepts_named_options_and_refuses_two_end_times():
+    from vbi.options import parse_values
+
+    assert parse_values("model", "linear, local") == ["linear", "local"]
+    with pytest.raises(VbiInputError, match="not both"):
+        sweep("table2", {"V": [10.0]}, vbi_options(t_end=2.0), progress=False,
+              t_end_rule=until_clear)
+
+
+def vbi_options(**kw):
+    from vbi import SolverOptions
+
+    return SolverOptions(**kw)

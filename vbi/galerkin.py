@@ -242,14 +242,6 @@ class GalerkinSystem:
         ``Σ K q q q q = 4U`` for both nonlinear models (SPEC section 2)."""
         return 0.25 * float(np.einsum("ijkl,i,j,k,l->", self.K3, q, q, q, q))
 
-    def deflection(self, q, x) -> np.ndarray:
-        """``w(x) = Σ φ_i(x) q_i`` for modal coordinates ``q`` of shape (..., n)."""
-        return np.einsum("...i,xi->...x", np.asarray(q), self.phi(np.atleast_1d(x)))
-
-
-def check_model(model: str) -> str:
-    return check_choice("model", model, MODELS)
-
 
 def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
                     c_d: float = 0.0, zeta: float = 0.0) -> GalerkinSystem:
@@ -271,7 +263,7 @@ def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
     GalerkinSystem
         Cached: the same arguments return the same (read-only) object.
     """
-    check_model(model)
+    check_choice("model", model, MODELS)
     if isinstance(n_modes, bool) or not isinstance(n_modes, int | np.integer) \
             or not 1 <= n_modes <= MAX_MODES:
         raise ParameterError("n_modes", n_modes, f"an integer from 1 to {MAX_MODES}")

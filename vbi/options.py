@@ -126,9 +126,19 @@ def _integer(name: str, raw: object) -> int:
     return int(value)
 
 
-def parse_values(name: str, text: str) -> list[float]:
-    """Parse a sweep's ``--values``: ``"A:B:STEP"`` (inclusive of B) or ``"v1,v2,..."``."""
+#: options whose sweep values are names, not numbers
+NAMED_OPTIONS = ("model", "ics", "road")
+
+
+def parse_values(name: str, text: str) -> list:
+    """Parse a sweep's ``--values``: ``"A:B:STEP"`` (inclusive of B) or ``"v1,v2,..."``
+    (names for ``model``, ``ics`` and ``road``)."""
     text = text.strip()
+    if name in NAMED_OPTIONS:
+        values = [v.strip() for v in text.split(",") if v.strip()]
+        if not values:
+            raise VbiInputError(f"--values for '{name}': no values in '{text}'")
+        return values
     if ":" in text:
         parts = text.split(":")
         if len(parts) != 3:

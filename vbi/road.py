@@ -128,5 +128,3 @@ class RoadProfile:
         """``r(x)`` in m."""
         return self.height_and_slope(x)[0]
 
-
-SMOOTH = RoadProfile(0.0)

@@ -206,8 +206,8 @@ class HalfCarProblem(Problem):
 
     car: object = None
     road: RoadProfile | None = None
-    dt: float = 1e-3
-    _road_cache: dict = field(default_factory=dict, repr=False)
+    dt: float = 1e-3  #: the step of the grid the road is evaluated on (set by newmark)
+    _road_cache: dict = field(default_factory=dict, init=False, repr=False)
 
     @property
     def wheelbase(self) -> float:
@@ -228,7 +228,7 @@ class HalfCarProblem(Problem):
         return self.road.height_and_slope(x)
 
     def _grid_road(self, steps: int):
-        key = steps
+        key = (self.V, self.t0, self.dt, steps, id(self.road))
         if key not in self._road_cache:
             x0 = self.V * self.t0 + np.array([-self.wheelbase, 0.0])  # rear, front
             r, s = self.road.on_grid(x0, self.V * self.dt, steps + 1)
@@ -267,6 +267,18 @@ class HalfCarProblem(Problem):
             out = out * scale
         return out
 
+    def tyre_compression(self, t, X, road=None) -> np.ndarray:
+        """``δ = w(x_a) + r(x_a) − u_axle`` of (rear, front), m (positive: in contact)."""
+        x = self.contact_positions(t)
+        r, _ = road if road is not None else self.road_under_tyres(t)
+        n = self.n
+        out = np.zeros((len(t), 2))
+        for a, dof in enumerate((n + 2, n + 3)):
+            on = self.on_beam(x[:, a])[:, None]
+            w = np.einsum("ti,ti->t", on * self.beam.phi(x[:, a]), X[:, :n])
+            out[:, a] = w + r[:, a] - X[:, dof]
+        return out
+
     def initial_state(self, ics):
         X, Xd = super().initial_state(ics)
         if ics == "static":
@@ -294,7 +306,8 @@ def _static_newton(beam: GalerkinSystem, K, F, X, tol=1e-12, max_iter=50):
         X = X + dX
         if np.max(np.abs(dX)) <= tol * max(np.max(np.abs(X)), 1e-300):
             return X
-    raise ConvergenceError("the nonlinear static solution did not converge")
+    raise ConvergenceError(f"the nonlinear static initial state did not converge: residual "
+                           f"{np.max(np.abs(R)):.3g} after {max_iter} Newton iterations")
 
 
 def _static_newton_batch(beam: GalerkinSystem, F, q, tol=1e-12, max_iter=50):
@@ -308,7 +321,10 @@ def _static_newton_batch(beam: GalerkinSystem, F, q, tol=1e-12, max_iter=50):
         q = q + dq
         if np.max(np.abs(dq)) <= tol * max(np.max(np.abs(q)), 1e-300):
             return q
-    raise ConvergenceError("the nonlinear static crossing did not converge")
+    worst = int(np.argmax(np.max(np.abs(R), axis=1)))
+    raise ConvergenceError(f"the nonlinear static crossing did not converge: residual "
+                           f"{np.max(np.abs(R)):.3g} at load position {worst} after "
+                           f"{max_iter} Newton iterations")
 
 
 # ========================================================================= results
@@ -324,8 +340,8 @@ class Result:
         State, its rate and acceleration; the first ``n`` columns are the modal
         coordinates ``q`` (sqrt(kg) m), the rest the vehicle DOFs ``dof_names``.
     contact_force : ndarray, shape (T, n_contacts)
-        Force of each contact on the beam, N (downward positive); per unit ρA (m²/s²) for
-        the moving mass.
+        Force of each load point, N (downward positive): on the beam while on it, on the
+        rigid road off it; per unit ρA (m²/s²) for the moving mass.
     newton_iterations : ndarray, shape (T - 1,)
         Newton iterations (linear solves) at each step.
     """
@@ -399,9 +415,16 @@ class Result:
         return np.einsum("ti,ti->t", phi, self.q), on.astype(bool)
 
     @property
+    def crossing_complete(self) -> bool:
+        """Whether every load point has left the beam by the end of the run."""
+        L = self.beam.beam.L
+        return bool(np.all(self.problem.contact_positions(self.t[-1:])[0] >= L * (1 - 1e-9)))
+
+    @property
     def impact_factor(self) -> float | None:
-        """``IP = (R_d − R_s)/R_s`` (eq. 45), from the midspan deflection."""
-        if not self.static:
+        """``IP = (R_d − R_s)/R_s`` (eq. 45), from the midspan deflection; ``None`` when
+        the run ends before the load has left the beam (the maximum may still be ahead)."""
+        if not self.static or not self.crossing_complete:
             return None
         Rd = float(np.max(np.abs(self.midspan)))
         return (Rd - self.static["peak"]) / self.static["peak"]
@@ -437,6 +460,7 @@ class Result:
         if "u1" in self.problem.dof_names:
             out["body_disp_min"] = float(self.vehicle("u1").min())
             out["body_acc_peak"] = float(np.max(np.abs(self.vehicle("u1", 2))))
+        out["crossing_complete"] = self.crossing_complete
         if self.static:
             out["static_peak"] = self.static["peak"]
             out["impact_factor"] = self.impact_factor
@@ -529,7 +553,11 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
         return M + gdt * C + bdt2 * K, C, K, F, M
 
     x0, v0 = problem.initial_state(options.ics)
-    _, C0, K0, F0, M0 = (a[0] for a in mats(np.array([0])))
+    if unilateral:  # a tyre already in tension at t0 (e.g. zero ICs on a rough road) is off
+        X[0], Xd[0] = x0, v0
+        flags[0] = _contact_flags(problem, t, 0, steps, X, Xd, np.ones(2))
+    _, C0, K0, F0, M0 = (a[0] for a in mats(np.array([0]), None if flags is None
+                                           else flags[0][None, :]))
     rhs = F0 - C0 @ v0 - K0 @ x0
     if nonlinear:
         rhs[:n] -= beam.cubic_force(x0[:n], v0[:n])
@@ -559,19 +587,30 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
         if unilateral and not np.all(flags[s] == 1.0):
             J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags[s][None, :]))
         flags_k = flags[s].copy() if unilateral else None
-        for _attempt in range(4):
+        tried = []
+        while True:
             X[k], Xd[k], Xdd[k], iters[s] = _step(
                 J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], dt, tol, max_iter, k,
                 t[k])
             if not unilateral:
                 break
-            new = _contact_flags(problem, t, k, steps, X, Xd, Xdd, flags_k)
+            tried.append(flags_k)
+            new = _contact_flags(problem, t, k, steps, X, Xd, flags_k)
             if np.array_equal(new, flags_k):
+                break
+            if any(np.array_equal(new, f) for f in tried):
+                # the active set cycles within the step (a tyre touching the road while its
+                # damper would pull): such a tyre carries no force, F = max(0, .) = 0
+                flags_k = np.minimum.reduce([*tried, new])
+                J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
+                X[k], Xd[k], Xdd[k], iters[s] = _step(
+                    J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], dt, tol, max_iter,
+                    k, t[k])
                 break
             flags_k = new
             J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
         if unilateral:
-            flags[k] = flags_k
+            flags[k] = flags_k  # the state stored at k was computed with these flags
     return t, X, Xd, Xdd, iters, flags
 
 
@@ -582,13 +621,14 @@ def _not_converged(k, tk, res, tol, max_iter) -> ConvergenceError:
         f"time step (--dt) or the load")
 
 
-def _contact_flags(problem, t, k, steps, X, Xd, Xdd, flags):
-    """Active set of a unilateral tyre: a loaded tyre whose force turns negative lifts
-    off; a lifted tyre whose (would-be) force is positive lands again."""
+def _contact_flags(problem, t, k, steps, X, Xd, flags):
+    """Active set of a unilateral tyre at step ``k``: the tyre carries its spring-damper
+    force ``k δ + c δ̇`` while it touches the road (compression ``δ = w + r − u > 0``) and
+    that force pushes; otherwise it carries nothing, ``F = max(0, ·)``."""
     road = problem.road_at_steps(np.array([k]), steps)
-    force = problem.contact_forces(t[k:k + 1], X[k:k + 1], Xd[k:k + 1], Xdd[k:k + 1],
-                                   road=road)[0]
-    return (force > 0.0).astype(float)
+    force = problem.contact_forces(t[k:k + 1], X[k:k + 1], Xd[k:k + 1], None, road=road)[0]
+    compression = problem.tyre_compression(t[k:k + 1], X[k:k + 1], road=road)[0]
+    return ((force > 0.0) & (compression > 0.0)).astype(float)
 
 
 def _step(J_lin, C, K, F, beam, n, nonlinear, x, v, a, dt, tol, max_iter, k, tk):
@@ -684,18 +724,18 @@ def _span_speed(case) -> tuple[float, float]:
 
 
 def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
-    """REPRODUCTION AID ONLY: the beam with the sign of its cubic terms flipped (a
+    """REPRODUCTION AID ONLY: the beam with the sign of its cubic *stiffness* flipped (a
     softening beam, what the paper's figures would need; SPEC section 8, point 1). Not a
-    physical model: the derived coefficients come from a positive quartic energy."""
-    K3, C3 = -beam.K3, -beam.C3
-    for a in (K3, C3):
-        a.setflags(write=False)
-    return dataclasses.replace(beam, K3=K3, C3=C3)
+    physical model: the derived coefficients come from a positive quartic energy. The
+    cubic Kelvin-Voigt damping keeps its sign (flipping it too would inject energy)."""
+    K3 = -beam.K3
+    K3.setflags(write=False)
+    return dataclasses.replace(beam, K3=K3)
 
 
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
                   convective: bool = True, inertia: bool = True, t_end: float | None = None,
-                  dt: float | None = None, road: RoadProfile | None = None,
+                  road: RoadProfile | None = None,
                   reverse_cubic_sign: bool = False) -> Problem:
     """The :class:`Problem` of ``case`` under ``options``.
 
@@ -730,7 +770,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
             road = road_for(case, options)
         return HalfCarProblem(beam, **common, dof_names=("u1", "theta", "u2", "u3"),
                               unilateral=options.unilateral, car=case.vehicle, road=road,
-                              dt=dt or options.dt or default_dt(case))
+                              dt=options.dt or default_dt(case))
     if isinstance(case, MovingForceCase):
         beam = galerkin_system(model, n, case.beam)
         if reverse_cubic_sign:

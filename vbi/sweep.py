@@ -76,6 +76,8 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     if isinstance(case, str):
         case = load_case(case)
     options = options or SolverOptions()
+    if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
+        raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
     allowed = set(case.names()) | set(OPTION_NAMES)
     for name in params:
         if name not in allowed:
