@@ -250,34 +250,35 @@ class HalfCarProblem(Problem):
                                       (r[:, 0], r[:, 1]), (s[:, 0], s[:, 1]), scale)
         return cm.M, cm.C, cm.K, cm.F
 
-    def contact_forces(self, t, X, Xd, Xdd, scale=None, road=None):
-        """Tyre forces (rear, front), N, up on the axle = down on the beam."""
+    def tyre_kinematics(self, t, X, Xd=None, road=None):
+        """Tyre compression ``δ = w(x_a) + r(x_a) − u_axle`` (m, positive: in contact) and,
+        given ``Xd``, its rate ``δ̇ = ẇ + V w_x + V r' − u̇_axle``; each (len(t), 2)."""
         x = self.contact_positions(t)
         r, s = road if road is not None else self.road_under_tyres(t)
-        n, car, V = self.n, self.car, self.V
-        out = np.zeros((len(t), 2))
-        for a, (k, c, dof) in enumerate(((car.k2, car.c2, n + 2), (car.k4, car.c4, n + 3))):
-            on = self.on_beam(x[:, a])[:, None]
-            phi, dphi = on * self.beam.phi(x[:, a]), on * self.beam.dphi(x[:, a])
-            d = np.einsum("ti,ti->t", phi, X[:, :n]) + r[:, a]
-            dd = (np.einsum("ti,ti->t", phi, Xd[:, :n]) + V * np.einsum("ti,ti->t", dphi, X[:, :n])
-                  + V * s[:, a])
-            out[:, a] = k * (d - X[:, dof]) + c * (dd - Xd[:, dof])
-        if scale is not None:
-            out = out * scale
-        return out
-
-    def tyre_compression(self, t, X, road=None) -> np.ndarray:
-        """``δ = w(x_a) + r(x_a) − u_axle`` of (rear, front), m (positive: in contact)."""
-        x = self.contact_positions(t)
-        r, _ = road if road is not None else self.road_under_tyres(t)
-        n = self.n
-        out = np.zeros((len(t), 2))
+        n, V = self.n, self.V
+        delta = np.zeros((len(t), 2))
+        rate = np.zeros((len(t), 2)) if Xd is not None else None
         for a, dof in enumerate((n + 2, n + 3)):
             on = self.on_beam(x[:, a])[:, None]
-            w = np.einsum("ti,ti->t", on * self.beam.phi(x[:, a]), X[:, :n])
-            out[:, a] = w + r[:, a] - X[:, dof]
-        return out
+            phi = on * self.beam.phi(x[:, a])
+            delta[:, a] = np.einsum("ti,ti->t", phi, X[:, :n]) + r[:, a] - X[:, dof]
+            if Xd is not None:
+                dphi = on * self.beam.dphi(x[:, a])
+                rate[:, a] = (np.einsum("ti,ti->t", phi, Xd[:, :n])
+                              + V * np.einsum("ti,ti->t", dphi, X[:, :n]) + V * s[:, a]
+                              - Xd[:, dof])
+        return delta, rate
+
+    def contact_forces(self, t, X, Xd, Xdd, scale=None, road=None):
+        """Tyre forces (rear, front), N, up on the axle = down on the beam."""
+        delta, rate = self.tyre_kinematics(t, X, Xd, road)
+        car = self.car
+        out = np.array([car.k2, car.k4]) * delta + np.array([car.c2, car.c4]) * rate
+        return out * scale if scale is not None else out
+
+    def tyre_compression(self, t, X, road=None) -> np.ndarray:
+        """``δ`` of (rear, front), m (see :meth:`tyre_kinematics`)."""
+        return self.tyre_kinematics(t, X, road=road)[0]
 
     def initial_state(self, ics):
         X, Xd = super().initial_state(ics)
