@@ -94,7 +94,8 @@ def crossing_section() -> list[str]:
     from scipy.integrate import solve_ivp
 
     from vbi import SolverOptions, load_case
-    from vbi.solver import build_problem, default_dt, newmark
+    from vbi.newmark import newmark
+    from vbi.solver import build_problem, default_dt
 
     case = load_case("table2")
     options = SolverOptions(model="local", n_modes=3, road="none")
@@ -182,7 +183,8 @@ def sweep_section() -> list[str]:
     # solve_ivp (Radau at the tolerance that matched our accuracy in the crossing section,
     # smooth road as there) on every 10th speed of the sweep, local model, against ours
     from vbi import SolverOptions, load_case
-    from vbi.solver import build_problem, newmark
+    from vbi.newmark import newmark
+    from vbi.solver import build_problem
     from vbi.studies import until_clear
 
     ours = ivp = 0.0

@@ -6,7 +6,9 @@ import pytest
 
 from vbi import VbiInputError, load_case
 from vbi.galerkin import galerkin_system
-from vbi.solver import MovingForceProblem, simulate, static_crossing
+from vbi.problems import MovingForceProblem
+from vbi.solver import simulate
+from vbi.static import static_crossing
 
 try:
     from vbi import fe

@@ -10,17 +10,12 @@ import numpy as np
 import pytest
 
 from vbi import G, SolverOptions, VbiInputError, load_case
+from vbi.errors import ConvergenceError
 from vbi.galerkin import BeamConstants, galerkin_system
-from vbi.solver import (
-    BETA,
-    GAMMA,
-    ConvergenceError,
-    MovingForceProblem,
-    Problem,
-    newmark,
-    simulate,
-    static_crossing,
-)
+from vbi.newmark import BETA, GAMMA, newmark
+from vbi.problems import MovingForceProblem, Problem
+from vbi.solver import simulate
+from vbi.static import static_crossing
 
 TABLE2 = load_case("table2")
 

@@ -1,6 +1,6 @@
 """Compiled Newmark–Newton loop (numba) over a block of time steps.
 
-The same algorithm, step for step, as :func:`vbi.solver._step` (the NumPy reference, which
+The same algorithm, step for step, as :func:`vbi.newmark._step` (the NumPy reference, which
 the tests compare it with to 1e-12): Newton on the new acceleration ``A`` with
 ``X = x_p + β dt² A``, ``V = v_p + γ dt A``. Compiled once per machine (``cache=True``
 keeps the machine code next to this file). The loop is where the time goes -- one step

@@ -24,7 +24,8 @@ from .cases import load_case
 from .galerkin import BeamConstants, galerkin_system
 from .options import SolverOptions
 from .params import G
-from .solver import MovingForceProblem, MovingMassProblem, run, simulate
+from .problems import MovingForceProblem, MovingMassProblem
+from .solver import run, simulate
 
 
 def figure_png(fig) -> str:

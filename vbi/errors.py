@@ -35,3 +35,12 @@ class ParameterError(VbiInputError):
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
+
+
+class ConvergenceError(VbiInputError):
+    """Newton–Raphson did not converge within the iteration cap (a time step of
+    :func:`vbi.newmark.newmark`, or a static solve of :mod:`vbi.static`).
+
+    A numerical failure, not a wrong input; it derives from :class:`VbiInputError` so that
+    the command line reports it in one line, with the message saying what to change.
+    """

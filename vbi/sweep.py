@@ -1,7 +1,7 @@
 """Parameter sweeps: one summary row per run, optionally over road seeds, on any
 ``concurrent.futures.Executor`` (a Dask ``distributed.Client`` provides one).
 
-Each row is :meth:`vbi.solver.Result.summary` plus the swept values (and ``seed``). Runs
+Each row is :meth:`vbi.result.Result.summary` plus the swept values (and ``seed``). Runs
 keep no histories, so a sweep's memory is its rows.
 """
 

@@ -1,0 +1,178 @@
+"""Newmark's average-acceleration method with Newton–Raphson (SPEC section 5).
+
+:func:`newmark` integrates a :class:`vbi.problems.Problem` from ``t0`` to ``t_end``:
+``γ = 1/2, β = 1/4``, Newton on the new acceleration with the consistent tangent of the
+cubic force (one solve per step for a linear problem), and, for a unilateral half-car, the
+tyres' active set decided step by step (:func:`_contact_flags`). :func:`_step` is the NumPy
+reference of one step; :mod:`vbi._fast` runs the same algorithm compiled over blocks of
+steps. Limits: fixed time step; the step count is ``round((t_end - t0)/dt)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ConvergenceError, VbiInputError
+from .options import SolverOptions
+from .problems import HalfCarProblem, Problem
+
+GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (SPEC section 5)
+_CHUNK = 256  #: time steps whose matrices are evaluated together
+
+
+def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "compiled"):
+    """Integrate ``problem`` from ``t0`` to ``t_end`` with time step ``dt``.
+
+    ``engine="compiled"`` runs the step loop in :mod:`vbi._fast` (numba);
+    ``engine="numpy"`` runs :func:`_step`, the reference implementation, step by step
+    (always used for unilateral contact, whose active set is decided in Python).
+
+    Returns ``(t, X, Xd, Xdd, newton_iterations, scale)`` where ``scale`` (T, 2) holds
+    the tyre contact flags of a unilateral half-car (else ``None``).
+    """
+    steps = int(round((problem.t_end - problem.t0) / dt))
+    if steps < 1:
+        raise VbiInputError(f"t_end - t0 = {problem.t_end - problem.t0:g} s is shorter than "
+                            f"one time step dt = {dt:g} s")
+    t = problem.t0 + dt * np.arange(steps + 1)
+    N, n = problem.size, problem.n
+    beam = problem.beam
+    if isinstance(problem, HalfCarProblem):
+        problem.dt = dt  # the road is evaluated on this grid
+    nonlinear = not beam.is_linear
+    X = np.zeros((steps + 1, N))
+    Xd = np.zeros_like(X)
+    Xdd = np.zeros_like(X)
+    iters = np.zeros(steps, dtype=int)
+    half_car = isinstance(problem, HalfCarProblem)
+    unilateral = problem.unilateral and half_car
+    flags = np.ones((steps + 1, 2)) if unilateral else None
+
+    bdt2, gdt = BETA * dt * dt, GAMMA * dt
+
+    def mats(index, scale=None):
+        """(J_lin, C, K, F, M) for the steps ``index``."""
+        tt = t[index]
+        if half_car:
+            road = problem.road_at_steps(index, steps)
+            M, C, K, F = problem.matrices(tt, scale, road=road)
+        else:
+            M, C, K, F = problem.matrices(tt)
+        return M + gdt * C + bdt2 * K, C, K, F, M
+
+    x0, v0 = problem.initial_state(options.ics)
+    if unilateral:  # a tyre already in tension at t0 (e.g. zero ICs on a rough road) is off
+        X[0], Xd[0] = x0, v0
+        flags[0] = _contact_flags(problem, t, 0, steps, X, Xd, np.ones(2))
+    _, C0, K0, F0, M0 = (a[0] for a in mats(np.array([0]), None if flags is None
+                                           else flags[0][None, :]))
+    rhs = F0 - C0 @ v0 - K0 @ x0
+    if nonlinear:
+        rhs[:n] -= beam.cubic_force(x0[:n], v0[:n])
+    X[0], Xd[0], Xdd[0] = x0, v0, np.linalg.solve(M0, rhs)
+
+    tol, max_iter = options.newton_tol, options.newton_max_iter
+    if engine == "compiled" and not unilateral:
+        from ._fast import run_block
+
+        K3, C3 = np.ascontiguousarray(beam.K3), np.ascontiguousarray(beam.C3)
+        for start in range(1, steps + 1, _CHUNK):
+            index = np.arange(start, min(start + _CHUNK, steps + 1))
+            J, C, K, F, _ = (np.ascontiguousarray(a, dtype=float) for a in mats(index))
+            k, res = run_block(J, C, K, F, K3, C3, n, nonlinear, X, Xd, Xdd, iters, start,
+                               dt, tol, max_iter)
+            if k >= 0:
+                raise _not_converged(k, t[k], res, tol, max_iter)
+        return t, X, Xd, Xdd, iters, flags
+    chunk = None
+    for s in range(steps):
+        k = s + 1
+        if chunk is None or k >= chunk[0] + len(chunk[1][0]):
+            index = np.arange(k, min(k + _CHUNK, steps + 1))
+            chunk = (k, mats(index))
+        c = k - chunk[0]
+        J, C, K, F, _ = (a[c] for a in chunk[1])
+        if unilateral and not np.all(flags[s] == 1.0):
+            J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags[s][None, :]))
+        flags_k = flags[s].copy() if unilateral else None
+        tried = []
+        while True:
+            X[k], Xd[k], Xdd[k], iters[s] = _step(
+                J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], dt, tol, max_iter, k,
+                t[k])
+            if not unilateral:
+                break
+            tried.append(flags_k)
+            new = _contact_flags(problem, t, k, steps, X, Xd, flags_k)
+            if np.array_equal(new, flags_k):
+                break
+            if any(np.array_equal(new, f) for f in tried):
+                # the active set cycles within the step (a tyre touching the road while its
+                # damper would pull): such a tyre carries no force, F = max(0, .) = 0
+                flags_k = np.minimum.reduce([*tried, new])
+                J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
+                X[k], Xd[k], Xdd[k], iters[s] = _step(
+                    J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], dt, tol, max_iter,
+                    k, t[k])
+                break
+            flags_k = new
+            J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
+        if unilateral:
+            flags[k] = flags_k  # the state stored at k was computed with these flags
+    return t, X, Xd, Xdd, iters, flags
+
+
+def _not_converged(k, tk, res, tol, max_iter) -> ConvergenceError:
+    return ConvergenceError(
+        f"Newton-Raphson did not converge at time step {k} (t = {tk:.6g} s): relative "
+        f"residual {res:.3g} > tolerance {tol:g} after {max_iter} iterations; reduce the "
+        f"time step (--dt) or the load")
+
+
+def _contact_flags(problem, t, k, steps, X, Xd, flags):
+    """Active set of a unilateral tyre at step ``k``: the tyre carries its spring-damper
+    force ``k δ + c δ̇`` while it touches the road (compression ``δ = w + r − u > 0``) and
+    that force pushes; otherwise it carries nothing, ``F = max(0, ·)``."""
+    road = problem.road_at_steps(np.array([k]), steps)
+    force = problem.contact_forces(t[k:k + 1], X[k:k + 1], Xd[k:k + 1], None, road=road)[0]
+    compression = problem.tyre_compression(t[k:k + 1], X[k:k + 1], road=road)[0]
+    return ((force > 0.0) & (compression > 0.0)).astype(float)
+
+
+def _step(J_lin, C, K, F, beam, n, nonlinear, x, v, a, dt, tol, max_iter, k, tk):
+    """One Newmark step by Newton–Raphson on the new acceleration; returns the new state
+    and the number of linear solves.
+
+    ``X = x + dt v + dt² ((1/2 − β) a + β A)``, ``V = v + dt ((1 − γ) a + γ A)``; the
+    unknown is ``A`` (no cancellation of large terms at small ``dt``, unlike solving for
+    ``X``). With ``J_lin = M + γ dt C + β dt² K`` the residual is
+    ``R = J_lin A + (C v_p + K x_p − F) + N(X, V)``. Convergence: the largest residual
+    entry relative to the largest force term (``F``, ``C v_p + K x_p``, ``J_lin A``) is at
+    most ``tol``.
+    """
+    bdt2, gdt = BETA * dt * dt, GAMMA * dt
+    xp = x + dt * v + (0.5 - BETA) * dt * dt * a
+    vp = v + (1.0 - GAMMA) * dt * a
+    elastic = C @ vp + K @ xp
+    r0 = elastic - F
+    if not nonlinear:  # linear: one solve is exact
+        A = np.linalg.solve(J_lin, -r0)
+        return xp + bdt2 * A, vp + gdt * A, A, 1
+    s0 = max(np.abs(F).max(), np.abs(elastic).max())
+    A = a  # starting guess: the previous acceleration
+    res = np.inf
+    for it in range(max_iter + 1):
+        X, Vn = xp + bdt2 * A, vp + gdt * A
+        Nq, dq, dqd = beam.cubic_terms(X[:n], Vn[:n])
+        JA = J_lin @ A
+        R = JA + r0
+        R[:n] += Nq
+        res = np.abs(R).max() / max(s0, np.abs(JA).max(), 1e-300)
+        if res <= tol and it > 0:
+            return X, Vn, A, it
+        if it == max_iter:
+            break
+        J = J_lin.copy()
+        J[:n, :n] += bdt2 * dq + gdt * dqd
+        A = A - np.linalg.solve(J, R)
+    raise _not_converged(k, tk, res, tol, max_iter)

@@ -1,0 +1,204 @@
+"""The history of one crossing and the numbers read from it.
+
+:class:`Result` holds what :mod:`vbi.newmark` integrated (modal coordinates and vehicle
+DOFs, their rates and accelerations, the contact forces) with the static crossing of
+:mod:`vbi.static`, and answers the questions of the figures: the deflection anywhere
+(``w(x)``, Figs. 4, 7), a vehicle DOF (Fig. 8), the impact factor (eq. 45, Figs. 10-12),
+the response factor ``D_d`` (eq. 44, Fig. 6), ``summary()`` (``vbi simulate --json``) and
+``to_csv()``. Limits: point queries are modal sums (exact for the modes kept).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import VbiInputError
+from .galerkin import GalerkinSystem
+from .options import SolverOptions
+from .params import MovingMassCase, MovingOscillatorCase, Parameters
+from .problems import Problem
+
+
+@dataclass(eq=False)
+class Result:
+    """The history of one crossing.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Times, s (``t = 0``: front load at ``x = 0``).
+    X, Xd, Xdd : ndarray, shape (T, n + m)
+        State, its rate and acceleration; the first ``n`` columns are the modal
+        coordinates ``q`` (sqrt(kg) m), the rest the vehicle DOFs ``dof_names``.
+    contact_force : ndarray, shape (T, n_contacts)
+        Force of each load point, N (downward positive): on the beam while on it, on the
+        rigid road off it; per unit ρA (m²/s²) for the moving mass.
+    newton_iterations : ndarray, shape (T - 1,)
+        Newton iterations (linear solves) at each step.
+    """
+
+    case: Parameters
+    options: SolverOptions
+    problem: Problem
+    t: np.ndarray
+    X: np.ndarray
+    Xd: np.ndarray
+    Xdd: np.ndarray
+    contact_force: np.ndarray
+    newton_iterations: np.ndarray
+    wall_s: float
+    static: dict | None = None
+    contact_active: np.ndarray | None = None  #: (T, 2) tyre in contact (unilateral only)
+
+    @property
+    def beam(self) -> GalerkinSystem:
+        return self.problem.beam
+
+    @property
+    def n(self) -> int:
+        return self.problem.n
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.X[:, :self.n]
+
+    @property
+    def dt(self) -> float:
+        return float(self.t[1] - self.t[0])
+
+    def w(self, x) -> np.ndarray:
+        """Deflection ``w(x, t)`` (m, positive up), shape (T,) + shape(x)."""
+        return self._field(self.X, x)
+
+    def w_t(self, x) -> np.ndarray:
+        """Velocity ``w_t(x, t)``, m/s."""
+        return self._field(self.Xd, x)
+
+    def w_tt(self, x) -> np.ndarray:
+        """Acceleration ``w_tt(x, t)``, m/s²."""
+        return self._field(self.Xdd, x)
+
+    def _field(self, A, x):
+        x = np.asarray(x, dtype=float)
+        return np.einsum("ti,...i->t...", A[:, :self.n], self.beam.phi(x))
+
+    @property
+    def midspan(self) -> np.ndarray:
+        """``w(L/2, t)``, m."""
+        return self.w(self.beam.beam.L / 2)
+
+    def vehicle(self, name: str, derivative: int = 0) -> np.ndarray:
+        """A vehicle DOF (``"u1"``, ``"theta"``, ``"u2"``, ``"u3"``, ``"z2"``) or its
+        rate (1) / acceleration (2)."""
+        names = self.problem.dof_names
+        if name not in names:
+            raise VbiInputError(f"unknown vehicle DOF '{name}'; this case has: "
+                                f"{', '.join(names) or 'none'}")
+        col = self.n + names.index(name)
+        return (self.X, self.Xd, self.Xdd)[derivative][:, col]
+
+    def contact_deflection(self, contact: int = -1) -> tuple[np.ndarray, np.ndarray]:
+        """``w(x_c(t), t)`` under a contact (default: the front one) and whether it is on
+        the beam at each time."""
+        x = self.problem.contact_positions(self.t)[:, contact]
+        on = self.problem.on_beam(x)
+        phi = on[:, None] * self.beam.phi(np.clip(x, 0, self.beam.beam.L))
+        return np.einsum("ti,ti->t", phi, self.q), on.astype(bool)
+
+    @property
+    def crossing_complete(self) -> bool:
+        """Whether every load point has left the beam by the end of the run."""
+        L = self.beam.beam.L
+        return bool(np.all(self.problem.contact_positions(self.t[-1:])[0] >= L * (1 - 1e-9)))
+
+    @property
+    def impact_factor(self) -> float | None:
+        """``IP = (R_d − R_s)/R_s`` (eq. 45), from the midspan deflection; ``None`` when
+        the run ends before the load has left the beam (the maximum may still be ahead)."""
+        if not self.static or not self.crossing_complete:
+            return None
+        Rd = float(np.max(np.abs(self.midspan)))
+        return (Rd - self.static["peak"]) / self.static["peak"]
+
+    def dd(self, x) -> np.ndarray:
+        """Response factor ``D_d = −w / D_st`` (positive down, eq. 44), oscillator case."""
+        if not isinstance(self.case, MovingOscillatorCase):
+            raise VbiInputError("D_d is defined for the moving-oscillator case")
+        return -self.w(x) / self.case.D_st
+
+    def summary(self) -> dict:
+        """The numbers of ``vbi simulate --json`` (SI units; signs as SPEC section 1)."""
+        mid = self.midspan
+        i_peak = int(np.argmax(np.abs(mid)))
+        acc = self.w_tt(self.beam.beam.L / 2)
+        out = {
+            "case": self.case.case_name,
+            "model": self.options.model,
+            "ics": self.options.ics,
+            "w_mid_min": float(mid.min()),
+            "w_mid_max": float(mid.max()),
+            "w_mid_peak": float(abs(mid[i_peak])),
+            "t_w_mid_peak": float(self.t[i_peak]),
+            "a_mid_peak": float(np.max(np.abs(acc))),
+        }
+        wc, on = self.contact_deflection()
+        if on.any():
+            j = int(np.argmax(np.where(on, np.abs(wc), -1.0)))
+            out["w_contact_peak"] = float(abs(wc[j]))
+            out["t_w_contact_peak"] = float(self.t[j])
+        else:
+            out["w_contact_peak"] = out["t_w_contact_peak"] = None
+        if "u1" in self.problem.dof_names:
+            out["body_disp_min"] = float(self.vehicle("u1").min())
+            out["body_acc_peak"] = float(np.max(np.abs(self.vehicle("u1", 2))))
+        out["crossing_complete"] = self.crossing_complete
+        if self.static:
+            out["static_peak"] = self.static["peak"]
+            out["impact_factor"] = self.impact_factor
+        if isinstance(self.case, MovingOscillatorCase):
+            dd_c = -wc / self.case.D_st
+            out["dd_contact_peak"] = float(np.max(np.where(on, dd_c, -np.inf)))
+            out["dd_mid_peak"] = float(np.max(self.dd(self.beam.beam.L / 2)))
+        forces = self.contact_force
+        out["contact_force_min"] = (None if isinstance(self.case, MovingMassCase)
+                                    else float(forces.min()) + 0.0)
+        if self.contact_active is not None:  # unilateral: a wheel in the air
+            lost = np.nonzero((self.contact_active == 0).any(axis=1))[0]
+        else:  # bilateral: a tyre that would have to pull
+            lost = np.nonzero((forces < 0).any(axis=1))[0]
+        out["contact_lost"] = bool(lost.size)
+        out["t_contact_lost"] = float(self.t[lost[0]]) if lost.size else None
+        out.update({
+            "n_modes": self.n,
+            "dt": self.dt,
+            "steps": int(len(self.t) - 1),
+            "newton_iter_max": int(self.newton_iterations.max(initial=0)),
+            "newton_iter_mean": float(self.newton_iterations.mean()) if
+            self.newton_iterations.size else 0.0,
+            "wall_s": self.wall_s,
+        })
+        return out
+
+    def to_csv(self, path) -> None:
+        """Write the time histories (midspan w, w_t, w_tt; vehicle DOFs; contact forces)."""
+        L = self.beam.beam.L
+        cols = {"t_s": self.t, "w_mid_m": self.midspan, "w_t_mid_m_s": self.w_t(L / 2),
+                "w_tt_mid_m_s2": self.w_tt(L / 2)}
+        for name in self.problem.dof_names:
+            unit = "rad" if name == "theta" else "m"
+            cols[f"{name}_{unit}"] = self.vehicle(name)
+            cols[f"{name}_dot_{unit}_s"] = self.vehicle(name, 1)
+            cols[f"{name}_ddot_{unit}_s2"] = self.vehicle(name, 2)
+        for a in range(self.contact_force.shape[1]):
+            cols[f"contact_force_{a + 1}_N"] = self.contact_force[:, a]
+        road = getattr(self.problem, "road", None)
+        road = f"S(n0) {road.Sn0:g} m^3, seed {road.seed}" if road is not None else "smooth"
+        header = (f"# vbi {self.case.case_name}, model {self.options.model}, ics "
+                  f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")
+        data = np.column_stack(list(cols.values()))
+        with open(path, "w") as fh:
+            fh.write(header)
+            np.savetxt(fh, data, delimiter=",", header=",".join(cols), comments="",
+                       fmt="%.10g")
