@@ -70,12 +70,16 @@ def test_console_script_is_installed():
     assert out.returncode == 0 and "table2" in out.stdout
 
 
-def test_reproduce_on_an_empty_notebook_folder_succeeds_and_says_so(tmp_path):
+@pytest.mark.parametrize("folder", ["notebooks", "notebokos"])
+def test_reproduce_without_notebooks_exits_2_and_leaves_the_report(tmp_path, folder):
+    """A missing or empty folder of notebooks is bad input: one line, exit 2, and the
+    report that is there (the committed reference) is not overwritten."""
     (tmp_path / "notebooks").mkdir()
-    out = run("reproduce", cwd=tmp_path)
-    assert out.returncode == 0, out.stderr
-    assert "nothing to execute" in out.stdout
-    assert "No notebooks to execute yet" in (tmp_path / "REPORT.md").read_text()
+    (tmp_path / "REPORT.md").write_text("the old report\n")
+    out = run("reproduce", "--notebooks", folder, cwd=tmp_path)
+    assert out.returncode == 2
+    assert len(out.stderr.strip().splitlines()) == 1 and folder in out.stderr
+    assert (tmp_path / "REPORT.md").read_text() == "the old report\n"
 
 
 def _notebook(cells):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from vbi import G, SolverOptions, VbiInputError, load_case
-from vbi.errors import ConvergenceError
+from vbi.errors import ConvergenceError, VbiWarning
 from vbi.galerkin import BeamConstants, galerkin_system
 from vbi.newmark import BETA, GAMMA, newmark
 from vbi.problems import MovingForceProblem, Problem
@@ -331,10 +331,11 @@ def test_smooth_road_static_ics_keep_contact():
 
 # ---------------------------------------------------------------------- bad input
 def test_newton_failure_names_step_time_and_residual():
-    heavy = load_case("moving-force", F=5e9)
+    heavy = load_case("moving-force", F=1e8)  # the largest force in the supported range
     with pytest.raises(ConvergenceError, match=r"time step \d+ \(t = .* s\): relative "
                        r"residual .* reduce the time step"):
-        simulate(heavy, model="local", dt=0.05, newton_max_iter=3)
+        with pytest.warns(VbiWarning, match="first mode"):  # dt is coarse on purpose
+            simulate(heavy, model="local", dt=0.05, newton_max_iter=3)
 
 
 def test_bad_solver_inputs():

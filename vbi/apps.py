@@ -271,8 +271,10 @@ def roughness_app() -> FigureApp:
         s = r.summary()
         late = r.t > 0.2
         rms = float(np.sqrt(np.mean(r.vehicle("u1", 2)[late] ** 2)))
-        lost = f"contact lost at t = {s['t_contact_lost']:.3f} s" if s["contact_lost"] \
-            else "tyres stay on the road"
+        lost = (f"contact lost during the crossing at t = {s['t_contact_lost']:.3f} s"
+                if s["contact_lost"] else "no loss of contact during the crossing")
+        if s["tension_at_start"]:  # zero ICs: an unstretched tyre put on a rough road
+            lost += " (a tyre starts in tension: an artefact of the zero initial conditions)"
         return fig, (f"class {road}, seed {seed}, V = {V:g} m/s: body RMS {rms:.3f} m/s², "
                      f"midspan peak {s['a_mid_peak']:.3f} m/s², {lost}")
 

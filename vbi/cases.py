@@ -45,6 +45,9 @@ def data_dir() -> Path:
 
 
 def _check_case_name(name: str) -> str:
+    if not isinstance(name, str):
+        raise VbiInputError(f"a case name must be a string (one of {', '.join(CASE_TYPES)}), "
+                            f"not {type(name).__name__}")
     if name not in CASE_TYPES:
         raise VbiInputError(f"unknown case '{name}'; known cases: {', '.join(CASE_TYPES)}")
     return name

@@ -2,21 +2,38 @@
 
 Sub-commands: ``cases`` (list or show the paper's cases), ``simulate`` (one crossing),
 ``sweep`` (a parameter study), ``reproduce`` (execute every notebook, write figures and
-the report). Bad input -- an unknown name, a value out of range, a malformed option --
-prints one line on stderr and exits with code 2, never a traceback.
+the report).
+
+Every failure is one line on stderr, never a traceback: bad input (an unknown name, a value
+out of range, a malformed option, a run over the work caps) exits with code 2, a numerical
+failure with code 1, Ctrl-C with 130 (a sweep keeps the rows it finished), and a closed
+output pipe (``vbi sweep ... | head``) ends quietly with 141. Warnings (e.g. a time step
+too coarse for the beam) are one line each on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import warnings
+from pathlib import Path
 
 from .cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
-from .errors import VbiInputError
-from .options import INITIAL_CONDITIONS, MODELS, SolverOptions, parse_values, road_names
+from .errors import NumericalError, VbiInputError
+from .options import (
+    INITIAL_CONDITIONS,
+    MAX_STEPS,
+    MODELS,
+    SolverOptions,
+    parse_values,
+    road_names,
+    to_integer,
+)
 from .params import to_number
 
-EXIT_OK, EXIT_USAGE = 0, 2
+EXIT_OK, EXIT_NUMERICAL, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 130, 141
 
 
 class _Parser(argparse.ArgumentParser):
@@ -41,7 +58,8 @@ def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--road", default=None, help=f"road class: {', '.join(road_names())} "
                    "(default: the case's Sn0 -- class B for table2, as the paper; none is a "
                    "smooth road; --set Sn0=... gives any S(n0))")
-    p.add_argument("--seed", default="0", help="seed of the road's random phases (default: 0)")
+    p.add_argument("--seed", default="0", help="seed of the road's random phases, an "
+                   "integer >= 0 (default: 0)")
     p.add_argument("--approach", default="0", help="run-in distance on the approach road "
                    "before the beam, m (default: 0, the paper's start)")
     p.add_argument("--unilateral", action="store_true",
@@ -49,8 +67,11 @@ def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", dest="assignments", action="append", nargs="+", default=[],
                    metavar="NAME=VALUE", help="override a case parameter (SPEC section 7 "
                    "names, SI units); may be repeated")
-    p.add_argument("--json", action="store_true", help="print one JSON object of results")
-    p.add_argument("--csv", metavar="FILE", help="write the time histories to FILE")
+    p.add_argument("--max-steps", default=str(MAX_STEPS), metavar="N",
+                   help=f"refuse a run of more than N time steps (default: {MAX_STEPS:,}; "
+                   "the message of a refused run says how many it needs)")
+    p.add_argument("--json", action="store_true", help="print results as strict JSON "
+                   "(a quantity that does not exist is null)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -65,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="simulate one crossing",
                        description="Simulate one crossing of CASE.")
     _case_options(p)
+    p.add_argument("--csv", metavar="FILE", help="write the time histories to FILE (- for "
+                   "standard output); checked before the run, written when it is done")
 
     p = sub.add_parser("sweep", help="run a parameter study",
                        description="Run CASE for every value (or grid point) of the "
@@ -74,8 +97,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="parameter to sweep (repeat for a grid)")
     p.add_argument("--values", action="append", default=[], metavar="A:B:STEP|v1,v2,...",
                    help="its values, one --values per --param")
-    p.add_argument("--seeds", default="1", help="repeat every run over road seeds 0..K-1 "
-                   "(default: 1, the --seed given)")
+    p.add_argument("--seeds", default=None, metavar="K", help="repeat every run over the K "
+                   "road seeds S, S+1, ..., S+K-1, S the --seed (default: the --seed alone)")
+    p.add_argument("--max-runs", default=None, metavar="N", help="refuse a sweep of more "
+                   "than N runs (default: 100,000)")
+    p.add_argument("--csv", metavar="FILE", help="write the rows to FILE as they finish (- "
+                   "for standard output)")
 
     p = sub.add_parser("reproduce", help="execute every notebook; write figures/ and "
                        "REPORT.md", description="Execute every notebook headlessly (copies "
@@ -93,8 +120,50 @@ def _case_and_options(args) -> tuple[object, SolverOptions]:
     case = load_case(args.case, **assignments)
     options = SolverOptions(model=args.model, ics=args.ics, n_modes=args.modes, dt=args.dt,
                             t_end=args.t_end, road=args.road, seed=args.seed,
-                            unilateral=args.unilateral)
+                            unilateral=args.unilateral, max_steps=args.max_steps)
+    if args.road is not None and any(a.partition("=")[0].strip() == "Sn0"
+                                     for group in args.assignments for a in group):
+        raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give "
+                            f"one: --road names a class of Table 1 (or none), --set Sn0 any "
+                            f"S(n0)")
     return case, options
+
+
+def _strict(value):
+    """``value`` with every non-finite float replaced by ``None`` (strict JSON's null)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_strict(v) for v in value]
+    return value
+
+
+def _json(value) -> str:
+    import json
+
+    return json.dumps(_strict(value), allow_nan=False)
+
+
+def _check_output(path: str) -> Path | None:
+    """Check before any work that ``path`` can be written (``-``: standard output, None)."""
+    if path == "-":
+        return None
+    target = Path(path)
+    if target.is_dir():
+        raise VbiInputError(f"--csv {path}: is a folder; give a file name")
+    folder = target.parent
+    if not folder.is_dir():
+        raise VbiInputError(f"--csv {path}: the folder {folder}/ does not exist")
+    import tempfile
+
+    try:  # a real write in the folder: os.access says yes for root even where it fails
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".vbi-check-"):
+            pass
+    except OSError as exc:
+        raise VbiInputError(f"--csv {path}: cannot write there ({exc.strerror})") from None
+    return target
 
 
 def _cmd_cases(args) -> int:
@@ -115,17 +184,24 @@ def _cmd_cases(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    import json
-
     from .solver import simulate
 
+    if args.csv == "-" and args.json:
+        raise VbiInputError("--csv - and --json both want standard output; write the CSV to "
+                            "a file, or leave out --json")
+    target = _check_output(args.csv) if args.csv else None
     case, options = _case_and_options(args)
     result = simulate(case, options, approach=to_number("approach", args.approach))
-    if args.csv:
-        result.to_csv(args.csv)
+    if args.csv == "-":
+        result.to_csv(sys.stdout)
+        return EXIT_OK
+    if target is not None:
+        tmp = target.with_name(f".{target.name}.partial")
+        result.to_csv(tmp)
+        os.replace(tmp, target)
     summary = result.summary()
     if args.json:
-        print(json.dumps(summary))
+        print(_json(summary))
     else:
         width = max(len(k) for k in summary)
         for key, value in summary.items():
@@ -136,34 +212,61 @@ def _cmd_simulate(args) -> int:
 
 def _cmd_sweep(args) -> int:
     import csv
-    import json
 
-    from .sweep import sweep
+    from .sweep import MAX_RUNS, SweepInterrupted, sweep
 
-    case, options = _case_and_options(args)
     if not args.param:
         raise VbiInputError("sweep needs at least one --param NAME with its --values")
     if len(args.param) != len(args.values):
         raise VbiInputError(f"sweep: {len(args.param)} --param but {len(args.values)} "
                             "--values; give one --values per --param")
+    repeated = [n for n in args.param if args.param.count(n) > 1]
+    if repeated:
+        raise VbiInputError(f"sweep: --param {repeated[0]} is given twice; give each "
+                            f"parameter once, with all its values")
+    if args.csv == "-" and args.json:
+        raise VbiInputError("--csv - and --json both want standard output; give one")
+    target = _check_output(args.csv) if args.csv else None
+    case, options = _case_and_options(args)
     params = {name: parse_values(name, text)
               for name, text in zip(args.param, args.values, strict=True)}
     seeds = None
-    if args.seeds != "1":
-        count = to_number("seeds", args.seeds)
-        if count < 1 or count != int(count):
+    if args.seeds is not None:
+        count = to_integer("seeds", args.seeds)
+        if count < 1:
             raise VbiInputError(f"--seeds must be a whole number >= 1, got '{args.seeds}'")
-        seeds = range(int(count))
-    rows = sweep(case, params, options, seeds=seeds, progress=True,
-                 approach=to_number("approach", args.approach))
-    if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            writer.writeheader()
-            writer.writerows(rows)
-    if args.json or not args.csv:
-        for row in rows:
-            print(json.dumps(row))
+        seeds = range(options.seed, options.seed + count)
+    max_runs = MAX_RUNS if args.max_runs is None else to_integer("max_runs", args.max_runs)
+    if max_runs < 1:
+        raise VbiInputError(f"--max-runs must be a whole number >= 1, got '{args.max_runs}'")
+
+    fh = writer = None
+    if target is not None or args.csv == "-":
+        fh = sys.stdout if args.csv == "-" else open(target, "w", newline="")
+
+    def on_row(row):
+        nonlocal writer
+        if fh is not None:
+            if writer is None:
+                writer = csv.DictWriter(fh, fieldnames=list(row))
+                writer.writeheader()
+            writer.writerow(_strict(row))
+            fh.flush()
+        if args.json or fh is None:
+            print(_json(row), flush=True)
+
+    try:
+        sweep(case, params, options, seeds=seeds, progress=sys.stderr.isatty(),
+              approach=to_number("approach", args.approach), max_runs=max_runs,
+              on_row=on_row)
+    except SweepInterrupted as exc:
+        where = f"; the finished rows are in {args.csv}" if target is not None else ""
+        print(f"vbi sweep: interrupted after {len(exc.rows)} of {exc.total} runs{where}",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        if fh is not None and fh is not sys.stdout:
+            fh.close()
     return EXIT_OK
 
 
@@ -173,13 +276,19 @@ def _cmd_reproduce(args) -> int:
     try:
         timeout = int(args.timeout)
     except ValueError:
-        raise VbiInputError(f"--timeout must be a whole number of seconds, got "
-                            f"'{args.timeout}'") from None
+        timeout = 0
+    if timeout < 1:
+        raise VbiInputError(f"--timeout must be a whole number of seconds >= 1, got "
+                            f"'{args.timeout}'")
     return reproduce(args.notebooks, args.build, args.figures, args.report, timeout=timeout)
 
 
 _COMMANDS = {"cases": _cmd_cases, "simulate": _cmd_simulate, "sweep": _cmd_sweep,
              "reproduce": _cmd_reproduce}
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"vbi: warning: {message}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -189,8 +298,34 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_USAGE
+    name = f"vbi {args.command}"
+    shown = warnings.showwarning
+    warnings.showwarning = _one_line_warning
     try:
         return _COMMANDS[args.command](args)
     except VbiInputError as exc:
-        print(f"vbi {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+    except NumericalError as exc:
+        print(f"{name}: numerical failure: {exc}", file=sys.stderr)
+        return EXIT_NUMERICAL
+    except KeyboardInterrupt:
+        print(f"{name}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader went away (e.g. `vbi sweep ... | head`): stop quietly; point stdout
+        # at /dev/null so that the interpreter's final flush does not complain
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_PIPE
+    except MemoryError:
+        print(f"{name}: out of memory; shorten the run or lower --max-steps", file=sys.stderr)
+        return EXIT_NUMERICAL
+    except Exception as exc:  # a bug: still one line, with what to report
+        if os.environ.get("VBI_DEBUG"):
+            raise
+        print(f"{name}: internal error: {type(exc).__name__}: {exc} (please report it; "
+              f"VBI_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_NUMERICAL
+    finally:
+        warnings.showwarning = shown

@@ -1,7 +1,8 @@
-"""Exceptions for bad input.
+"""Exceptions and warnings of the package.
 
-Every error a user can cause by a wrong name or value is a :class:`VbiInputError`; the
-command line turns it into one line on stderr and exit code 2, never a traceback.
+Every error a user can cause by a wrong name, type or value is a :class:`VbiInputError`;
+the command line turns it into one line on stderr and exit code 2, never a traceback. A
+numerical failure is a :class:`NumericalError` (exit code 1).
 """
 
 from __future__ import annotations
@@ -37,10 +38,22 @@ class ParameterError(VbiInputError):
         super().__init__(msg)
 
 
-class ConvergenceError(VbiInputError):
-    """Newton–Raphson did not converge within the iteration cap (a time step of
-    :func:`vbi.newmark.newmark`, or a static solve of :mod:`vbi.static`).
+class WorkLimitError(VbiInputError):
+    """A run or a sweep would exceed the work cap (time steps, runs): refused before any
+    work starts; the message says how much was asked for and how to raise the cap."""
 
-    A numerical failure, not a wrong input; it derives from :class:`VbiInputError` so that
-    the command line reports it in one line, with the message saying what to change.
-    """
+
+class NumericalError(RuntimeError):
+    """A numerical failure (not a wrong input): Newton did not converge, a linear system
+    was singular, the solution left the finite numbers. The message says where it happened
+    and what to change; the command line prints it in one line and exits with code 1."""
+
+
+class ConvergenceError(NumericalError):
+    """Newton–Raphson did not converge within the iteration cap (a time step of
+    :func:`vbi.newmark.newmark`, or a static solve of :mod:`vbi.static`)."""
+
+
+class VbiWarning(UserWarning):
+    """A result that is computed but may be inaccurate (e.g. a time step too coarse for the
+    beam's first mode); the command line prints it as one line on stderr."""

@@ -5,14 +5,16 @@
 cubic force (one solve per step for a linear problem), and, for a unilateral half-car, the
 tyres' active set decided step by step (:func:`_contact_flags`). :func:`_step` is the NumPy
 reference of one step; :mod:`vbi._fast` runs the same algorithm compiled over blocks of
-steps. Limits: fixed time step; the step count is ``round((t_end - t0)/dt)``.
+steps. Limits: fixed time step, the last one shortened to end exactly at ``t_end``.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .errors import ConvergenceError, VbiInputError
+from .errors import ConvergenceError, VbiInputError, WorkLimitError
 from .options import SolverOptions
 from .problems import HalfCarProblem, Problem
 
@@ -20,8 +22,54 @@ GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (SPEC section 5)
 _CHUNK = 256  #: time steps whose matrices are evaluated together
 
 
+def count_steps(t0: float, t_end: float, dt: float, max_steps: int,
+                size: int = 10) -> tuple[int, bool]:
+    """``(full, partial)``: the whole steps of ``dt`` from ``t0`` to ``t_end`` and whether a
+    shortened last step follows. Refuses (before any work) a run of more than ``max_steps``
+    steps, saying how many it would take, how much memory (``size`` unknowns) and how to
+    raise the cap."""
+    span = t_end - t0
+    if not span > 0:  # NaN included; an infinite span is refused by the cap below
+        raise VbiInputError(f"t_end = {t_end:g} s must be later than the start t0 = {t0:g} s "
+                            "(t = 0 is when the front load reaches the beam; an approach "
+                            "run-in starts earlier)")
+    ratio = span / dt
+    if ratio > max_steps:
+        steps = math.ceil(ratio) if ratio < 1e15 else ratio
+        count = f"{steps:,}" if ratio < 1e15 else f"{ratio:.3g}"
+        raise WorkLimitError(
+            f"this run needs {count} time steps (t_end - t0 = {span:g} s at dt = {dt:g} s), "
+            f"about {_memory(steps, size)} of memory; the cap is max_steps = {max_steps:,}: "
+            f"shorten the run (t_end), take a larger dt, or raise the cap (--max-steps N, or "
+            f"SolverOptions(max_steps=N))")
+    full = math.floor(ratio + 1e-9)
+    if full < 1:
+        raise VbiInputError(f"t_end - t0 = {span:g} s is shorter than one time step "
+                            f"dt = {dt:g} s")
+    return full, ratio - full > 1e-9
+
+
+def time_grid(t0: float, t_end: float, dt: float, max_steps: int, size: int = 10) -> np.ndarray:
+    """The integration times from ``t0`` to exactly ``t_end``: steps of ``dt``, the last one
+    shortened when ``t_end - t0`` is not a whole number of steps (:func:`count_steps`)."""
+    full, partial = count_steps(t0, t_end, dt, max_steps, size)
+    t = t0 + dt * np.arange(full + 1)
+    if partial:  # a last, shorter step ends the run at t_end
+        t = np.append(t, t_end)
+    return t
+
+
+def _memory(steps: float, size: int) -> str:
+    """Rough memory of a run's histories (state, rate, acceleration, forces, road)."""
+    mb = (steps + 1) * 8.0 * (3 * size + 16) / 1e6
+    if mb >= 1e6:
+        return f"{mb / 1e6:.3g} TB"
+    return f"{mb / 1000:.1f} GB" if mb >= 1000 else f"{mb:.0f} MB"
+
+
 def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "compiled"):
-    """Integrate ``problem`` from ``t0`` to ``t_end`` with time step ``dt``.
+    """Integrate ``problem`` from ``t0`` to ``t_end`` with time step ``dt`` (the last step
+    shortened to end exactly at ``t_end``; see :func:`time_grid`).
 
     ``engine="compiled"`` runs the step loop in :mod:`vbi._fast` (numba);
     ``engine="numpy"`` runs :func:`_step`, the reference implementation, step by step
@@ -30,25 +78,23 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
     Returns ``(t, X, Xd, Xdd, newton_iterations, scale)`` where ``scale`` (T, 2) holds
     the tyre contact flags of a unilateral half-car (else ``None``).
     """
-    steps = int(round((problem.t_end - problem.t0) / dt))
-    if steps < 1:
-        raise VbiInputError(f"t_end - t0 = {problem.t_end - problem.t0:g} s is shorter than "
-                            f"one time step dt = {dt:g} s")
-    t = problem.t0 + dt * np.arange(steps + 1)
+    t = time_grid(problem.t0, problem.t_end, dt, options.max_steps, problem.size)
+    steps = len(t) - 1
+    h = np.full(steps + 1, dt)  # h[k]: the step that ends at t[k]
+    h[-1] = t[-1] - t[-2]
+    uniform = steps if h[-1] != dt else steps + 1  # steps of exactly dt: 1 .. uniform - 1
     N, n = problem.size, problem.n
     beam = problem.beam
-    if isinstance(problem, HalfCarProblem):
-        problem.dt = dt  # the road is evaluated on this grid
+    half_car = isinstance(problem, HalfCarProblem)
+    if half_car:
+        problem.use_time_grid(t, dt)  # the road is evaluated on these times
     nonlinear = not beam.is_linear
     X = np.zeros((steps + 1, N))
     Xd = np.zeros_like(X)
     Xdd = np.zeros_like(X)
     iters = np.zeros(steps, dtype=int)
-    half_car = isinstance(problem, HalfCarProblem)
     unilateral = problem.unilateral and half_car
     flags = np.ones((steps + 1, 2)) if unilateral else None
-
-    bdt2, gdt = BETA * dt * dt, GAMMA * dt
 
     def mats(index, scale=None):
         """(J_lin, C, K, F, M) for the steps ``index``."""
@@ -58,7 +104,11 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
             M, C, K, F = problem.matrices(tt, scale, road=road)
         else:
             M, C, K, F = problem.matrices(tt)
-        return M + gdt * C + bdt2 * K, C, K, F, M
+        hk = h[index]
+        if np.all(hk == dt):
+            return M + GAMMA * dt * C + BETA * dt * dt * K, C, K, F, M
+        hk = hk[:, None, None]
+        return M + GAMMA * hk * C + BETA * hk * hk * K, C, K, F, M
 
     x0, v0 = problem.initial_state(options.ics)
     if unilateral:  # a tyre already in tension at t0 (e.g. zero ICs on a rough road) is off
@@ -76,11 +126,15 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
         from ._fast import run_block
 
         K3, C3 = np.ascontiguousarray(beam.K3), np.ascontiguousarray(beam.C3)
-        for start in range(1, steps + 1, _CHUNK):
-            index = np.arange(start, min(start + _CHUNK, steps + 1))
+        blocks = [(start, min(start + _CHUNK, uniform), dt)
+                  for start in range(1, uniform, _CHUNK)]
+        if uniform == steps:  # the shortened last step
+            blocks.append((steps, steps + 1, h[-1]))
+        for start, stop, hk in blocks:
+            index = np.arange(start, stop)
             J, C, K, F, _ = (np.ascontiguousarray(a, dtype=float) for a in mats(index))
             k, res = run_block(J, C, K, F, K3, C3, n, nonlinear, X, Xd, Xdd, iters, start,
-                               dt, tol, max_iter)
+                               hk, tol, max_iter)
             if k >= 0:
                 raise _not_converged(k, t[k], res, tol, max_iter)
         return t, X, Xd, Xdd, iters, flags
@@ -98,7 +152,7 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
         tried = []
         while True:
             X[k], Xd[k], Xdd[k], iters[s] = _step(
-                J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], dt, tol, max_iter, k,
+                J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], h[k], tol, max_iter, k,
                 t[k])
             if not unilateral:
                 break
@@ -112,8 +166,8 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
                 flags_k = np.minimum.reduce([*tried, new])
                 J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
                 X[k], Xd[k], Xdd[k], iters[s] = _step(
-                    J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], dt, tol, max_iter,
-                    k, t[k])
+                    J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], h[k], tol,
+                    max_iter, k, t[k])
                 break
             flags_k = new
             J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))

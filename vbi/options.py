@@ -7,7 +7,10 @@ choice exists and the numbers make sense.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
 
 from .cases import roughness_classes
 from .errors import ParameterError, VbiInputError
@@ -17,6 +20,10 @@ from .params import to_number
 MODELS = ("linear", "local", "integrated")
 #: Initial conditions of SPEC section 5.
 INITIAL_CONDITIONS = ("zero", "static")
+#: Default cap on the time steps of one run (``max_steps``): 1000 s of a crossing at the
+#: default 1 ms step, about 0.2 GB of histories for the half-car with 3 modes and 5 s of
+#: compiled integration. The paper's longest run (Fig. 12 at 5 m/s) takes 5 279 steps.
+MAX_STEPS = 1_000_000
 #: Largest number of Galerkin modes accepted. Sine modes to 50 resolve wavelengths of
 #: L/25 -- far below anything a vehicle on a beam excites -- and keep the cubic tensor
 #: (n^4 entries) under 50 MB.
@@ -64,6 +71,9 @@ class SolverOptions:
         Newton-Raphson tolerance on the relative residual, > 0 and < 1.
     newton_max_iter : int
         Newton-Raphson iteration cap per step, >= 1.
+    max_steps : int
+        The most time steps one run may take (default :data:`MAX_STEPS`); a longer run is
+        refused before it starts, with the steps and memory it would need.
     """
 
     model: str | None = None
@@ -76,6 +86,7 @@ class SolverOptions:
     unilateral: bool = False
     newton_tol: float = 1e-10
     newton_max_iter: int = 30
+    max_steps: int = MAX_STEPS
 
     def __post_init__(self) -> None:
         if self.model is not None:
@@ -83,11 +94,11 @@ class SolverOptions:
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
-        n = _integer("n_modes", self.n_modes)
+        n = to_integer("n_modes", self.n_modes)
         if not 1 <= n <= MAX_MODES:
             raise ParameterError("n_modes", self.n_modes, f"an integer from 1 to {MAX_MODES}")
         object.__setattr__(self, "n_modes", n)
-        seed = _integer("seed", self.seed)
+        seed = to_integer("seed", self.seed)
         if seed < 0:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         object.__setattr__(self, "seed", seed)
@@ -104,25 +115,65 @@ class SolverOptions:
         if not 0 < tol < 1:
             raise ParameterError("newton_tol", self.newton_tol, "a number in (0, 1)")
         object.__setattr__(self, "newton_tol", tol)
-        it = _integer("newton_max_iter", self.newton_max_iter)
+        it = to_integer("newton_max_iter", self.newton_max_iter)
         if it < 1:
             raise ParameterError("newton_max_iter", self.newton_max_iter, "an integer >= 1")
         object.__setattr__(self, "newton_max_iter", it)
         if not isinstance(self.unilateral, bool):
             raise ParameterError("unilateral", self.unilateral, "True or False")
+        steps = to_integer("max_steps", self.max_steps)
+        if steps < 1:
+            raise ParameterError("max_steps", self.max_steps, "an integer >= 1")
+        object.__setattr__(self, "max_steps", steps)
 
     def replace(self, **changes) -> SolverOptions:
+        """A validated copy with some options changed; an unknown name is an input error."""
+        unknown = [k for k in changes if k not in OPTION_FIELDS]
+        if unknown:
+            raise VbiInputError(f"unknown solver option '{unknown[0]}'; the options are: "
+                                f"{', '.join(OPTION_FIELDS)}")
         return replace(self, **changes)
 
+    @classmethod
+    def coerce(cls, options: object) -> SolverOptions:
+        """``options`` as a :class:`SolverOptions`: itself, ``None`` (the defaults) or a
+        mapping of option names to values."""
+        if options is None:
+            return cls()
+        if isinstance(options, cls):
+            return options
+        if isinstance(options, Mapping):
+            return cls().replace(**options)
+        raise VbiInputError(f"options must be a SolverOptions, a dict of option names or "
+                            f"None, not {type(options).__name__}")
 
-def _integer(name: str, raw: object) -> int:
+
+OPTION_FIELDS = tuple(f.name for f in fields(SolverOptions))
+
+#: exact integers in floating point go up to 2**53
+_EXACT = 2**53
+
+
+def to_integer(name: str, raw: object) -> int:
+    """An exact integer: a Python or NumPy integer, a string of digits, or a float with an
+    integral value below 2**53 (larger floats are not exact integers)."""
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "an integer")
-    if isinstance(raw, int):
-        return raw
+    if isinstance(raw, int | np.integer):
+        return int(raw)
+    if isinstance(raw, str):
+        text = raw.strip()
+        try:
+            return int(text)
+        except ValueError:
+            pass
+        value = to_number(name, raw)
+        if value != math.floor(value) or abs(value) >= _EXACT:
+            raise ParameterError(name, raw, "an integer, written as one (e.g. 7)")
+        return int(value)
     value = to_number(name, raw)
-    if value != math.floor(value):
-        raise ParameterError(name, raw, "an integer")
+    if value != math.floor(value) or abs(value) >= _EXACT:
+        raise ParameterError(name, raw, "an exact integer")
     return int(value)
 
 

@@ -36,16 +36,25 @@ _RULES: dict[str, tuple[Any, str]] = {
 
 _RULE_REASONS = {
     "P_ratio": "the axial compression P = P_ratio * P_cr must stay below the Euler "
-    "buckling load P_cr = pi^2 EI / L^2: at P_ratio >= 1 the beam has buckled; "
-    "negative values mean tension",
+    "buckling load P_cr = pi^2 EI / L^2: at P_ratio >= 1 the beam has buckled, and the "
+    "linear static deflection grows like 1/(1 - P_ratio), 100 times that of the unstressed "
+    "beam at 0.99; negative values mean tension, down to -100",
     "zeta": "a modal damping ratio of 1 or more is critically damped or overdamped",
     "mass_ratio": "m / (rhoA L); a massless load is the moving-force case",
 }
 
 
-def param(unit: str, rule: str, doc: str, *, optional: bool = False) -> Any:
-    """A dataclass field for a physical parameter (SI ``unit``, validation ``rule``)."""
-    meta = {"unit": unit, "rule": rule, "doc": doc, "optional": optional}
+#: Why a value outside a parameter's supported range is refused.
+RANGE_REASON = ("the supported range of the workbook's model (a slender road bridge and a "
+                "road vehicle); outside it the model is not meaningful or the arithmetic "
+                "overflows")
+
+
+def param(unit: str, rule: str, doc: str, *, limits: tuple[float, float],
+          optional: bool = False) -> Any:
+    """A dataclass field for a physical parameter (SI ``unit``, validation ``rule``, and the
+    supported range ``limits = (lo, hi)``, inclusive, in which the model is meaningful)."""
+    meta = {"unit": unit, "rule": rule, "doc": doc, "optional": optional, "limits": limits}
     if optional:
         return field(default=None, metadata=meta)
     return field(metadata=meta)
@@ -82,6 +91,15 @@ def check_rule(name: str, value: float, rule: str) -> None:
         raise ParameterError(name, value, words, _RULE_REASONS.get(name, ""))
 
 
+def check_limits(name: str, value: float, limits: tuple[float, float], unit: str) -> None:
+    """Raise :class:`ParameterError` unless ``lo <= value <= hi``."""
+    lo, hi = limits
+    if not lo <= value <= hi:
+        unit = "" if unit == "1" else f" {unit}"
+        raise ParameterError(name, value, f"from {lo:g} to {hi:g}{unit}",
+                             _RULE_REASONS.get(name, RANGE_REASON))
+
+
 class Parameters:
     """Base of the validated parameter groups.
 
@@ -107,6 +125,7 @@ class Parameters:
                 continue
             value = to_number(f.name, raw)
             check_rule(f.name, value, f.metadata["rule"])
+            check_limits(f.name, value, f.metadata["limits"], f.metadata["unit"])
             object.__setattr__(self, f.name, value)
         self.check_relations()
 
@@ -207,13 +226,14 @@ def unknown_name_error(name: str, allowed, what: str) -> VbiInputError:
 class Beam(Parameters):
     """Simply supported Euler-Bernoulli beam of SPEC section 2 (Table 2 names)."""
 
-    L: float = param("m", "positive", "span")
-    E: float = param("Pa", "positive", "Young's modulus")
-    A: float = param("m^2", "positive", "cross-section area")
-    I: float = param("m^4", "positive", "second moment of area")  # noqa: E741
-    rhoA: float = param("kg/m", "positive", "mass per unit length")
-    eta: float = param("s", "nonnegative", "Kelvin-Voigt internal damping constant")
-    P_ratio: float = param("1", "below_one", "axial compression P / P_cr")
+    L: float = param("m", "positive", "span", limits=(1.0, 1000.0))
+    E: float = param("Pa", "positive", "Young's modulus", limits=(1e6, 1e13))
+    A: float = param("m^2", "positive", "cross-section area", limits=(1e-4, 1e3))
+    I: float = param("m^4", "positive", "second moment of area", limits=(1e-8, 1e4))  # noqa: E741
+    rhoA: float = param("kg/m", "positive", "mass per unit length", limits=(1.0, 1e6))
+    eta: float = param("s", "nonnegative", "Kelvin-Voigt internal damping constant",
+                       limits=(0.0, 1.0))
+    P_ratio: float = param("1", "below_one", "axial compression P / P_cr", limits=(-100.0, 0.99))
 
     @property
     def EI(self) -> float:
@@ -250,20 +270,22 @@ class Beam(Parameters):
 class HalfCar(Parameters):
     """4-DOF half-car of SPEC section 3 (paper Fig. 1, Table 2)."""
 
-    m1: float = param("kg", "positive", "body mass")
-    I1: float = param("kg m^2", "positive", "body pitch inertia")
-    e1: float = param("m", "positive", "rear axle distance behind the centre of mass")
-    e2: float = param("m", "positive", "front axle distance ahead of the centre of mass")
-    m2: float = param("kg", "positive", "rear axle mass")
-    m3: float = param("kg", "positive", "front axle mass")
-    k1: float = param("N/m", "positive", "rear suspension stiffness")
-    k2: float = param("N/m", "positive", "rear tyre stiffness")
-    k3: float = param("N/m", "positive", "front suspension stiffness")
-    k4: float = param("N/m", "positive", "front tyre stiffness")
-    c1: float = param("N s/m", "nonnegative", "rear suspension damping")
-    c2: float = param("N s/m", "nonnegative", "rear tyre damping")
-    c3: float = param("N s/m", "nonnegative", "front suspension damping")
-    c4: float = param("N s/m", "nonnegative", "front tyre damping")
+    m1: float = param("kg", "positive", "body mass", limits=(1.0, 1e6))
+    I1: float = param("kg m^2", "positive", "body pitch inertia", limits=(1.0, 1e8))
+    e1: float = param("m", "positive", "rear axle distance behind the centre of mass",
+                      limits=(0.05, 50.0))
+    e2: float = param("m", "positive", "front axle distance ahead of the centre of mass",
+                      limits=(0.05, 50.0))
+    m2: float = param("kg", "positive", "rear axle mass", limits=(1.0, 1e6))
+    m3: float = param("kg", "positive", "front axle mass", limits=(1.0, 1e6))
+    k1: float = param("N/m", "positive", "rear suspension stiffness", limits=(1e2, 1e10))
+    k2: float = param("N/m", "positive", "rear tyre stiffness", limits=(1e2, 1e10))
+    k3: float = param("N/m", "positive", "front suspension stiffness", limits=(1e2, 1e10))
+    k4: float = param("N/m", "positive", "front tyre stiffness", limits=(1e2, 1e10))
+    c1: float = param("N s/m", "nonnegative", "rear suspension damping", limits=(0.0, 1e8))
+    c2: float = param("N s/m", "nonnegative", "rear tyre damping", limits=(0.0, 1e8))
+    c3: float = param("N s/m", "nonnegative", "front suspension damping", limits=(0.0, 1e8))
+    c4: float = param("N s/m", "nonnegative", "front tyre damping", limits=(0.0, 1e8))
 
     @property
     def wheelbase(self) -> float:
@@ -296,8 +318,9 @@ class Table2Case(Parameters):
 
     beam: Beam
     vehicle: HalfCar
-    V: float = param("m/s", "positive", "vehicle speed")
-    Sn0: float = param("m^3", "nonnegative", "road roughness PSD S(n0) at n0 = 0.1 cycle/m")
+    V: float = param("m/s", "positive", "vehicle speed", limits=(0.01, 340.0))
+    Sn0: float = param("m^3", "nonnegative", "road roughness PSD S(n0) at n0 = 0.1 cycle/m",
+                       limits=(0.0, 1.0))
 
     def check_relations(self) -> None:
         ell, L = self.vehicle.wheelbase, self.beam.L
@@ -318,8 +341,8 @@ class MovingForceCase(Parameters):
     case_name: ClassVar[str] = "moving-force"
 
     beam: Beam
-    F: float = param("N", "positive", "downward force")
-    V: float = param("m/s", "positive", "speed")
+    F: float = param("N", "positive", "downward force", limits=(1.0, 1e8))
+    V: float = param("m/s", "positive", "speed", limits=(0.01, 340.0))
 
 
 @dataclass(frozen=True)
@@ -328,11 +351,12 @@ class MovingMassCase(Parameters):
 
     case_name: ClassVar[str] = "moving-mass"
 
-    L: float = param("m", "positive", "span")
-    EI_per_rhoA: float = param("m^4/s^2", "positive", "EI / rhoA")
-    Cd: float = param("1/s", "nonnegative", "external viscous damping C_d = D / rhoA")
-    mass_ratio: float = param("1", "positive", "m / (rhoA L)")
-    V: float = param("m/s", "positive", "speed")
+    L: float = param("m", "positive", "span", limits=(1.0, 1000.0))
+    EI_per_rhoA: float = param("m^4/s^2", "positive", "EI / rhoA", limits=(1e-2, 1e8))
+    Cd: float = param("1/s", "nonnegative", "external viscous damping C_d = D / rhoA",
+                      limits=(0.0, 1e3))
+    mass_ratio: float = param("1", "positive", "m / (rhoA L)", limits=(1e-6, 100.0))
+    V: float = param("m/s", "positive", "speed", limits=(0.01, 340.0))
 
     @property
     def omega1(self) -> float:
@@ -354,22 +378,30 @@ class MovingOscillatorCase(Parameters):
 
     case_name: ClassVar[str] = "moving-oscillator"
 
-    mu: float = param("1", "positive", "(m1 + m2) / (rhoA L)")
-    alpha: float = param("1", "positive", "speed parameter pi V / (omega1 L)")
-    unsprung_ratio: float = param("1", "nonnegative", "m1 / m2 (0: classical sprung mass)")
-    kappa: float = param("1", "positive", "frequency ratio omega_v / omega1")
-    zeta_v: float = param("1", "nonnegative", "oscillator damping ratio c / (2 m2 omega_v)")
-    zeta: float = param("1", "unit_interval", "beam modal damping ratio (every mode)")
-    L: float = param("m", "positive", "span of the reference beam")
-    EI: float = param("N m^2", "positive", "bending stiffness of the reference beam")
-    rhoA: float = param("kg/m", "positive", "mass per length of the reference beam")
-    m1: float | None = param("kg", "nonnegative", "unsprung mass (overrides mu)", optional=True)
-    m2: float | None = param("kg", "positive", "sprung mass (overrides mu)", optional=True)
+    mu: float = param("1", "positive", "(m1 + m2) / (rhoA L)", limits=(1e-6, 100.0))
+    alpha: float = param("1", "positive", "speed parameter pi V / (omega1 L)", limits=(1e-4, 10.0))
+    unsprung_ratio: float = param("1", "nonnegative", "m1 / m2 (0: classical sprung mass)",
+                                  limits=(0.0, 100.0))
+    kappa: float = param("1", "positive", "frequency ratio omega_v / omega1", limits=(1e-3, 1e3))
+    zeta_v: float = param("1", "nonnegative", "oscillator damping ratio c / (2 m2 omega_v)",
+                          limits=(0.0, 10.0))
+    zeta: float = param("1", "unit_interval", "beam modal damping ratio (every mode)",
+                        limits=(0.0, 1.0))
+    L: float = param("m", "positive", "span of the reference beam", limits=(1.0, 1000.0))
+    EI: float = param("N m^2", "positive", "bending stiffness of the reference beam",
+                      limits=(1e2, 1e14))
+    rhoA: float = param("kg/m", "positive", "mass per length of the reference beam",
+                        limits=(1.0, 1e6))
+    m1: float | None = param("kg", "nonnegative", "unsprung mass (overrides mu)", limits=(0.0, 1e7),
+                             optional=True)
+    m2: float | None = param("kg", "positive", "sprung mass (overrides mu)", limits=(1e-3, 1e7),
+                             optional=True)
     k: float | None = param("N/m", "positive", "suspension stiffness (overrides kappa)",
-                            optional=True)
+                            limits=(1e-3, 1e12), optional=True)
     c: float | None = param("N s/m", "nonnegative", "suspension damping (overrides zeta_v)",
-                            optional=True)
-    V: float | None = param("m/s", "positive", "speed (overrides alpha)", optional=True)
+                            limits=(0.0, 1e10), optional=True)
+    V: float | None = param("m/s", "positive", "speed (overrides alpha)",
+                            limits=(0.01, 340.0), optional=True)
 
     @property
     def omega1(self) -> float:

@@ -224,12 +224,27 @@ class HalfCarProblem(Problem):
         x = self.contact_positions(t)
         return self.road.height_and_slope(x)
 
+    def use_time_grid(self, t: np.ndarray, dt: float) -> None:
+        """Tell the problem the integration times (steps of ``dt`` from ``t0``, the last one
+        possibly shorter), on which :meth:`road_at_steps` evaluates the road."""
+        self.dt = dt
+        self._grid_end = (len(t) - 1, float(t[-1]))
+
     def _grid_road(self, steps: int):
-        key = (self.V, self.t0, self.dt, steps, id(self.road))
+        grid_steps, t_last = getattr(self, "_grid_end", (None, None))
+        if grid_steps != steps:  # not the grid of the last integration: a uniform one
+            t_last = self.t0 + steps * self.dt
+        key = (self.V, self.t0, self.dt, steps, t_last, id(self.road))
         if key not in self._road_cache:
             x0 = self.V * self.t0 + np.array([-self.wheelbase, 0.0])  # rear, front
-            r, s = self.road.on_grid(x0, self.V * self.dt, steps + 1)
-            self._road_cache[key] = (r.T, s.T)
+            # points on the uniform grid; a shortened last step ends off it
+            uniform = steps + 1 if t_last == self.t0 + steps * self.dt else steps
+            r, s = self.road.on_grid(x0, self.V * self.dt, uniform)
+            r, s = r.T, s.T
+            if uniform == steps:
+                rt, st = self.road.height_and_slope(self.contact_positions([t_last]))
+                r, s = np.vstack([r, rt]), np.vstack([s, st])
+            self._road_cache[key] = (r, s)
         return self._road_cache[key]
 
     def road_at_steps(self, index: np.ndarray, steps: int):

@@ -23,8 +23,18 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
 
+    from .errors import VbiInputError
+
     notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
+    if not notebooks.is_dir():
+        raise VbiInputError(f"--notebooks {notebooks}: no such folder; REPORT.md is left "
+                            f"as it is")
     paths = sorted(notebooks.glob("*.ipynb"))
+    if not paths:
+        raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it; "
+                            f"REPORT.md is left as it is")
+    if Path(report).is_dir() or not Path(report).resolve().parent.is_dir():
+        raise VbiInputError(f"--report {report}: not a file in an existing folder")
     figures.mkdir(parents=True, exist_ok=True)
     (build / "notebooks").mkdir(parents=True, exist_ok=True)
     os.environ["VBI_FIGURES_DIR"] = str(figures.resolve())
@@ -37,8 +47,6 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     from tqdm.auto import tqdm
 
     rows: list[tuple[str, str, float]] = []
-    if not paths:
-        print(f"vbi reproduce: no notebooks in {notebooks}/ yet; nothing to execute.")
     for path in tqdm(paths, desc="notebooks", unit="nb"):
         copy = build / "notebooks" / path.name
         shutil.copyfile(path, copy)
@@ -95,4 +103,6 @@ def _write_report(path: Path, rows, pngs, figures: Path, findings=()) -> None:
         lines.append("No notebooks to execute yet.")
     lines += ["", f"Figures ({len(pngs)}):", ""]
     lines += [f"- `{figures}/{name}`" for name in pngs] or ["- none yet"]
-    path.write_text("\n".join(lines) + "\n")
+    tmp = path.with_name(f".{path.name}.partial")  # written whole, then moved into place
+    tmp.write_text("\n".join(lines) + "\n")
+    os.replace(tmp, path)

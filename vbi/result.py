@@ -14,11 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import VbiInputError
+from .errors import ParameterError, VbiInputError
 from .galerkin import GalerkinSystem
 from .options import SolverOptions
 from .params import MovingMassCase, MovingOscillatorCase, Parameters
 from .problems import Problem
+from .road import road_label
 
 
 @dataclass(eq=False)
@@ -51,6 +52,7 @@ class Result:
     wall_s: float
     static: dict | None = None
     contact_active: np.ndarray | None = None  #: (T, 2) tyre in contact (unilateral only)
+    explicit_road: bool = False  #: the road was given as a RoadProfile, not by name
 
     @property
     def beam(self) -> GalerkinSystem:
@@ -69,7 +71,8 @@ class Result:
         return float(self.t[1] - self.t[0])
 
     def w(self, x) -> np.ndarray:
-        """Deflection ``w(x, t)`` (m, positive up), shape (T,) + shape(x)."""
+        """Deflection ``w(x, t)`` (m, positive up) at ``0 <= x <= L``, shape (T,) +
+        shape(x)."""
         return self._field(self.X, x)
 
     def w_t(self, x) -> np.ndarray:
@@ -81,7 +84,17 @@ class Result:
         return self._field(self.Xdd, x)
 
     def _field(self, A, x):
-        x = np.asarray(x, dtype=float)
+        L = self.beam.beam.L
+        try:
+            x = np.asarray(x, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError("x", x, f"a position on the beam, in m, from 0 to {L:g}") \
+                from None
+        if not (np.all(np.isfinite(x)) and np.all((x >= 0) & (x <= L))):
+            raise ParameterError("x", x if x.ndim == 0 else f"array {x.min()}..{x.max()}",
+                                 f"a position on the beam, in m, from 0 to {L:g}",
+                                 "the modal sum describes the beam only; off it there is "
+                                 "no deflection to report")
         return np.einsum("ti,...i->t...", A[:, :self.n], self.beam.phi(x))
 
     @property
@@ -117,8 +130,8 @@ class Result:
     def impact_factor(self) -> float | None:
         """``IP = (R_d − R_s)/R_s`` (eq. 45), from the midspan deflection; ``None`` when
         the run ends before the load has left the beam (the maximum may still be ahead)."""
-        if not self.static or not self.crossing_complete:
-            return None
+        if not self.static or not self.crossing_complete or not self.static["peak"] > 0:
+            return None  # no static response sampled (e.g. a step longer than the crossing)
         Rd = float(np.max(np.abs(self.midspan)))
         return (Rd - self.static["peak"]) / self.static["peak"]
 
@@ -159,20 +172,24 @@ class Result:
             out["impact_factor"] = self.impact_factor
         if isinstance(self.case, MovingOscillatorCase):
             dd_c = -wc / self.case.D_st
-            out["dd_contact_peak"] = float(np.max(np.where(on, dd_c, -np.inf)))
-            out["dd_mid_peak"] = float(np.max(self.dd(self.beam.beam.L / 2)))
+            out["dd_contact_peak"] = float(np.max(dd_c[on])) if on.any() else None
+            out["dd_mid_peak"] = float(np.max(self.dd(self.beam.beam.L / 2))) + 0.0
         forces = self.contact_force
         out["contact_force_min"] = (None if isinstance(self.case, MovingMassCase)
                                     else float(forces.min()) + 0.0)
-        if self.contact_active is not None:  # unilateral: a wheel in the air
-            lost = np.nonzero((self.contact_active == 0).any(axis=1))[0]
-        else:  # bilateral: a tyre that would have to pull
-            lost = np.nonzero((forces < 0).any(axis=1))[0]
-        out["contact_lost"] = bool(lost.size)
-        out["t_contact_lost"] = float(self.t[lost[0]]) if lost.size else None
+        off = self.contact_off()
+        out["tension_at_start"] = bool(off[0].any())
+        t_lost = self.first_contact_loss()
+        out["contact_lost"] = t_lost is not None
+        out["t_contact_lost"] = t_lost
+        road, Sn0, seed = self.road
         out.update({
+            "road": road,
+            "Sn0": Sn0,
+            "seed": seed,
             "n_modes": self.n,
             "dt": self.dt,
+            "t_end": float(self.t[-1]),
             "steps": int(len(self.t) - 1),
             "newton_iter_max": int(self.newton_iterations.max(initial=0)),
             "newton_iter_mean": float(self.newton_iterations.mean()) if
@@ -181,8 +198,38 @@ class Result:
         })
         return out
 
+    def contact_off(self) -> np.ndarray:
+        """(T, n_contacts) bool: a unilateral tyre in the air, or a bilateral one that
+        pulls (negative force)."""
+        if self.contact_active is not None:
+            return self.contact_active == 0
+        return self.contact_force < 0
+
+    def first_contact_loss(self) -> float | None:
+        """When a contact first goes from pushing to off during the run, s (``None``: it
+        never does). A tyre that is already off at the first instant -- an unstretched
+        tyre put on a rough road by zero initial conditions -- is not a loss of contact
+        until it has touched the road and left it again (``summary()["tension_at_start"]``
+        reports that artefact separately)."""
+        off = self.contact_off()
+        times = []
+        for a in range(off.shape[1]):
+            touched = np.cumsum(~off[:, a]) > 0  # has pushed at some instant so far
+            lost = np.nonzero(off[1:, a] & touched[:-1])[0]
+            if lost.size:
+                times.append(float(self.t[lost[0] + 1]))
+        return min(times) if times else None
+
+    @property
+    def road(self) -> tuple[str, float, int]:
+        """``(road, Sn0, seed)``: the road's class letter, ``"none"`` or ``"custom"``; its
+        S(n0) in m^3 (0 for a smooth road); the seed of its phases."""
+        profile = getattr(self.problem, "road", None)
+        return road_label(profile, self.options.seed, self.explicit_road)
+
     def to_csv(self, path) -> None:
-        """Write the time histories (midspan w, w_t, w_tt; vehicle DOFs; contact forces)."""
+        """Write the time histories (midspan w, w_t, w_tt; vehicle DOFs; contact forces) to
+        the file ``path`` or an open text stream."""
         L = self.beam.beam.L
         cols = {"t_s": self.t, "w_mid_m": self.midspan, "w_t_mid_m_s": self.w_t(L / 2),
                 "w_tt_mid_m_s2": self.w_tt(L / 2)}
@@ -198,7 +245,13 @@ class Result:
         header = (f"# vbi {self.case.case_name}, model {self.options.model}, ics "
                   f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")
         data = np.column_stack(list(cols.values()))
+        if hasattr(path, "write"):  # an open text stream, e.g. sys.stdout
+            self._write_csv(path, header, cols, data)
+            return
         with open(path, "w") as fh:
-            fh.write(header)
-            np.savetxt(fh, data, delimiter=",", header=",".join(cols), comments="",
-                       fmt="%.10g")
+            self._write_csv(fh, header, cols, data)
+
+    @staticmethod
+    def _write_csv(fh, header, cols, data) -> None:
+        fh.write(header)
+        np.savetxt(fh, data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g")

@@ -18,13 +18,15 @@ import numpy as np
 
 from .cases import roughness_classes
 from .errors import ParameterError
-from .params import check_rule, to_number
+from .params import check_limits, check_rule, to_number
 
 N0 = 0.1  #: reference spatial frequency, cycle/m
 N_MIN, N_MAX = 0.01, 10.0  #: band of the sum, cycle/m
 #: Default number of harmonics: the profile repeats every N / (n_max - n_min) = 3.3 km,
 #: far longer than any wheel path here (at most a few hundred metres).
 N_HARMONICS = 32_768
+#: supported S(n0), m^3 (as the case parameter ``Sn0``; Table 1's roughest class has 0.004)
+SN0_LIMITS = (0.0, 1.0)
 
 
 def psd(n, Sn0: float):
@@ -56,6 +58,7 @@ class RoadProfile:
     def __post_init__(self):
         Sn0 = to_number("Sn0", self.Sn0)
         check_rule("Sn0", Sn0, "nonnegative")
+        check_limits("Sn0", Sn0, SN0_LIMITS, "m^3")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer) \
                 or self.seed < 0:
             raise ParameterError("seed", self.seed, "an integer >= 0")
@@ -128,3 +131,16 @@ class RoadProfile:
         """``r(x)`` in m."""
         return self.height_and_slope(x)[0]
 
+
+
+def road_label(road: RoadProfile | None, seed: int, explicit: bool = False) -> tuple[str, float,
+                                                                                    int]:
+    """``(road, Sn0, seed)`` of a run, for its summary: the class letter of Table 1 when
+    ``Sn0`` is a class's value, ``"none"`` for a smooth road, ``"custom"`` for any other
+    S(n0) or a road given explicitly (``explicit``)."""
+    if road is None or road.Sn0 == 0.0:
+        return "none", 0.0, seed
+    if explicit:
+        return "custom", road.Sn0, road.seed
+    letter = next((k for k, v in roughness_classes().items() if v == road.Sn0), "custom")
+    return letter, road.Sn0, road.seed

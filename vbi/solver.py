@@ -13,12 +13,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import time as _time
+import warnings
 
 import numpy as np
 
-from .errors import ConvergenceError, VbiInputError
+from .errors import ConvergenceError, NumericalError, ParameterError, VbiInputError, VbiWarning
 from .galerkin import BeamConstants, GalerkinSystem, galerkin_system
-from .newmark import BETA, GAMMA, newmark
+from .newmark import BETA, GAMMA, count_steps, newmark
 from .options import SolverOptions
 from .params import (
     MovingForceCase,
@@ -26,6 +27,7 @@ from .params import (
     MovingOscillatorCase,
     Parameters,
     Table2Case,
+    to_number,
 )
 from .problems import (
     HalfCarProblem,
@@ -124,6 +126,22 @@ def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
     return dataclasses.replace(beam, K3=K3)
 
 
+def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
+         t_end: float | None = None) -> tuple[float, float, float]:
+    """``(t0, t_end, dt)`` of a run, checked before any work: the approach, the end time,
+    and the number of steps against ``options.max_steps``."""
+    if not (math.isfinite(approach) and approach >= 0):
+        raise ParameterError("approach", approach, "a finite distance >= 0 m")
+    L, V = _span_speed(case)
+    t0 = -approach / V
+    t_end = options.t_end if t_end is None else t_end
+    t_end = default_t_end(case) if t_end is None else t_end
+    dt = options.dt or default_dt(case)
+    size = options.n_modes + {Table2Case: 4, MovingOscillatorCase: 1}.get(type(case), 0)
+    count_steps(t0, t_end, dt, options.max_steps, size)
+    return t0, t_end, dt
+
+
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
                   convective: bool = True, inertia: bool = True, t_end: float | None = None,
                   road: RoadProfile | None = None,
@@ -134,18 +152,10 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     approach road), i.e. the integration starts at ``t0 = −approach/V``.
     ``reverse_cubic_sign``: see :func:`reversed_cubic_sign` (a labelled reproduction aid).
     """
-    if approach < 0 or not math.isfinite(approach):
-        raise VbiInputError(f"approach = {approach!r} m is not allowed: it must be >= 0")
     options = resolve_options(case, options)
     n, model = options.n_modes, options.model
     L, V = _span_speed(case)
-    t0 = -approach / V
-    t_end = options.t_end if t_end is None else t_end
-    t_end = default_t_end(case) if t_end is None else t_end
-    if t_end <= t0:
-        raise VbiInputError(f"t_end = {t_end:g} s must be later than the start t0 = {t0:g} s "
-                            "(t = 0 is when the front load reaches the beam; an approach "
-                            "run-in starts earlier)")
+    t0, t_end, _ = plan(case, options, approach=approach, t_end=t_end)
     if options.road not in (None, "none") and not isinstance(case, Table2Case):
         raise VbiInputError(f"--road applies to the table2 case only, not '{case.case_name}'")
     if options.unilateral and not isinstance(case, Table2Case):
@@ -182,13 +192,32 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
 
 
 def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
-    """The road of a table2 run: the case's ``Sn0`` unless ``options.road`` names a class
-    or ``"none"`` (smooth); ``None`` for a smooth road."""
+    """The road of a table2 run; ``None`` for a smooth road.
+
+    One rule: the road is the case's ``Sn0`` (Table 2: class B, as the paper) unless
+    ``options.road`` names a class of Table 1 or ``"none"`` (smooth). A class and an
+    ``Sn0`` changed from the case's own value are two answers to one question: an error.
+    """
+    check_road(case, options)
     if options.road == "none":
         return None
     if options.road is None:
         return RoadProfile(case.Sn0, options.seed) if case.Sn0 > 0 else None
     return RoadProfile.from_class(options.road, options.seed)
+
+
+def check_road(case: Parameters, options: SolverOptions) -> None:
+    """Refuse a road class given together with a changed ``Sn0`` (see :func:`road_for`)."""
+    if options.road is None or not isinstance(case, Table2Case):
+        return
+    from .cases import load_case
+
+    default = load_case(case.case_name).Sn0
+    if case.Sn0 != default:
+        raise VbiInputError(
+            f"both a road class (road = '{options.road}') and Sn0 = {case.Sn0:g} m^3 were "
+            f"given; give one: a class of Table 1 or 'none' (--road), or any S(n0) "
+            f"(--set Sn0=...), which then defines the road")
 
 
 def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
@@ -223,36 +252,102 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     -------
     Result
     """
-    from .cases import load_case
-
-    if isinstance(case, str):
-        case = load_case(case)
-    options = options or SolverOptions()
+    case = as_case(case)
+    options = SolverOptions.coerce(options)
     if option_overrides:
         options = options.replace(**option_overrides)
+    for name, flag in (("convective", convective), ("inertia", inertia), ("static", static),
+                       ("reverse_cubic_sign", reverse_cubic_sign)):
+        if not isinstance(flag, bool):
+            raise ParameterError(name, flag, "True or False")
+    if road_profile is not None and not isinstance(road_profile, RoadProfile):
+        raise VbiInputError(f"road_profile must be a vbi.road.RoadProfile or None, not "
+                            f"{type(road_profile).__name__}")
+    approach = to_number("approach", approach)
     options = resolve_options(case, options)
     start = _time.perf_counter()
     problem = build_problem(case, options, approach=approach, convective=convective,
                             inertia=inertia, road=road_profile,
                             reverse_cubic_sign=reverse_cubic_sign)
-    return run(problem, case, options, static=static, start=start)
+    return run(problem, case, options, static=static, start=start,
+               explicit_road=road_profile is not None)
+
+
+def as_case(case: object) -> Parameters:
+    """A case object from a case name or a case object; anything else is an input error."""
+    from .cases import load_case
+
+    if isinstance(case, str):
+        return load_case(case)
+    if isinstance(case, Parameters) and case.case_name:
+        return case
+    raise VbiInputError(f"case must be a case name (table2, moving-force, moving-mass, "
+                        f"moving-oscillator) or a case from vbi.load_case, not "
+                        f"{type(case).__name__}")
 
 
 def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: bool = True,
-        start: float | None = None) -> Result:
+        start: float | None = None, explicit_road: bool = False) -> Result:
     """Integrate a ready :class:`Problem` (e.g. a limit case built by hand on the beam of
     ``case``) and collect the :class:`Result`."""
     start = _time.perf_counter() if start is None else start
     dt = options.dt or default_dt(case)
-    t, X, Xd, Xdd, iters, flags = newmark(problem, dt, options)
-    if isinstance(problem, HalfCarProblem):
-        road_vals = problem.road_at_steps(np.arange(len(t)), len(t) - 1)
-        forces = problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road_vals)
-    else:
-        forces = problem.contact_forces(t, X, Xd, Xdd)
+    _warn_if_coarse(problem, dt)
+    try:
+        with np.errstate(all="ignore"):  # non-finite values are caught below, not warned
+            t, X, Xd, Xdd, iters, flags = newmark(problem, dt, options)
+            if isinstance(problem, HalfCarProblem):
+                road_vals = problem.road_at_steps(np.arange(len(t)), len(t) - 1)
+                forces = problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road_vals)
+            else:
+                forces = problem.contact_forces(t, X, Xd, Xdd)
+            static_result = static_crossing(problem, t) if static else None
+    except np.linalg.LinAlgError as exc:
+        raise NumericalError(f"a linear system of the time integration is singular ({exc}): "
+                             f"the parameters make the beam or the vehicle lose all "
+                             f"stiffness or mass") from None
+    except (FloatingPointError, OverflowError, ZeroDivisionError) as exc:
+        raise NumericalError(f"the arithmetic overflowed ({exc}); the parameters are "
+                             f"outside what the model can represent") from None
+    _check_finite(t, X, Xd, Xdd, forces, static_result, dt)
     result = Result(case, options, problem, t, X, Xd, Xdd, forces, iters, 0.0,
-                    contact_active=flags)
-    if static:
-        result.static = static_crossing(problem, t)
+                    contact_active=flags, static=static_result, explicit_road=explicit_road)
     result.wall_s = _time.perf_counter() - start
     return result
+
+
+#: steps per period of the first mode (and per crossing) below which a run warns
+MIN_STEPS_PER_PERIOD = 20
+
+
+def _warn_if_coarse(problem: Problem, dt: float) -> None:
+    """One warning when ``dt`` does not resolve the beam's first mode or the crossing."""
+    omega1 = float(problem.beam.omega[0])
+    if omega1 > 0 and dt > 2 * math.pi / omega1 / MIN_STEPS_PER_PERIOD:
+        period = 2 * math.pi / omega1
+        warnings.warn(f"dt = {dt:g} s does not resolve the beam's first mode (period "
+                      f"{period:.4g} s, {period / dt:.3g} steps per period); results may be "
+                      f"far from converged: take dt <= {period / MIN_STEPS_PER_PERIOD:.3g} s",
+                      VbiWarning, stacklevel=4)
+        return
+    crossing = problem.beam.beam.L / problem.V
+    if dt > crossing / MIN_STEPS_PER_PERIOD:
+        warnings.warn(f"dt = {dt:g} s does not resolve the crossing (the load is on the "
+                      f"beam for {crossing:.4g} s, {crossing / dt:.3g} steps); take "
+                      f"dt <= {crossing / MIN_STEPS_PER_PERIOD:.3g} s", VbiWarning,
+                      stacklevel=4)
+
+
+def _check_finite(t, X, Xd, Xdd, forces, static_result, dt) -> None:
+    """A run whose numbers left the finite floats is a numerical failure, never a result."""
+    bad = ~(np.isfinite(X).all(axis=1) & np.isfinite(Xd).all(axis=1)
+            & np.isfinite(Xdd).all(axis=1) & np.isfinite(forces).all(axis=1))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise NumericalError(f"the solution became non-finite at t = {t[k]:.6g} s (step {k}); "
+                             f"reduce the time step (dt = {dt:g} s) or bring the parameters "
+                             f"back towards the paper's")
+    if static_result is not None and not np.isfinite(static_result["w_mid"]).all():
+        raise NumericalError("the static crossing (the impact factor's reference) is "
+                             "non-finite; the parameters are outside what the model can "
+                             "represent")

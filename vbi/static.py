@@ -35,25 +35,49 @@ def static_newton(beam: GalerkinSystem, K, F, X, tol=1e-12, max_iter=50):
         X = X + dX
         if np.max(np.abs(dX)) <= tol * max(np.max(np.abs(X)), 1e-300):
             return X
-    raise ConvergenceError(f"the nonlinear static initial state did not converge: residual "
-                           f"{np.max(np.abs(R)):.3g} after {max_iter} Newton iterations")
+    raise ConvergenceError(f"the nonlinear static initial state (ics='static') did not "
+                           f"converge: residual {np.max(np.abs(R)):.3g} after {max_iter} "
+                           f"Newton iterations; the vehicle is too heavy for the beam (or "
+                           f"P_ratio too close to 1): use ics='zero' or a lighter load")
 
 
-def static_newton_batch(beam: GalerkinSystem, F, q, tol=1e-12, max_iter=50):
+def static_newton_batch(beam: GalerkinSystem, F, q, tol=1e-12, max_iter=50, positions=None,
+                        block=2048):
     """Solve ``K q + Σ K_ijkl q_j q_k q_l = F`` for many load vectors ``F`` (T, n) at once
-    (Newton from the linear solution ``q``)."""
+    (Newton from the linear solution ``q``), ``block`` load positions at a time (the
+    tangents take T n² numbers). ``positions`` (m, one per row) name the place of a failure.
+    """
+    out = np.empty_like(q)
+    for start in range(0, len(q), block):
+        part = slice(start, start + block)
+        out[part] = _newton_block(beam, F[part], q[part], tol, max_iter, start, positions)
+    return out
+
+
+def _newton_block(beam, F, q, tol, max_iter, offset, positions):
     K = beam.stiffness
-    for _ in range(max_iter):
-        T2 = np.einsum("ijkl,tk,tl->tij", beam.K3, q, q)
-        R = q @ K.T + np.einsum("tij,tj->ti", T2, q) - F
-        dq = np.linalg.solve(K + 3.0 * T2, -R[..., None])[..., 0]
-        q = q + dq
-        if np.max(np.abs(dq)) <= tol * max(np.max(np.abs(q)), 1e-300):
-            return q
+    with np.errstate(all="ignore"):  # a diverging iterate is reported below, not warned
+        for _ in range(max_iter):
+            T2 = np.einsum("ijkl,tk,tl->tij", beam.K3, q, q)
+            R = q @ K.T + np.einsum("tij,tj->ti", T2, q) - F
+            try:
+                dq = np.linalg.solve(K + 3.0 * T2, -R[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                break
+            q = q + dq
+            if not np.all(np.isfinite(q)):
+                break
+            if np.max(np.abs(dq)) <= tol * max(np.max(np.abs(q)), 1e-300):
+                return q
+    R = np.where(np.isfinite(R), R, np.inf)
     worst = int(np.argmax(np.max(np.abs(R), axis=1)))
-    raise ConvergenceError(f"the nonlinear static crossing did not converge: residual "
-                           f"{np.max(np.abs(R)):.3g} at load position {worst} after "
-                           f"{max_iter} Newton iterations")
+    where = (f"with the load at x = {positions[offset + worst]:.3f} m" if positions is not
+             None else f"at load position {offset + worst}")
+    raise ConvergenceError(
+        f"the nonlinear static crossing did not converge {where} (residual "
+        f"{np.max(np.abs(R[worst])):.3g} after {max_iter} Newton iterations): the static "
+        f"deflection is far beyond the beam's radius of gyration; a prestress close to "
+        f"buckling (P_ratio near 1), a very soft beam or a very heavy load does this")
 
 
 def static_crossing(problem: Problem, t: np.ndarray) -> dict:
@@ -70,6 +94,6 @@ def static_crossing(problem: Problem, t: np.ndarray) -> dict:
         F -= load * on * beam.phi(np.clip(x[:, a], 0, beam.beam.L))
     q = np.linalg.solve(beam.stiffness, F.T).T
     if not beam.is_linear:
-        q = static_newton_batch(beam, F, q)
+        q = static_newton_batch(beam, F, q, positions=x[:, -1])
     w_mid = q @ beam.phi(beam.beam.L / 2)
     return {"w_mid": w_mid, "peak": float(np.max(np.abs(w_mid)))}

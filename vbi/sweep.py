@@ -8,13 +8,13 @@ keep no histories, so a sweep's memory is its rows.
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 
-from .cases import load_case
-from .errors import VbiInputError
-from .options import SolverOptions
-from .params import Parameters
+from .errors import VbiInputError, WorkLimitError
+from .options import SolverOptions, to_integer
+from .params import Parameters, to_number
 
 #: names a sweep may vary besides the case parameters
 OPTION_NAMES = ("n_modes", "seed", "model", "ics", "road", "dt")
@@ -44,27 +44,62 @@ def grid(params: Mapping[str, Sequence]) -> list[dict]:
             for combo in itertools.product(*(params[n] for n in names))]
 
 
+#: Default cap on the runs of one sweep (``max_runs``): the Fig. 12 sweep is 162 runs, a
+#: thousand-road Monte Carlo study of it 81 000.
+MAX_RUNS = 100_000
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep: carries the rows finished so far (``rows``) and the number of
+    runs asked for (``total``), so that nothing finished is lost."""
+
+    def __init__(self, rows: list[dict], total: int):
+        super().__init__(f"interrupted after {len(rows)} of {total} runs")
+        self.rows, self.total = rows, total
+
+
+def _values(name: str, values) -> list:
+    """The swept values of ``name`` as a list; a string or a scalar is an input error (a
+    string would be swept character by character)."""
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise VbiInputError(f"sweep values of '{name}' must be a list of values (e.g. "
+                            f"[10, 20, 30]), not {type(values).__name__} {values!r}")
+    out = list(values)
+    if not out:
+        raise VbiInputError(f"sweep values of '{name}': the list is empty")
+    return out
+
+
 def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: SolverOptions |
           None = None, *, seeds: Iterable[int] | None = None, executor: Executor | None = None,
-          progress: bool = True, t_end_rule=None, **simulate_kwargs) -> list[dict]:
+          progress: bool = True, t_end_rule=None, max_runs: int = MAX_RUNS, on_row=None,
+          **simulate_kwargs) -> list[dict]:
     """Run ``case`` for every combination of ``params`` (and every seed).
+
+    Every run is checked (parameters, options, road, number of steps) before the first one
+    starts.
 
     Parameters
     ----------
     case : Parameters or str
-    params : mapping name -> values
+    params : mapping name -> list of values
         Case parameters (SPEC section 7 names) or solver options (``n_modes``, ``seed``,
         ``model``, ``ics``, ``road``, ``dt``).
     options : SolverOptions
         Everything not swept.
     seeds : iterable of int, optional
-        Repeat every combination for these road seeds.
+        Repeat every combination for these road seeds (exact integers >= 0).
     executor : concurrent.futures.Executor, optional
         Where to run (e.g. ``ProcessPoolExecutor()`` or a Dask ``Client``); serial if None.
     progress : bool
         A tqdm progress bar (terminal or notebook).
     t_end_rule : callable, optional
         ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle has left the beam).
+    max_runs : int
+        The most runs a sweep may take (default :data:`MAX_RUNS`); more are refused before
+        any starts.
+    on_row : callable, optional
+        Called with each row as it is finished (in grid order), e.g. to write it out.
     **simulate_kwargs
         Passed to :func:`vbi.solver.simulate` (``approach``, ``static``...).
 
@@ -72,10 +107,19 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     -------
     list of dict
         One summary row per run, in grid order.
+
+    Raises
+    ------
+    SweepInterrupted
+        On Ctrl-C, with the rows finished so far.
     """
-    if isinstance(case, str):
-        case = load_case(case)
-    options = options or SolverOptions()
+    from .solver import as_case, check_road, plan, resolve_options
+
+    case = as_case(case)
+    options = SolverOptions.coerce(options)
+    if not isinstance(params, Mapping):
+        raise VbiInputError(f"params must be a mapping of names to lists of values, not "
+                            f"{type(params).__name__}")
     if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
         raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
     allowed = set(case.names()) | set(OPTION_NAMES)
@@ -84,16 +128,39 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
             raise VbiInputError(f"cannot sweep '{name}': not a parameter of case "
                                 f"'{case.case_name}' nor a solver option "
                                 f"({', '.join(OPTION_NAMES)})")
+    params = {name: _values(name, values) for name, values in params.items()}
+    if seeds is not None:
+        if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
+            raise VbiInputError(f"seeds must be a list or range of integers, not "
+                                f"{type(seeds).__name__}")
+        # len() of a range overflows above 2**63; count it by arithmetic
+        n_seeds = (max(0, -(-(seeds.stop - seeds.start) // seeds.step))
+                   if isinstance(seeds, range) else None)
+        if n_seeds is None:
+            seeds = list(seeds)
+            n_seeds = len(seeds)
+    total = math.prod(len(v) for v in params.values()) * (1 if seeds is None else n_seeds)
+    max_runs = to_integer("max_runs", max_runs)
+    if total > max_runs:
+        raise WorkLimitError(f"this sweep has {total:,} runs; the cap is max_runs = "
+                             f"{max_runs:,}: sweep fewer values or seeds, or raise the cap "
+                             f"(--max-runs N, or sweep(..., max_runs=N))")
+    if total == 0:
+        raise VbiInputError("the sweep has no runs (an empty list of seeds)")
     combos = grid(params)
     if seeds is not None:
-        combos = [dict(c, seed=int(s)) for c in combos for s in seeds]
+        seeds = [to_integer("seed", s) for s in seeds]
+        combos = [dict(c, seed=s) for c in combos for s in seeds]
+    approach = simulate_kwargs.get("approach", 0.0)
     for values in combos:  # validate every run before starting any
         case_values = {k: v for k, v in values.items() if k not in OPTION_NAMES}
-        if case_values:
-            case.replace(**case_values)
+        run_case = case.replace(**case_values) if case_values else case
         option_values = {k: v for k, v in values.items() if k in OPTION_NAMES}
-        if option_values:
-            options.replace(**option_values)
+        run_options = options.replace(**option_values) if option_values else options
+        run_options = resolve_options(run_case, run_options)
+        check_road(run_case, run_options)
+        t_end = t_end_rule(run_case) if t_end_rule is not None else None
+        plan(run_case, run_options, approach=to_number("approach", approach), t_end=t_end)
     kwargs = dict(simulate_kwargs)
     if t_end_rule is not None:
         kwargs["t_end_rule"] = t_end_rule
@@ -103,19 +170,28 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(jobs), desc=f"sweep {case.case_name}", leave=False)
-    rows = []
+    rows: list[dict] = []
+
+    def done(row):
+        rows.append(row)
+        if on_row is not None:
+            on_row(row)
+        if bar is not None:
+            bar.update()
+
+    futures = []
     try:
         if executor is None:
             for job in jobs:
-                rows.append(_one(job))
-                if bar is not None:
-                    bar.update()
+                done(_one(job))
         else:
             futures = [executor.submit(_one, job) for job in jobs]
             for future in futures:
-                rows.append(future.result())
-                if bar is not None:
-                    bar.update()
+                done(future.result())
+    except KeyboardInterrupt:
+        for future in futures:
+            future.cancel()
+        raise SweepInterrupted(rows, len(jobs)) from None
     finally:
         if bar is not None:
             bar.close()

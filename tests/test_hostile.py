@@ -1,0 +1,506 @@
+"""Hostile input: every failure is one line (exit 2 for bad input, 1 for a numerical
+failure), never a traceback, a hang, or a silently wrong or mislabelled number; work is
+bounded up front; nothing finished is lost on Ctrl-C or a closed pipe.
+
+The command-line table runs in-process (``vbi.cli.main``), each case bounded in time by
+pytest-timeout; the property test drives the Python API with hypothesis.
+"""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+import vbi
+from vbi import ParameterError, SolverOptions, VbiInputError, load_case
+from vbi.cli import main
+from vbi.errors import NumericalError, VbiWarning, WorkLimitError
+from vbi.solver import simulate
+from vbi.sweep import sweep
+
+# ------------------------------------------------------------ the command-line table
+#: (arguments, expected exit code, text the single stderr line must contain)
+BAD = [
+    # work caps (defect 1)
+    ("simulate moving-force --set V=1e-3", 2, "'V'"),
+    ("simulate moving-force --set V=0.01", 2, "max_steps"),
+    ("simulate table2 --dt 1e-9 --t-end 0.1", 2, "max_steps"),
+    ("simulate table2 --approach 1e300", 2, "max_steps"),
+    ("simulate table2 --t-end 1e300", 2, "max_steps"),
+    ("simulate table2 --max-steps 10", 2, "3,000 time steps"),
+    ("simulate table2 --max-steps 0", 2, "'max_steps'"),
+    ("sweep table2 --param V --values 10,20 --seeds 1000000000000000000000000000000", 2,
+     "max_runs"),
+    ("sweep table2 --param V --values 10:20:1 --max-runs 5", 2, "11 runs"),
+    ("sweep moving-force --param V --values 10,0.01", 2, "max_steps"),
+    ("sweep table2 --param V --values 0:1e9:1e-3", 2, "too many"),
+    # ranges where the model stops making sense (defects 2, 12)
+    ("simulate table2 --set V=30000 --t-end 0.1", 2, "'V'"),
+    ("simulate table2 --set L=1e300", 2, "'L'"),
+    ("simulate table2 --set rhoA=1e-300", 2, "'rhoA'"),
+    ("simulate table2 --set eta=1e300", 2, "'eta'"),
+    ("simulate table2 --set Sn0=1e300", 2, "'Sn0'"),
+    ("simulate table2 --set E=1e-300", 2, "'E'"),
+    ("simulate table2 --set P_ratio=0.999999999", 2, "'P_ratio'"),
+    ("simulate table2 --set P_ratio=1.2", 2, "'P_ratio'"),
+    ("simulate table2 --set I=1e10", 2, "'I'"),
+    ("simulate table2 --set m1=-5", 2, "'m1'"),
+    ("simulate table2 --set k2=0", 2, "'k2'"),
+    ("simulate table2 --set c1=-1", 2, "'c1'"),
+    ("simulate table2 --set I1=nan", 2, "'I1'"),
+    ("simulate table2 --set e1=inf", 2, "'e1'"),
+    ("simulate table2 --set e1=15 e2=15", 2, "'e1+e2'"),
+    ("simulate table2 --set A=abc", 2, "'A'"),
+    ("simulate moving-mass --set mass_ratio=1e9", 2, "'mass_ratio'"),
+    ("simulate moving-oscillator --set kappa=0", 2, "'kappa'"),
+    ("simulate moving-oscillator --set zeta=1", 2, "'zeta'"),
+    ("simulate moving-force --set F=1e300", 2, "'F'"),
+    # options
+    ("simulate table2 --dt 0", 2, "'dt'"),
+    ("simulate table2 --dt -1", 2, "'dt'"),
+    ("simulate table2 --dt nan", 2, "'dt'"),
+    ("simulate table2 --t-end nan", 2, "'t_end'"),
+    ("simulate table2 --t-end inf", 2, "'t_end'"),
+    ("simulate table2 --t-end -1", 2, "t_end"),
+    ("simulate table2 --dt 0.5 --t-end 0.3", 2, "'dt'"),
+    ("simulate table2 --modes 0", 2, "'n_modes'"),
+    ("simulate table2 --modes 51", 2, "'n_modes'"),
+    ("simulate table2 --modes 2.5", 2, "'n_modes'"),
+    ("simulate table2 --seed -1", 2, "'seed'"),
+    ("simulate table2 --seed 1.5", 2, "'seed'"),
+    ("simulate table2 --seed abc", 2, "'seed'"),
+    ("simulate table2 --approach -1", 2, "'approach'"),
+    ("simulate table2 --approach nan", 2, "'approach'"),
+    ("simulate table2 --model softening", 2, "unknown model 'softening'"),
+    ("simulate table2 --ics hot", 2, "unknown initial conditions 'hot'"),
+    ("simulate table2 --road Z", 2, "unknown road class 'Z'"),
+    ("simulate moving-mass --model local", 2, "linear validation case"),
+    ("simulate moving-force --road B", 2, "table2 case only"),
+    ("simulate moving-force --unilateral", 2, "table2 case only"),
+    ("simulate bridge", 2, "unknown case 'bridge'"),
+    ("simulate table2 --set wheels=4", 2, "unknown parameter 'wheels'"),
+    ("simulate table2 --set V", 2, "NAME=VALUE"),
+    # one rule for the road (defect 3)
+    ("simulate table2 --road none --set Sn0=1e-3", 2, "Sn0"),
+    ("simulate table2 --road B --set Sn0=1e-3", 2, "Sn0"),
+    ("sweep table2 --param Sn0 --values 1e-6,1e-3 --road B", 2, "Sn0"),
+    # output paths, checked before the work (defect 4)
+    ("simulate table2 --csv /proc/x.csv", 2, "/proc/x.csv"),
+    ("simulate table2 --csv {tmp}", 2, "is a folder"),
+    ("simulate table2 --csv {tmp}/missing/x.csv", 2, "does not exist"),
+    ("simulate table2 --csv - --json", 2, "standard output"),
+    ("sweep table2 --param V --values 10 --csv /proc/x.csv", 2, "/proc/x.csv"),
+    # the reproduce job (defect 5)
+    ("reproduce --notebooks {tmp}/notebokos", 2, "notebokos"),
+    ("reproduce --notebooks {tmp} --report {tmp}/r.md", 2, "no notebooks"),
+    ("reproduce --timeout 0", 2, "--timeout"),
+    ("reproduce --timeout abc", 2, "--timeout"),
+    # seeds (defect 9)
+    ("sweep table2 --param V --values 10 --seeds 0", 2, "--seeds"),
+    ("sweep table2 --param V --values 10 --seeds 1.5", 2, "'seeds'"),
+    ("sweep table2 --param V --values 10 --seeds 1e30", 2, "'seeds'"),
+    ("sweep table2 --param V --values 10 --max-runs 0", 2, "--max-runs"),
+    # sweep grammar (defect 11)
+    ("sweep table2 --param V --values 10 --param V --values 20", 2, "twice"),
+    ("sweep table2 --param speed --values 1,2", 2, "cannot sweep 'speed'"),
+    ("sweep table2 --param V", 2, "one --values per --param"),
+    ("sweep table2 --param V --values=-5:5:5", 2, "'V'"),
+    ("sweep table2 --param V --values 1:2", 2, "A:B:STEP"),
+    ("sweep table2 --param model --values linear,softening", 2, "softening"),
+    ("sweep table2 --param n_modes --values 0,3", 2, "'n_modes'"),
+    ("sweep table2", 2, "at least one --param"),
+    ("cases table3", 2, "unknown case 'table3'"),
+    # argparse
+    ("simulate table2 --no-such-flag", 2, "unrecognized arguments"),
+    ("simulate", 2, "required"),
+    ("launch table2", 2, "invalid choice"),
+]
+
+
+def _main(argv) -> int:
+    """``vbi.cli.main`` in-process; argparse's usage errors arrive as SystemExit."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return exc.code
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize(("line", "code", "needle"), BAD, ids=[b[0] for b in BAD])
+def test_every_bad_command_line_is_one_line_with_its_exit_code(line, code, needle, tmp_path,
+                                                               capsys):
+    got = _main(line.format(tmp=tmp_path).split())
+    out = capsys.readouterr()
+    lines = out.err.strip().splitlines()
+    assert got == code, out.err
+    assert len(lines) == 1, out.err
+    assert "Traceback" not in out.err
+    assert needle in lines[0], lines[0]
+    assert out.out == ""
+
+
+@pytest.mark.timeout(120)
+def test_the_table_covers_at_least_sixty_lines():
+    assert len(BAD) >= 60
+
+
+@pytest.mark.timeout(120)
+def test_a_numerical_failure_exits_1_in_one_line(capsys, monkeypatch):
+    """A Newton failure is not bad input: exit code 1, one line saying where and what to
+    change (the real failure, forced by a one-iteration cap on a very heavy load)."""
+    import vbi.solver as solver
+
+    real = solver.simulate
+
+    def capped(case, options, **kw):
+        return real(case, options.replace(newton_max_iter=1), **kw)
+
+    monkeypatch.setattr(solver, "simulate", capped)
+    code = main("simulate moving-force --set F=1e8 --model local --dt 0.01".split())
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1
+    assert "did not converge at time step 1 (t = 0.01 s)" in err[0]
+    assert "reduce the time step" in err[0]
+
+
+# ------------------------------------------------------------- results that are right
+def _strict_loads(text):
+    def refuse(name):
+        raise ValueError(f"non-strict JSON constant {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize("line", [
+    "simulate moving-oscillator --approach 10 --t-end -0.05 --json",
+    "simulate table2 --road none --dt 2 --json",
+    "simulate moving-mass --json",
+    "simulate table2 --json",
+])
+def test_json_is_strict_and_a_missing_quantity_is_null(line, capsys):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", VbiWarning)
+        assert main(line.split()) == 0
+    data = _strict_loads(capsys.readouterr().out)
+    for value in data.values():
+        assert value is None or isinstance(value, str | bool | int) or math.isfinite(value)
+
+
+@pytest.mark.timeout(300)
+def test_no_static_response_gives_a_null_impact_factor():
+    """dt = 2 s samples the vehicle only off the beam: no static response, so no IP (it
+    used to divide by zero); the step also draws one warning."""
+    with pytest.warns(VbiWarning, match="does not resolve the beam's first mode"):
+        r = simulate("table2", road="none", dt=2.0)
+    assert r.static["peak"] == 0.0 and r.impact_factor is None
+    assert r.summary()["impact_factor"] is None
+
+
+@pytest.mark.timeout(300)
+def test_the_run_ends_exactly_at_t_end_with_a_shortened_last_step():
+    """Before, the step count was round((t_end - t0)/dt): t_end 0.1, dt 0.06 ran to 0.12 s.
+    Now the last step is shortened; the full steps are those of the run without it."""
+    with pytest.warns(VbiWarning):
+        r = simulate("table2", t_end=0.1, dt=0.06)
+    np.testing.assert_array_equal(r.t, [0.0, 0.06, 0.1])
+    assert r.summary()["t_end"] == 0.1
+    short = simulate("table2", t_end=0.3, dt=1e-3)
+    longer = simulate("table2", t_end=0.3005, dt=1e-3)
+    assert len(longer.t) == len(short.t) + 1 and longer.t[-1] == 0.3005
+    np.testing.assert_array_equal(longer.X[:-1], short.X)
+    # the road under the tyres at the off-grid end time is the road's direct sum
+    problem = longer.problem
+    r, s = problem.road_at_steps(np.arange(len(longer.t)), len(longer.t) - 1)
+    r_end, s_end = problem.road.height_and_slope(problem.contact_positions(longer.t[-1:]))
+    np.testing.assert_allclose(r[-1], r_end[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(s[-1], s_end[0], rtol=0, atol=1e-10)
+
+
+@pytest.mark.timeout(300)
+def test_the_shortened_step_is_as_accurate_as_the_others():
+    """Moving force on an undamped beam against Frýba's series: the error at the exact end
+    time (after a half step) is of the size of the error at the full steps."""
+    from test_solver import fryba_midspan
+
+    case = load_case("moving-force", eta=0.0, P_ratio=0.0, V=40.0)
+    t_end = 0.3 + 0.5e-3
+    r = simulate(case, model="linear", t_end=t_end, dt=1e-3, static=False)
+    exact = fryba_midspan(case.beam, case.F, case.V, r.t, 3, lambda i: 0.0)
+    err = np.abs(r.midspan - exact) / np.max(np.abs(exact))
+    assert r.t[-1] == t_end
+    assert err[-1] < 3 * err[:-1].max() and err.max() < 1e-3
+
+
+@pytest.mark.timeout(300)
+def test_coarse_steps_warn_once_on_the_command_line(capsys):
+    assert main("simulate table2 --dt 1.0 --json".split()) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("vbi: warning: dt = 1 s does not resolve")
+
+
+# ------------------------------------------------------------------------ the road
+@pytest.mark.timeout(300)
+def test_every_summary_records_road_sn0_and_seed():
+    B = vbi.roughness_classes()["B"]
+    s = simulate("table2", seed=4).summary()
+    assert (s["road"], s["Sn0"], s["seed"]) == ("B", B, 4)
+    s = simulate("table2", road="none").summary()
+    assert (s["road"], s["Sn0"]) == ("none", 0.0)
+    s = simulate(load_case("table2", Sn0=1e-3)).summary()
+    assert (s["road"], s["Sn0"]) == ("custom", 1e-3)
+    s = simulate("moving-force").summary()
+    assert (s["road"], s["Sn0"]) == ("none", 0.0)
+
+
+@pytest.mark.timeout(300)
+def test_an_explicit_sn0_changes_the_result_and_the_label():
+    """The old defect: with --road B two rows labelled Sn0 = 1e-6 and 1e-3 were identical.
+    Without a class, Sn0 is the road, so the rows differ as the roughness does."""
+    rows = sweep("table2", {"Sn0": [1e-6, 1e-3]}, SolverOptions(model="linear"),
+                 progress=False)
+    assert [r["Sn0"] for r in rows] == [1e-6, 1e-3]
+    assert [r["road"] for r in rows] == ["custom", "custom"]
+    assert rows[0]["body_acc_peak"] != rows[1]["body_acc_peak"]
+    # linear model, bilateral tyres: the road's part of the response is linear in the
+    # road's amplitude sqrt(Sn0) (same seed, same phases), exactly
+    u1 = {Sn0: simulate(load_case("table2", Sn0=Sn0), model="linear", ics="static",
+                        t_end=1.0, static=False).vehicle("u1") for Sn0 in (0.0, 1e-6, 1e-3)}
+    np.testing.assert_allclose(u1[1e-3] - u1[0.0], math.sqrt(1e3) * (u1[1e-6] - u1[0.0]),
+                               rtol=1e-7, atol=1e-12)
+    with pytest.raises(VbiInputError, match="Sn0"):
+        simulate(load_case("table2", Sn0=1e-3), road="B")
+
+
+# ------------------------------------------------------------------- contact at t0
+@pytest.mark.timeout(300)
+def test_tension_at_the_first_instant_is_not_a_loss_of_contact():
+    """Zero ICs put unstretched tyres on a road with r != 0: a tyre starts in tension. That
+    artefact is ``tension_at_start``; ``t_contact_lost`` is a tyre leaving the road after it
+    has pushed on it."""
+    starts = []
+    for seed in range(10):
+        r = simulate("table2", seed=seed, model="linear", unilateral=True)
+        s = r.summary()
+        starts.append(s["tension_at_start"])
+        off = r.contact_off()
+        assert s["tension_at_start"] == bool(off[0].any())
+        if s["t_contact_lost"] is not None:
+            k = int(np.searchsorted(r.t, s["t_contact_lost"]))
+            assert off[k].any() and s["t_contact_lost"] > r.t[0]
+            pushed_before = (~off[:k]).any(axis=0)
+            assert (off[k] & pushed_before).any()
+    assert sum(starts) >= 5  # the issue found 9 of seeds 0-9
+    smooth = simulate("table2", road="none", ics="static").summary()
+    assert not smooth["tension_at_start"] and not smooth["contact_lost"]
+
+
+@pytest.mark.timeout(300)
+def test_a_wheel_that_lifts_off_during_the_crossing_is_reported():
+    s = simulate(load_case("table2"), road="D", ics="static", unilateral=True).summary()
+    assert not s["tension_at_start"]
+    assert s["contact_lost"] and 0.0 < s["t_contact_lost"] < 3.0
+
+
+# ----------------------------------------------------------------- API surprises
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: sweep("table2", {"V": "25"}, progress=False), "list of values"),
+    (lambda: sweep("table2", {"V": 25}, progress=False), "list of values"),
+    (lambda: sweep("table2", {"V": []}, progress=False), "empty"),
+    (lambda: sweep("table2", {"V": [10]}, seeds=[1.7], progress=False), "'seed'"),
+    (lambda: sweep("table2", {"V": [10]}, seeds="12", progress=False), "seeds"),
+    (lambda: sweep("table2", ["V"], progress=False), "mapping"),
+    (lambda: simulate(None), "case must be"),
+    (lambda: simulate(5), "case must be"),
+    (lambda: simulate(vbi.Beam), "case must be"),
+    (lambda: load_case(["table2"]), "must be a string"),
+    (lambda: simulate("table2", options=5), "options must be"),
+    (lambda: simulate("table2", options={"modle": "linear"}), "unknown solver option"),
+    (lambda: simulate("table2", bogus=1), "unknown solver option 'bogus'"),
+    (lambda: simulate("table2", static="yes"), "'static'"),
+    (lambda: simulate("table2", road_profile="B"), "RoadProfile"),
+    (lambda: SolverOptions(seed=2**53 + 0.5), "'seed'"),
+    (lambda: SolverOptions(seed=1e20), "'seed'"),
+])
+def test_api_surprises_raise_the_packages_error(call, needle):
+    with pytest.raises(VbiInputError, match=needle):
+        call()
+
+
+@pytest.mark.timeout(300)
+def test_options_may_be_a_dict_and_seeds_are_exact_integers():
+    a = simulate("table2", options={"model": "linear", "seed": 2**53 + 1}, t_end=0.5)
+    b = simulate("table2", options={"model": "linear", "seed": 2**53}, t_end=0.5)
+    assert a.summary()["seed"] == 2**53 + 1  # not rounded to 2**53 through a float
+    assert not np.array_equal(a.X, b.X)  # and a different road
+    assert SolverOptions(seed="9007199254740993").seed == 2**53 + 1
+
+
+@pytest.mark.timeout(300)
+def test_deflection_outside_the_beam_is_refused():
+    r = simulate("moving-force", static=False)
+    L = r.beam.beam.L
+    assert r.w(L).shape == r.t.shape  # the end points are on the beam
+    for x in (-0.1, L + 0.1, np.nan, [1.0, 2 * L]):
+        with pytest.raises(ParameterError, match="'x'"):
+            r.w(x)
+
+
+@pytest.mark.timeout(300)
+def test_seed_and_seeds_mean_seeds_s_to_s_plus_k_minus_1(capsys):
+    assert main("sweep table2 --model linear --param V --values 15 --seed 5 --seeds 3 "
+                "--t-end 0.2".split()) == 0
+    rows = [_strict_loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [r["seed"] for r in rows] == [5, 6, 7]
+
+
+@pytest.mark.timeout(300)
+def test_csv_dash_is_standard_output(capsys):
+    assert main("simulate moving-force --csv -".split()) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("# vbi moving-force") and out[1].startswith("t_s,w_mid_m")
+
+
+@pytest.mark.timeout(120)
+def test_work_is_refused_before_it_starts():
+    """The cap is checked before any array is allocated: the message carries the steps and
+    the memory, and raising the cap is the way to ask for the run."""
+    with pytest.raises(WorkLimitError, match=r"20,000 time steps.*max_steps = 1,000"):
+        simulate("table2", dt=1e-4, t_end=2.0, max_steps=1000)
+    r = simulate("table2", dt=1e-3, t_end=1.0, max_steps=1000, static=False)
+    assert len(r.t) == 1001
+
+
+# ----------------------------------------------------------- Ctrl-C and closed pipes
+def _vbi(*args, **kw):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen([sys.executable, "-m", "vbi", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, **kw)
+
+
+@pytest.mark.timeout(240)
+def test_ctrl_c_during_a_sweep_keeps_the_finished_rows_and_exits_130(tmp_path):
+    path = tmp_path / "rows.csv"
+    proc = _vbi("sweep", "table2", "--model", "linear", "--param", "V", "--values",
+                "5:85:1", "--csv", str(path))
+    deadline = time.monotonic() + 200
+    while time.monotonic() < deadline:
+        if path.exists() and len(path.read_text().splitlines()) >= 3:  # header + 2 rows
+            break
+        if proc.poll() is not None:
+            pytest.fail(f"the sweep ended early: {proc.communicate()}")
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    done = int(lines[0].split("interrupted after ")[1].split(" of ")[0])
+    assert lines[0].endswith(f"of 81 runs; the finished rows are in {path}")
+    rows = path.read_text().splitlines()
+    assert len(rows) == 1 + done and done >= 2
+    assert all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)
+
+
+@pytest.mark.timeout(240)
+def test_a_closed_pipe_ends_the_sweep_quietly():
+    proc = _vbi("sweep", "table2", "--model", "linear", "--param", "V", "--values",
+                "5:85:1")
+    first = proc.stdout.readline()
+    assert json.loads(first)["V"] == 5.0
+    proc.stdout.close()  # the reader goes away, like `| head -1`
+    err = proc.stderr.read()
+    proc.wait(timeout=120)
+    assert proc.returncode == 141 and err == "", err
+
+
+# ------------------------------------------------------------ property-based inputs
+FINITE_EXTREMES = [0.0, -1.0, 1e-300, -1e-300, 1e300, -1e300, 1.7976931348623157e308]
+NON_NUMBERS = [float("nan"), float("inf"), -float("inf"), None, "abc", "", [1.0], True,
+               {"v": 1}]
+CASES = ["table2", "moving-force", "moving-mass", "moving-oscillator"]
+
+
+def _sometimes(draw, good, bad, one_in=12):
+    """Mostly a valid value (``good``), one time in ``one_in`` a hostile one (``bad``), so
+    that most examples run and every hostile kind still appears."""
+    # hypothesis favours the ends of a range: the hostile branch is an inner value
+    return draw(bad if draw(st.integers(0, one_in)) == one_in // 2 else good)
+
+
+def _value(draw, default):
+    scale = abs(default) if default else 1.0
+    near = st.floats(-1, 1).map(lambda e: (default or scale) * 10.0**e)
+    hostile = st.one_of(st.sampled_from(FINITE_EXTREMES), st.sampled_from(NON_NUMBERS),
+                        st.floats(allow_nan=True, allow_infinity=True))
+    return _sometimes(draw, near, hostile, one_in=4)
+
+
+@st.composite
+def _inputs(draw):
+    name = draw(st.sampled_from(CASES))
+    case = load_case(name)
+    values = {k: v for k, v in case.values().items() if v is not None}
+    chosen = draw(st.lists(st.sampled_from(sorted(values)), min_size=0, max_size=3,
+                           unique=True))
+    overrides = {k: _value(draw, values[k]) for k in chosen}
+    linear_only = name in ("moving-mass", "moving-oscillator")
+    opts = {
+        "model": _sometimes(draw, st.sampled_from(
+            ["linear"] if linear_only else [None, "linear", "local", "integrated"]),
+            st.sampled_from(["bogus", 3, None, "local"])),
+        "ics": _sometimes(draw, st.sampled_from(["zero", "static"]),
+                          st.sampled_from(["hot", None, 0])),
+        "n_modes": _sometimes(draw, st.integers(1, 5), st.sampled_from([0, -1, 2.5, "x", 51])),
+        "dt": _sometimes(draw, st.one_of(st.none(), st.floats(2e-4, 0.05)), st.sampled_from(
+            [0.0, -1e-3, 1e-12, 1e300, float("nan"), "fast"])),
+        "t_end": _sometimes(draw, st.one_of(st.none(), st.floats(0.05, 4.0)), st.one_of(
+            st.floats(-1.0, 0.0), st.sampled_from([1e300, float("inf"), float("nan")]))),
+        "seed": _sometimes(draw, st.integers(0, 2**70), st.sampled_from([-1, 1.5, "7", 1e30])),
+        "unilateral": _sometimes(draw, st.booleans() if name == "table2" else st.just(False),
+                                 st.sampled_from(["yes", True])),
+        "max_steps": 20_000,
+    }
+    if name == "table2":
+        opts["road"] = _sometimes(draw, st.sampled_from([None, "none", "A", "C", "E"]),
+                                  st.sampled_from(["Q", 5]))
+    approach = _sometimes(draw, st.one_of(st.just(0.0), st.floats(0.0, 30.0)),
+                          st.sampled_from([-1.0, 1e300, float("nan"), "far"]))
+    return name, overrides, opts, approach
+
+
+@pytest.mark.timeout(600)
+@settings(max_examples=250, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(_inputs())
+def test_any_input_is_refused_or_gives_finite_or_null_numbers(args):
+    """Every parameter of every case and the main options, with finite, extreme,
+    non-finite and wrong-typed values: either the package's error (input or numerical),
+    or a result whose summary is finite or null, within max_steps."""
+    name, overrides, opts, approach = args
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", VbiWarning)
+            r = simulate(load_case(name, **overrides), approach=approach, **opts)
+    except VbiInputError as exc:
+        event(f"refused: {str(exc)[:45]}")
+        return
+    except NumericalError:
+        event("refused: numerical")
+        return
+    event("ran")
+    assert len(r.t) <= 20_001
+    for key, value in r.summary().items():
+        assert value is None or isinstance(value, str | bool | int) or math.isfinite(value), \
+            (key, value)
+    assert np.isfinite(r.X).all() and np.isfinite(r.contact_force).all()
