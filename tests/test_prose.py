@@ -1,0 +1,162 @@
+"""Prose that cannot drift: every number the notebooks' Markdown states with a unit, a
+percent sign, or as a "factor"/"times", must be covered by the printed output (a
+:func:`vbi.claims.claim` line, or a table) of a code cell beside it.
+
+Covered means: some number printed in the two code cells before or the two after the
+Markdown cell rounds to the stated number at the precision it is written with (signs
+ignored). What needs no computing -- figure, section, equation and table numbers, the
+paper's own parameter values (the case files), and a short reviewed list below -- is
+allowed.
+"""
+
+import json
+import math
+import pathlib
+import re
+import tomllib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+UNITS = (r"%|m/s²|m/s\^2|m/s2|m/s|rad/s|km/h|kN|MN|N|kg/m|kg|GPa|Pa|Hz|mm|cm|km|ms|µs"
+         r"|m³|m\^3|m|s|MB|GB|steps|runs|modes|seeds|roads|cycle/m")
+NUMBER = r"(?<![\w.])[−-]?\d+(?:\.\d+)?(?:e[−-]?\d+)?"
+# a number (or a range a–b) followed by a unit, or after "factor", or before "times"/"x"
+QUANTITY = re.compile(
+    rf"(?P<a>{NUMBER})(?:\s*(?:–|-|to|and)\s*(?P<b>{NUMBER}))?\s*(?:\\,)?\s*"
+    rf"(?P<unit>(?:{UNITS})(?![\w]))"
+    rf"|factor(?: of)?\s*(?:about\s*|~\s*)?(?P<f>{NUMBER})"
+    rf"|(?P<t>{NUMBER})\s*(?:times|×)(?!\s*\d)")
+#: numbers that name things, not quantities: "Fig. 4", "eq. (18)", "section 3", ...
+NAMES = re.compile(r"(?:Fig(?:s|ure)?\.?|[Ee]qs?\.|[Ss]ection|Table|[Nn]otebook|Example|"
+                   r"ref\.|point|step)\s*\(?\d+(?:[–-]\d+)?\)?")
+
+#: Reviewed numbers that are not computed results (typical values quoted for comparison,
+#: grids and settings of the notebooks themselves), by notebook.
+ALLOWED: dict[str, set[str]] = {
+    "*": {"9.81", "0.1", "0.01", "10", "1", "0", "2", "3"},  # g; n0, n_min, n_max; few modes
+    "02_validation_moving_mass": {"9"},  # C_d = 0, 2, 9 1/s: the paper's Fig. 4 levels
+    "06_impact_span_damping": {"14", "0.05", "0.07", "0.09"},  # the paper's words and legend
+    "09_critical_reproduction": {"0.05", "0.07", "0.09"},  # Fig. 10's legend
+    "10_fe_crosscheck": {"9"},  # the number of Galerkin modes used there
+}
+
+
+def _case_values() -> set[float]:
+    """Every number in the case files and Table 1 (the paper's own parameter values)."""
+    values = set()
+    for path in (ROOT / "data" / "cases").glob("*.toml"):
+        doc = tomllib.loads(path.read_text())
+        for table in doc.values():
+            if isinstance(table, dict):
+                for raw in table.values():
+                    v = raw.get("value") if isinstance(raw, dict) else raw
+                    if isinstance(v, int | float):
+                        values.update({float(v), float(v) * 1e6, float(v) / 1e3})
+    for line in (ROOT / "data" / "roughness_classes.csv").read_text().splitlines():
+        for token in re.findall(NUMBER, line):
+            values.update({float(token), float(token) * 1e6})
+    return values
+
+
+CASE_VALUES = _case_values()
+
+
+def _num(text: str) -> float:
+    return float(text.replace("−", "-"))
+
+
+def _decimals(text: str) -> int:
+    mantissa = text.split("e")[0]
+    return len(mantissa.split(".")[1]) if "." in mantissa else 0
+
+
+def _covered(token: str, printed: tuple[list[float], set[str]]) -> bool:
+    """A claim line (``✓ ...``) whose number rounds to the token at the precision it is
+    written with, or the very same digits in a printed table."""
+    claimed, exact = printed
+    x = abs(_num(token))
+    if token.lstrip("−-") in exact:
+        return True
+    if "e" in token:
+        return any(math.isclose(abs(y), x, rel_tol=0.05) for y in claimed)
+    half = 0.5 * 10.0 ** -_decimals(token)
+    return any(abs(abs(y) - x) <= half * (1 + 1e-9) for y in claimed)
+
+
+def _text(cell) -> str:
+    out = []
+    for o in cell.get("outputs", []):
+        if o.get("output_type") == "stream":
+            out.append("".join(o["text"]))
+        elif "data" in o and "text/plain" in o["data"]:
+            out.append("".join(o["data"]["text/plain"]))
+    return "\n".join(out)
+
+
+def _printed_numbers(cells, i) -> tuple[list[float], set[str]]:
+    """Numbers of the claim lines, and the digits printed anywhere, in the two code cells
+    before and the two after cell ``i``."""
+    codes_before = [c for c in cells[:i] if c["cell_type"] == "code"][-2:]
+    codes_after = [c for c in cells[i + 1:] if c["cell_type"] == "code"][:2]
+    text = "\n".join(_text(c) for c in codes_before + codes_after)
+    claims = "\n".join(line for line in text.splitlines() if line.startswith("✓"))
+    claimed = [_num(t) for t in re.findall(NUMBER, claims)]
+    exact = {t.lstrip("−-") for t in re.findall(NUMBER, text)}
+    return claimed, exact
+
+
+def _strip(markdown: str) -> str:
+    text = re.sub(r"<details>.*?</details>", " ", markdown, flags=re.S)  # solutions
+    text = re.sub(r"`[^`]*`", " ", text)  # code
+    text = text.replace("$", " ").replace("\\,", " ").replace("\\;", " ")
+    text = re.sub(r"\\(?:text|mathrm)\{([^}]*)\}", r" \1 ", text)
+    return NAMES.sub(" ", text)
+
+
+def findings(path: pathlib.Path) -> list[str]:
+    nb = json.loads(path.read_text())
+    cells = nb["cells"]
+    allowed = ALLOWED["*"] | ALLOWED.get(path.stem, set())
+    out = []
+    for i, cell in enumerate(cells):
+        if cell["cell_type"] != "markdown":
+            continue
+        text = _strip("".join(cell["source"]))
+        printed = None
+        for m in QUANTITY.finditer(text):
+            for token in (m.group("a"), m.group("b"), m.group("f"), m.group("t")):
+                if token is None or token.lstrip("−-") in allowed:
+                    continue
+                if abs(_num(token)) in CASE_VALUES:
+                    continue
+                printed = _printed_numbers(cells, i) if printed is None else printed
+                if not _covered(token, printed):
+                    context = text[max(0, m.start() - 50):m.end() + 10].replace("\n", " ")
+                    out.append(f"{path.stem} c{i}: '{token}' in '…{context.strip()}…'")
+    return out
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_every_number_in_the_markdown_is_computed_beside_it(path):
+    found = findings(path)
+    assert not found, "numbers in the text that no output beside them shows:\n" + \
+        "\n".join(found)
+
+
+def test_the_checker_finds_an_unbacked_number(tmp_path):
+    """The checker itself: a sentence whose number is not printed is found; the same
+    sentence next to a claim line that prints it is not."""
+    def notebook(printed):
+        return {"cells": [
+            {"cell_type": "code", "source": "", "metadata": {}, "outputs": [
+                {"output_type": "stream", "name": "stdout", "text": printed}]},
+            {"cell_type": "markdown", "source": "The peak rises by 1.3 % at 12.5 m/s.",
+             "metadata": {}}], "metadata": {}, "nbformat": 4, "nbformat_minor": 5}
+    bad, good = tmp_path / "bad.ipynb", tmp_path / "good.ipynb"
+    bad.write_text(json.dumps(notebook("✓ the peak rises by 0.7 %\n 1.31 12.52\n")))
+    good.write_text(json.dumps(notebook("✓ the peak rises by 1.31 % at 12.52 m/s\n")))
+    assert [f.split("'")[1] for f in findings(bad)] == ["1.3", "12.5"]
+    assert findings(good) == []
