@@ -23,6 +23,7 @@ from pathlib import Path
 from .cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
 from .errors import NumericalError, VbiInputError
 from .options import (
+    DAMPING_MODELS,
     INITIAL_CONDITIONS,
     MAX_STEPS,
     MODELS,
@@ -48,6 +49,18 @@ def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", default=None, help=f"beam model: {', '.join(MODELS)} "
                    "(default: local, the paper's nonlinear model, for table2 and "
                    "moving-force; linear for moving-mass and moving-oscillator)")
+    p.add_argument("--damping", default="kelvin-voigt", choices=DAMPING_MODELS,
+                   help="beam damping model: kelvin-voigt (default: the paper's eta terms, "
+                   "linear and cubic), modal (the ratio --zeta in every mode) or rayleigh "
+                   "(a M + b K with the ratio --zeta at --rayleigh-modes); modal and "
+                   "rayleigh ignore eta and have no cubic damping; table2 and moving-force "
+                   "only")
+    p.add_argument("--zeta", dest="damping_ratio", default=None, metavar="Z",
+                   help="damping ratio of --damping modal or rayleigh, 0 <= Z < 1 "
+                   "(required by them; the moving-oscillator's own ratio is --set zeta=Z)")
+    p.add_argument("--rayleigh-modes", default=None, metavar="I,J",
+                   help="the two modes where --damping rayleigh has the ratio --zeta "
+                   "(default: 1,2)")
     p.add_argument("--ics", default="zero", help=f"initial conditions: "
                    f"{', '.join(INITIAL_CONDITIONS)} (default: zero, as the paper)")
     p.add_argument("--modes", default="3", help="number of sine modes, 1-50 (default: 3)")
@@ -115,12 +128,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _case_and_options(args) -> tuple[object, SolverOptions]:
+def _case_and_options(args, swept=None) -> tuple[object, SolverOptions]:
+    """The case and the options of the command line. ``swept`` (a sweep's parsed values):
+    a swept ``damping`` or ``damping_ratio`` takes its first value in the base options (so
+    that ``--damping modal --param damping_ratio ...`` needs no ``--zeta``); every run
+    then sets its own value."""
     assignments = parse_assignments([a for group in args.assignments for a in group])
     case = load_case(args.case, **assignments)
-    options = SolverOptions(model=args.model, ics=args.ics, n_modes=args.modes, dt=args.dt,
-                            t_end=args.t_end, road=args.road, seed=args.seed,
-                            unilateral=args.unilateral, max_steps=args.max_steps)
+    modes = args.rayleigh_modes
+    if modes is not None:
+        modes = tuple(m.strip() for m in modes.split(","))
+    damping = {"damping": args.damping, "damping_ratio": args.damping_ratio}
+    damping.update({k: v[0] for k, v in (swept or {}).items() if k in damping and v})
+    options = SolverOptions(model=args.model, **damping, rayleigh_modes=modes,
+                            ics=args.ics, n_modes=args.modes, dt=args.dt, t_end=args.t_end,
+                            road=args.road, seed=args.seed, unilateral=args.unilateral,
+                            max_steps=args.max_steps)
     if args.road is not None and any(a.partition("=")[0].strip() == "Sn0"
                                      for group in args.assignments for a in group):
         raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give "
@@ -227,9 +250,9 @@ def _cmd_sweep(args) -> int:
     if args.csv == "-" and args.json:
         raise VbiInputError("--csv - and --json both want standard output; give one")
     target = _check_output(args.csv) if args.csv else None
-    case, options = _case_and_options(args)
     params = {name: parse_values(name, text)
               for name, text in zip(args.param, args.values, strict=True)}
+    case, options = _case_and_options(args, params)
     seeds = None
     if args.seeds is not None:
         count = to_integer("seeds", args.seeds)

@@ -14,6 +14,9 @@ matrix is the identity; modal equation of mode ``i``::
 
 with ``K_ijkl`` symmetric in ``j, k, l`` and ``C_ijkl`` symmetric in ``j, k`` (``l``
 indexes the velocity). Array index 0 is mode 1.
+
+Damping (:class:`BeamConstants`): Kelvin-Voigt is projected from the PDE; the ``modal``
+and ``rayleigh`` models (modal assumptions) are built here too, with the other arrays.
 """
 
 from __future__ import annotations
@@ -24,8 +27,8 @@ from functools import cache, lru_cache
 
 import numpy as np
 
-from .errors import ParameterError
-from .options import MAX_MODES, MODELS, check_choice
+from .errors import ParameterError, VbiInputError
+from .options import MAX_MODES, MODELS, check_choice, check_damping
 from .params import Beam, G, HalfCar, check_rule, to_number
 
 
@@ -68,7 +71,31 @@ class BeamConstants:
         External viscous damping per unit ρA, 1/s (>= 0): modal coefficient ``c_d``.
     zeta : float
         Modal damping ratio of every mode, in [0, 1): modal coefficient ``2 ζ ω_i``, with
-        ``ω_i`` the prestressed frequency. Not a PDE term: a modal assumption (Example 2).
+        ``ω_i`` the prestressed frequency. Not a PDE term: a modal assumption (Example 2),
+        added to the Kelvin-Voigt and ``c_d`` damping. Only with ``damping =
+        "kelvin-voigt"`` (the other models set the modal ratio themselves).
+    damping : {"kelvin-voigt", "modal", "rayleigh"}
+        Internal damping model. ``"kelvin-voigt"`` (default, the paper's): the PDE terms
+        ``η EI w_xxxxt`` and ``η EA (...)_t`` of SPEC section 2, projected: modal
+        coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``, no prestress), i.e. the
+        ratio ``η ω_i0² / (2 ω_i)``, growing like ``i²`` and, at fixed ``η``, like
+        ``1/L²``; plus the cubic damping ``C_ijkl`` of the nonlinear models (``2 η K_ijkl``
+        for ``local``). ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i = sqrt(K_ii)`` the
+        prestressed frequency, the ratio ζ in every mode. ``"rayleigh"``: ``C = a M + b K``
+        (``M = I``, ``K`` the linear stiffness with prestress), ``a = 2ζ ω_i ω_j / (ω_i +
+        ω_j)``, ``b = 2ζ / (ω_i + ω_j)``: the ratio ``a/(2ω) + bω/2`` is exactly ζ at the
+        ``rayleigh_modes`` ``(i, j)``, below it between them, above it outside. The fit
+        uses the closed-form frequencies :meth:`omega`, so it does not depend on the modes
+        kept (fewer than ``j`` modes is allowed: the same damping in the modes kept).
+        ``"modal"`` and ``"rayleigh"`` are modal assumptions, not PDE terms: ``eta`` is
+        not used, and the cubic (nonlinear Kelvin-Voigt) damping ``C_ijkl`` is zero; the
+        cubic stiffness is unchanged and ``c_d`` (a PDE term) is still added.
+    damping_ratio : float or None
+        ζ of ``"modal"`` and ``"rayleigh"``, in [0, 1) (required by them); ``None`` for
+        ``"kelvin-voigt"`` (refused with it).
+    rayleigh_modes : (int, int) or None
+        The two fitted modes of ``"rayleigh"`` (distinct, >= 1, stored sorted; ``None``
+        means ``(1, 2)``); ``None`` for the other models.
     """
 
     L: float
@@ -79,6 +106,9 @@ class BeamConstants:
     P: float = 0.0
     c_d: float = 0.0
     zeta: float = 0.0
+    damping: str = "kelvin-voigt"
+    damping_ratio: float | None = None
+    rayleigh_modes: tuple[int, int] | None = None
 
     def __post_init__(self):
         rules = {"L": "positive", "rhoA": "positive", "EI": "positive", "EA": "nonnegative",
@@ -92,17 +122,58 @@ class BeamConstants:
         if self.P >= P_cr:
             raise ParameterError("P", self.P, f"below the Euler buckling load P_cr = "
                                  f"{P_cr:.6g} N", "the beam has buckled")
+        damping, ratio, modes = check_damping(self.damping, self.damping_ratio,
+                                              self.rayleigh_modes)
+        if damping != "kelvin-voigt" and self.zeta:
+            raise ParameterError("zeta", self.zeta, f"0 with damping = '{damping}'",
+                                 "the modal ratio is then damping_ratio; two ratios would "
+                                 "add up")
+        object.__setattr__(self, "damping_ratio", ratio)
+        object.__setattr__(self, "rayleigh_modes", modes)
+
+    def omega(self, i) -> np.ndarray:
+        """Circular frequency of mode(s) ``i`` with prestress, rad/s:
+        ``sqrt((EI λ⁴ − P λ²) / ρA)``, ``λ = iπ/L`` (the diagonal of the linear modal
+        stiffness, for any ``i``, kept or not)."""
+        lam = np.asarray(i, dtype=float) * math.pi / self.L
+        return np.sqrt((self.EI * lam**4 - self.P * lam**2) / self.rhoA)
+
+    def modal_damping(self, stiffness: np.ndarray) -> np.ndarray:
+        """The ``"modal"`` or ``"rayleigh"`` damping matrix for the linear modal
+        ``stiffness`` (n, n), 1/s; zeros for ``"kelvin-voigt"`` (whose damping is
+        projected from the PDE)."""
+        n = stiffness.shape[0]
+        if self.damping == "modal":
+            return np.diag(2.0 * self.damping_ratio * np.sqrt(np.diag(stiffness)))
+        if self.damping == "rayleigh":
+            a, b = self.rayleigh_coefficients()
+            return a * np.eye(n) + b * stiffness
+        return np.zeros((n, n))
+
+    def rayleigh_coefficients(self) -> tuple[float, float]:
+        """``(a, b)`` of Rayleigh damping ``C = a M + b K``, 1/s and s (``damping =
+        "rayleigh"`` only): the ratio ζ at both ``rayleigh_modes``."""
+        if self.damping != "rayleigh":
+            raise VbiInputError(f"damping = '{self.damping}' has no Rayleigh coefficients")
+        wi, wj = (float(self.omega(m)) for m in self.rayleigh_modes)
+        return (2.0 * self.damping_ratio * wi * wj / (wi + wj),
+                2.0 * self.damping_ratio / (wi + wj))
 
     @classmethod
-    def from_beam(cls, beam: Beam, *, c_d: float = 0.0, zeta: float = 0.0) -> BeamConstants:
-        """From a :class:`~vbi.params.Beam` (Table 2 names)."""
+    def from_beam(cls, beam: Beam, *, c_d: float = 0.0, zeta: float = 0.0,
+                  damping: str = "kelvin-voigt", damping_ratio: float | None = None,
+                  rayleigh_modes: tuple[int, int] | None = None) -> BeamConstants:
+        """From a :class:`~vbi.params.Beam` (Table 2 names) and a damping model."""
         return cls(L=beam.L, rhoA=beam.rhoA, EI=beam.EI, EA=beam.EA, eta=beam.eta, P=beam.P,
-                   c_d=c_d, zeta=zeta)
+                   c_d=c_d, zeta=zeta, damping=damping, damping_ratio=damping_ratio,
+                   rayleigh_modes=rayleigh_modes)
 
     def symbol_values(self) -> tuple[float, ...]:
         """Values in the order of :data:`vbi.symbolic.PARAMETERS`
-        ``(L, rhoA, EI, EA, eta, P, c_d)``."""
-        return (self.L, self.rhoA, self.EI, self.EA, self.eta, self.P, self.c_d)
+        ``(L, rhoA, EI, EA, eta, P, c_d)``. ``eta`` is 0 unless the damping model is
+        Kelvin-Voigt (the other models do not use it)."""
+        eta = self.eta if self.damping == "kelvin-voigt" else 0.0
+        return (self.L, self.rhoA, self.EI, self.EA, eta, self.P, self.c_d)
 
 
 @cache
@@ -151,12 +222,15 @@ class GalerkinSystem:
     Attributes
     ----------
     mass, damping, stiffness : ndarray, shape (n, n)
-        Linear modal matrices (mass is the identity; damping includes Kelvin-Voigt
-        ``η ω_i0²``, external ``c_d`` and modal ``2ζω_i``; stiffness ``ω_i²`` with prestress).
+        Linear modal matrices (mass is the identity; damping is that of the beam's damping
+        model -- Kelvin-Voigt ``η ω_i0²``, or modal ``2 ζ ω_i``, or Rayleigh ``a + b ω_i²``,
+        see :class:`BeamConstants` -- plus external ``c_d`` and the extra modal ``2ζω_i`` of
+        ``BeamConstants.zeta``; stiffness ``ω_i²`` with prestress).
     K3 : ndarray, shape (n, n, n, n)
         Cubic stiffness, coefficient of ``q_j q_k q_l`` in row ``i``; zero for ``linear``.
     C3 : ndarray, shape (n, n, n, n)
-        Cubic damping, coefficient of ``q_j q_k q̇_l`` in row ``i``.
+        Cubic damping, coefficient of ``q_j q_k q̇_l`` in row ``i``; zero for ``linear``
+        and for the modal and Rayleigh damping models.
     """
 
     model: str
@@ -172,6 +246,11 @@ class GalerkinSystem:
     def omega(self) -> np.ndarray:
         """Circular frequencies with prestress, rad/s, shape (n,)."""
         return np.sqrt(np.diag(self.stiffness))
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Linear modal damping ratios ``C_ii / (2 ω_i)``, dimensionless, shape (n,)."""
+        return np.diag(self.damping) / (2.0 * self.omega)
 
     @property
     def is_linear(self) -> bool:
@@ -254,7 +333,9 @@ def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
     n_modes : int
         Number of sine modes, 1..50.
     beam : BeamConstants or Beam
-        The beam; a :class:`~vbi.params.Beam` is converted with ``c_d`` and ``zeta``.
+        The beam, with its damping model; a :class:`~vbi.params.Beam` is converted with
+        ``c_d`` and ``zeta`` and Kelvin-Voigt damping (for another damping model give
+        ``BeamConstants.from_beam(beam, damping=..., damping_ratio=...)``).
     c_d, zeta : float
         External viscous damping (1/s) and modal damping ratio, used with a ``Beam``.
 
@@ -280,7 +361,10 @@ def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
     I4, J4, K4, L4 = _grid(n, 4)
     mass = _full(f["mass"](I2, J2, *p), (n, n))
     stiffness = _full(f["stiffness"](I2, J2, *p), (n, n))
+    # from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0 then)
     damping = _full(f["damping"](I2, J2, *p), (n, n))
+    if beam.damping != "kelvin-voigt":
+        damping += beam.modal_damping(stiffness)
     if beam.zeta:
         damping += np.diag(2.0 * beam.zeta * np.sqrt(np.diag(stiffness)))
     K3 = _full(f["K3"](I4, J4, K4, L4, *p), (n,) * 4)

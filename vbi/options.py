@@ -1,4 +1,5 @@
-"""Solver options (model, initial conditions, modes, time step, road) with validation.
+"""Solver options (model, damping, initial conditions, modes, time step, road) with
+validation.
 
 The physics of each option is in SPEC sections 2-5; this module only checks that the
 choice exists and the numbers make sense.
@@ -7,7 +8,7 @@ choice exists and the numbers make sense.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
@@ -18,6 +19,11 @@ from .params import to_number
 
 #: Beam models of SPEC section 2.
 MODELS = ("linear", "local", "integrated")
+#: Damping models of the beam (see :class:`vbi.galerkin.BeamConstants`): the paper's
+#: Kelvin-Voigt PDE term (default), a constant modal ratio, and Rayleigh damping.
+DAMPING_MODELS = ("kelvin-voigt", "modal", "rayleigh")
+#: The two modes at which Rayleigh damping has the given ratio when none are asked for.
+DEFAULT_RAYLEIGH_MODES = (1, 2)
 #: Initial conditions of SPEC section 5.
 INITIAL_CONDITIONS = ("zero", "static")
 #: Default cap on the time steps of one run (``max_steps``): 1000 s of a crossing at the
@@ -40,6 +46,85 @@ def road_names() -> tuple[str, ...]:
     return ("none", *roughness_classes())
 
 
+def check_damping(damping: object, damping_ratio: object = None,
+                  rayleigh_modes: object = None
+                  ) -> tuple[str, float | None, tuple[int, int] | None]:
+    """Validate a damping model with its parameters; returns them normalised.
+
+    Parameters
+    ----------
+    damping : {"kelvin-voigt", "modal", "rayleigh"}
+        The damping model (:data:`DAMPING_MODELS`).
+    damping_ratio : float or None
+        Damping ratio ζ, dimensionless, in [0, 1): required for ``"modal"`` and
+        ``"rayleigh"``, refused for ``"kelvin-voigt"`` (whose damping is set by ``eta``; a
+        ratio would be silently ignored).
+    rayleigh_modes : (int, int) or None
+        The two distinct modes (numbers >= 1) at which Rayleigh damping has the ratio ζ;
+        ``None`` means :data:`DEFAULT_RAYLEIGH_MODES` for ``"rayleigh"``. Refused for the
+        other models (it would be ignored).
+
+    Returns
+    -------
+    (damping, damping_ratio, rayleigh_modes)
+        ``damping_ratio`` a float (``None`` for Kelvin-Voigt); ``rayleigh_modes`` a sorted
+        tuple of two ints for Rayleigh, ``None`` otherwise.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter, its value and what is allowed.
+    """
+    if not isinstance(damping, str) or damping not in DAMPING_MODELS:
+        raise ParameterError("damping", damping, "one of " + ", ".join(
+            f"'{m}'" for m in DAMPING_MODELS), "the beam's damping model")
+    if damping == "kelvin-voigt":
+        if damping_ratio is not None:
+            raise ParameterError(
+                "damping_ratio", damping_ratio, "None (not given) with damping = "
+                "'kelvin-voigt'", "the Kelvin-Voigt damping is set by the beam's eta; a "
+                "ratio would be ignored: use damping = 'modal' or 'rayleigh' with it")
+        if rayleigh_modes is not None:
+            raise ParameterError("rayleigh_modes", rayleigh_modes, "None (not given) with "
+                                 "damping = 'kelvin-voigt'", "only Rayleigh damping uses it")
+        return damping, None, None
+    allowed = "a finite number in [0, 1)"
+    if damping_ratio is None:
+        raise ParameterError("damping_ratio", None, f"{allowed} with damping = '{damping}'",
+                             "the modal and Rayleigh models need the damping ratio zeta "
+                             "(--zeta on the command line)")
+    try:
+        ratio = to_number("damping_ratio", damping_ratio)
+    except ParameterError as exc:
+        raise ParameterError("damping_ratio", damping_ratio, allowed, exc.reason) from None
+    if not 0 <= ratio < 1:
+        raise ParameterError("damping_ratio", damping_ratio, allowed,
+                             "a damping ratio of 1 or more is critically damped or "
+                             "overdamped" if ratio >= 1 else "a negative ratio feeds energy "
+                             "into the beam")
+    if damping == "modal":
+        if rayleigh_modes is not None:
+            raise ParameterError("rayleigh_modes", rayleigh_modes, "None (not given) with "
+                                 "damping = 'modal'", "only Rayleigh damping uses it")
+        return damping, ratio, None
+    if rayleigh_modes is None:
+        return damping, ratio, DEFAULT_RAYLEIGH_MODES
+    modes_allowed = "two distinct integers >= 1, e.g. (1, 2)"
+    if isinstance(rayleigh_modes, str | bytes) or not isinstance(rayleigh_modes, Iterable):
+        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
+    raw = tuple(rayleigh_modes)
+    if len(raw) != 2:
+        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
+    try:
+        modes = tuple(to_integer("rayleigh_modes", m) for m in raw)
+    except ParameterError:
+        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed) from None
+    if min(modes) < 1 or modes[0] == modes[1]:
+        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed,
+                             "a Rayleigh fit needs two different modes")
+    return damping, ratio, tuple(sorted(modes))
+
+
 @dataclass(frozen=True)
 class SolverOptions:
     """How to integrate a crossing.
@@ -51,6 +136,24 @@ class SolverOptions:
         paper's nonlinear model, for ``table2`` and ``moving-force``; ``"linear"`` for the
         validation cases ``moving-mass`` and ``moving-oscillator``, whose beams the paper
         defines without an axial stiffness.
+    damping : {"kelvin-voigt", "modal", "rayleigh"}
+        The beam's damping model (see :class:`vbi.galerkin.BeamConstants` for the physics).
+        ``"kelvin-voigt"`` (default, the paper's): the internal damping ``η EI w_xxxxt``
+        and its nonlinear ``η EA`` terms, from the case's ``eta``; its modal damping ratio
+        ``η ω_i0² / (2 ω_i)`` grows like ``1/L²`` at fixed ``η``. ``"modal"``: the ratio
+        ``damping_ratio`` in every mode. ``"rayleigh"``: ``C = a M + b K`` with the ratio
+        ``damping_ratio`` at the two ``rayleigh_modes``. The modal and Rayleigh models are
+        modal assumptions, not PDE terms: they ignore ``eta`` and have no cubic
+        (Kelvin-Voigt ``η EA``) damping. Only the ``table2`` and ``moving-force`` cases
+        take them; the validation cases have their own damping.
+    damping_ratio : float or None
+        Damping ratio ζ (dimensionless, ``0 <= ζ < 1``) of ``"modal"`` and ``"rayleigh"``,
+        required by them; ``None`` (default) with ``"kelvin-voigt"``, which refuses it.
+    rayleigh_modes : (int, int) or None
+        The two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; ``None``
+        (default) is ``(1, 2)`` for ``"rayleigh"``; refused by the other models. The
+        fit uses the beam's prestressed frequencies from the closed form, so the modes
+        need not be among the ``n_modes`` kept.
     ics : {"zero", "static"}
         Initial conditions (SPEC section 5). Default ``"zero"`` as the paper.
     n_modes : int
@@ -77,6 +180,9 @@ class SolverOptions:
     """
 
     model: str | None = None
+    damping: str = "kelvin-voigt"
+    damping_ratio: float | None = None
+    rayleigh_modes: tuple[int, int] | None = None
     ics: str = "zero"
     n_modes: int = 3
     dt: float | None = None
@@ -91,6 +197,11 @@ class SolverOptions:
     def __post_init__(self) -> None:
         if self.model is not None:
             check_choice("model", self.model, MODELS)
+        damping, ratio, modes = check_damping(self.damping, self.damping_ratio,
+                                              self.rayleigh_modes)
+        object.__setattr__(self, "damping_ratio", ratio)
+        if self.rayleigh_modes is not None:
+            object.__setattr__(self, "rayleigh_modes", modes)
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
@@ -178,12 +289,12 @@ def to_integer(name: str, raw: object) -> int:
 
 
 #: options whose sweep values are names, not numbers
-NAMED_OPTIONS = ("model", "ics", "road")
+NAMED_OPTIONS = ("model", "ics", "road", "damping")
 
 
 def parse_values(name: str, text: str) -> list:
     """Parse a sweep's ``--values``: ``"A:B:STEP"`` (inclusive of B) or ``"v1,v2,..."``
-    (names for ``model``, ``ics`` and ``road``)."""
+    (names for ``model``, ``ics``, ``road`` and ``damping``)."""
     text = text.strip()
     if name in NAMED_OPTIONS:
         values = [v.strip() for v in text.split(",") if v.strip()]

@@ -142,7 +142,12 @@ class Result:
         return -self.w(x) / self.case.D_st
 
     def summary(self) -> dict:
-        """The numbers of ``vbi simulate --json`` (SI units; signs as SPEC section 1)."""
+        """The numbers of ``vbi simulate --json`` (SI units; signs as SPEC section 1).
+
+        ``damping`` is the beam's damping model (``"kelvin-voigt"``, ``"modal"``,
+        ``"rayleigh"``) and ``damping_ratio`` its ratio ζ (``None`` for Kelvin-Voigt, whose
+        damping is the case's ``eta``; the validation cases add their own ``Cd`` or
+        ``zeta``, which are case parameters)."""
         mid = self.midspan
         i_peak = int(np.argmax(np.abs(mid)))
         acc = self.w_tt(self.beam.beam.L / 2)
@@ -188,6 +193,8 @@ class Result:
             "Sn0": Sn0,
             "seed": seed,
             "n_modes": self.n,
+            "damping": self.beam.beam.damping,
+            "damping_ratio": self.beam.beam.damping_ratio,
             "dt": self.dt,
             "t_end": float(self.t[-1]),
             "steps": int(len(self.t) - 1),

@@ -51,6 +51,7 @@ __all__ = [
     "MovingOscillatorProblem",
     "Problem",
     "Result",
+    "beam_constants",
     "build_problem",
     "default_dt",
     "default_t_end",
@@ -70,7 +71,18 @@ DEFAULT_MODEL = {"table2": "local", "moving-force": "local", "moving-mass": "lin
 
 
 def resolve_options(case: Parameters, options: SolverOptions) -> SolverOptions:
-    """Fill in the case's default model and check that the model fits the case."""
+    """Fill in the case's default model and check that the model and the damping model
+    fit the case (the validation cases ``moving-mass`` and ``moving-oscillator`` keep their
+    own damping: ``damping`` must stay ``"kelvin-voigt"``)."""
+    if options.damping != "kelvin-voigt" and isinstance(case, MovingMassCase |
+                                                        MovingOscillatorCase):
+        own = ("its external viscous damping Cd (--set Cd=...)"
+               if isinstance(case, MovingMassCase) else
+               "its modal damping ratio zeta (--set zeta=...)")
+        raise VbiInputError(f"damping = '{options.damping}' applies to the table2 and "
+                            f"moving-force cases only: the {case.case_name} case is a "
+                            f"validation case with its own beam damping, {own}; leave "
+                            f"damping at 'kelvin-voigt'")
     if options.model is None:
         return options.replace(model=DEFAULT_MODEL[case.case_name])
     if options.model != "linear" and isinstance(case, MovingMassCase | MovingOscillatorCase):
@@ -78,6 +90,14 @@ def resolve_options(case: Parameters, options: SolverOptions) -> SolverOptions:
                             f"paper gives its beam no axial stiffness EA); use --model "
                             f"linear, not '{options.model}'")
     return options
+
+
+def beam_constants(case: Table2Case | MovingForceCase, options: SolverOptions) -> BeamConstants:
+    """The beam of a ``table2`` or ``moving-force`` run with the damping model of
+    ``options`` (``damping``, ``damping_ratio``, ``rayleigh_modes``)."""
+    return BeamConstants.from_beam(case.beam, damping=options.damping,
+                                   damping_ratio=options.damping_ratio,
+                                   rayleigh_modes=options.rayleigh_modes)
 
 
 def default_t_end(case: Parameters) -> float:
@@ -164,7 +184,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     if reverse_cubic_sign and model == "linear":
         raise VbiInputError("reverse_cubic_sign needs a nonlinear model (local or integrated)")
     if isinstance(case, Table2Case):
-        beam = galerkin_system(model, n, case.beam)
+        beam = galerkin_system(model, n, beam_constants(case, options))
         if reverse_cubic_sign:
             beam = reversed_cubic_sign(beam)
         if road is None:
@@ -173,7 +193,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
                               unilateral=options.unilateral, car=case.vehicle, road=road,
                               dt=options.dt or default_dt(case))
     if isinstance(case, MovingForceCase):
-        beam = galerkin_system(model, n, case.beam)
+        beam = galerkin_system(model, n, beam_constants(case, options))
         if reverse_cubic_sign:
             beam = reversed_cubic_sign(beam)
         return MovingForceProblem(beam, **common, F=case.F)

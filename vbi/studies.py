@@ -45,11 +45,17 @@ def impact_sweep(param: str, values, models=("linear", "local"), case=None, seed
                  **opts) -> dict[str, np.ndarray]:
     """Impact factor against one parameter for each model: ``{model: IP array}`` (with
     ``seeds``: shape (len(values), len(seeds))). ``opts`` are solver options,
-    ``simulate_kwargs`` go to :func:`vbi.solver.simulate` (e.g. ``approach``)."""
+    ``simulate_kwargs`` go to :func:`vbi.solver.simulate` (e.g. ``approach``). The damping
+    model is a solver option: ``impact_sweep("L", spans, damping="modal",
+    damping_ratio=0.05)`` puts a constant 5 % ratio in every mode at every span, instead of
+    the Kelvin-Voigt ratio ``η ω_i0² / (2 ω_i)`` (which falls like 1/L² at fixed ``η``)."""
     case = case or load_case("table2")
+    values = list(values)
+    if param in ("damping", "damping_ratio") and param not in opts and values:
+        opts[param] = values[0]  # a valid base; every run sets its own value
     out = {}
     for model in models:
-        rows = sweep(case, {param: list(values)}, options(model, **opts), seeds=seeds,
+        rows = sweep(case, {param: values}, options(model, **opts), seeds=seeds,
                      progress=progress, executor=executor, t_end_rule=until_clear,
                      **(simulate_kwargs or {}))
         ip = np.array([r["impact_factor"] for r in rows])

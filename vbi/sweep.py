@@ -17,7 +17,7 @@ from .options import SolverOptions, to_integer
 from .params import Parameters, to_number
 
 #: names a sweep may vary besides the case parameters
-OPTION_NAMES = ("n_modes", "seed", "model", "ics", "road", "dt")
+OPTION_NAMES = ("n_modes", "seed", "model", "ics", "road", "dt", "damping", "damping_ratio")
 
 
 def _one(job) -> dict:
@@ -84,7 +84,7 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     case : Parameters or str
     params : mapping name -> list of values
         Case parameters (SPEC section 7 names) or solver options (``n_modes``, ``seed``,
-        ``model``, ``ics``, ``road``, ``dt``).
+        ``model``, ``ics``, ``road``, ``dt``, ``damping``, ``damping_ratio``).
     options : SolverOptions
         Everything not swept.
     seeds : iterable of int, optional
