@@ -49,6 +49,23 @@ def test_linear_fe_and_linear_galerkin_agree_under_a_small_load():
     assert _galerkin_static("linear", 1e3, n=25) == pytest.approx(exact, rel=1e-3)
 
 
+def test_linear_fe_is_the_linear_beam_at_any_load():
+    """With OpenSees' small-displacement transformation the FE beam is linear: at 4 MN
+    (a deflection of ~4 r, where the corotational beam is half as soft) it still gives
+    F L^3/(48 EI), and so does the linear Galerkin model; a 2 MN force crossing at 15 m/s
+    gives the same midspan history in both within 1 % of the peak."""
+    linear = fe.FEBeam.from_beam(BEAM, elements=40, linear=True)
+    w_fe = fe.static_midspan(linear, [4e6])[0]
+    exact = -4e6 * BEAM.L**3 / (48 * BEAM.EI)
+    assert abs(exact) > 4 * R
+    assert w_fe == pytest.approx(exact, rel=1e-4)
+    assert _galerkin_static("linear", 4e6, n=25) == pytest.approx(exact, rel=1e-3)
+    case = load_case("moving-force", P_ratio=0.0, eta=0.0, F=2e6, V=15.0)
+    r = simulate(case, model="linear", n_modes=9, dt=1e-3, static=False)
+    w_dyn = fe.moving_force_midspan(linear, case.F, case.V, r.t)
+    assert np.max(np.abs(r.midspan - w_dyn)) < 0.01 * np.max(np.abs(w_dyn))
+
+
 def test_moving_force_history_integrated_vs_fe():
     """A 2 MN force crossing at 15 m/s: the whole midspan history of the integrated model
     is within 1 % (of the peak) of the corotational FE beam; linear Galerkin against the

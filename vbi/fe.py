@@ -8,6 +8,8 @@ kinematics the paper's ``local`` model assumes, SPEC section 8 point 2). Static
 load-deflection under a midspan force, and a constant force moving at speed V applied as
 consistent (Hermite) nodal loads updated every step, integrated by Newmark's average
 acceleration with Newton iterations. Undamped, no prestress: the check is about stretching.
+``linear=True`` swaps the corotational transformation for OpenSees' small-displacement one
+(the linear beam, for the linear Galerkin model).
 
 Needs the optional extra ``[fe]`` (``openseespy``), which on Debian-like machines needs the
 system BLAS/LAPACK runtime (``libblas3``, ``liblapack3``).
@@ -47,6 +49,7 @@ class FEBeam:
     rhoA: float
     elements: int = 40
     axial_fixed: bool = False  #: fix the horizontal displacement at every node
+    linear: bool = False  #: small-displacement (Linear) transformation: no stretching
 
     @classmethod
     def from_beam(cls, beam, **kw) -> FEBeam:
@@ -70,7 +73,7 @@ def _build(ops, fe: FEBeam):
     if fe.axial_fixed:
         for k in range(1, fe.elements):
             ops.fix(k, 1, 0, 0)
-    ops.geomTransf("Corotational", 1)
+    ops.geomTransf("Linear" if fe.linear else "Corotational", 1)
     for k in range(fe.elements):
         ops.element("elasticBeamColumn", k, k, k + 1, fe.A, fe.E, fe.I, 1, "-mass", fe.rhoA,
                     "-cMass")
