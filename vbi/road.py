@@ -4,7 +4,9 @@
 ``S(n) = S(n0) (n/n0)^-2``, ``n0 = 0.1`` cycle/m, ``n_k`` the midpoints of ``N`` equal bands of
 ``[n_min, n_max] = [0.01, 10]`` cycle/m, and phases ``θ_k`` uniform on ``[0, 2π)`` drawn from
 NumPy's PCG64 generator with the given seed -- the same seed gives the same road on every
-machine. The profile repeats every ``1/Δn`` m; the default ``N`` makes that 3.3 km.
+machine. Shifted by ``1/Δn`` m every cosine gains the same phase ``2π(n_min/Δn − 1/2)``, so
+the profile comes back to itself only in its spectrum (exactly periodic when that number is
+an integer); the default ``N`` makes ``1/Δn`` 3.3 km, far longer than any wheel path here.
 On a uniform grid of points (the wheel positions of a constant-speed crossing) the sum is
 evaluated exactly by SciPy's chirp z-transform, in O((N + M) log(N + M)) operations.
 Heights in m, positive up; ``x`` is the position along the road in m (the beam starts at 0).
@@ -22,8 +24,9 @@ from .params import check_limits, check_rule, to_number
 
 N0 = 0.1  #: reference spatial frequency, cycle/m
 N_MIN, N_MAX = 0.01, 10.0  #: band of the sum, cycle/m
-#: Default number of harmonics: the profile repeats every N / (n_max - n_min) = 3.3 km,
-#: far longer than any wheel path here (at most a few hundred metres).
+#: Default number of harmonics: they are Δn = (n_max - n_min)/N apart, so the profile
+#: recurs (up to one phase shift common to every cosine) only after 1/Δn = 3.3 km, far
+#: longer than any wheel path here (at most a few hundred metres).
 N_HARMONICS = 32_768
 #: supported S(n0), m^3 (as the case parameter ``Sn0``; Table 1's roughest class has 0.004)
 SN0_LIMITS = (0.0, 1.0)
@@ -83,7 +86,9 @@ class RoadProfile:
 
     @property
     def repeat_length(self) -> float:
-        """The profile is periodic with this length, m."""
+        """``1/Δn``, m: shifted by this length every cosine gains the same phase, so the
+        profile recurs up to that shift (exactly periodic only if ``n_min/Δn − 1/2`` is an
+        integer); no wheel path here comes close to it."""
         return self.n_harmonics / (N_MAX - N_MIN)
 
     def height_and_slope(self, x, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
