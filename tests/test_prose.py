@@ -127,8 +127,11 @@ def findings(path: pathlib.Path) -> list[str]:
         text = _strip("".join(cell["source"]))
         printed = None
         for m in QUANTITY.finditer(text):
+            relative = m.group("unit") == "%" or m.group("unit") is None  # %, factor, times
             for token in (m.group("a"), m.group("b"), m.group("f"), m.group("t")):
-                if token is None or token.lstrip("−-") in allowed:
+                if token is None:
+                    continue
+                if token.lstrip("−-") in (allowed - ALLOWED["*"] if relative else allowed):
                     continue
                 if abs(_num(token)) in CASE_VALUES:
                     continue
