@@ -1,7 +1,7 @@
 """The case files carry the paper's numbers, and the parameter objects derive the right
 physical quantities from them.
 
-The literal tables below are typed from SPEC section 7 / the paper's Table 1-2,
+The literal tables below are typed from docs/MODEL.md section 7 / the paper's Table 1-2,
 independently of data/cases/*.toml, so a typo in either place fails a test.
 """
 
@@ -12,7 +12,7 @@ import pytest
 import vbi
 from vbi import G, load_case, roughness_classes
 
-# SPEC section 7, "Table 2 (main system)"
+# docs/MODEL.md section 7, "Table 2 (main system)"
 TABLE2 = {
     "L": 20.0, "E": 35e9, "A": 0.36, "I": 0.0192, "rhoA": 1500.0, "eta": 0.02,
     "P_ratio": 0.2,
@@ -21,12 +21,12 @@ TABLE2 = {
     "c1": 4.00e4, "c2": 4.30e3, "c3": 3.00e4, "c4": 3.90e3,
     "V": 15.0, "Sn0": 64e-6,
 }
-# SPEC section 7, Example 1
+# docs/MODEL.md section 7, Example 1
 MOVING_MASS = {"L": 6.0, "EI_per_rhoA": 275.4408, "mass_ratio": 0.2, "V": 6.0, "Cd": 0.0}
-# SPEC section 7, Example 2 (the SPEC reading of the groups)
+# docs/MODEL.md section 7, Example 2 (the reading of docs/MODEL.md section 7 of the groups)
 OSCILLATOR_GROUPS = {"mu": 0.3, "alpha": 0.5, "unsprung_ratio": 0.25, "kappa": 0.5,
                      "zeta_v": 0.125, "zeta": 0.02}
-# SPEC section 4 / paper Table 1
+# docs/MODEL.md section 4 / paper Table 1
 TABLE1 = {"A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6, "E": 4096e-6}
 
 

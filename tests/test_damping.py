@@ -177,7 +177,7 @@ def test_kelvin_voigt_ratio_is_eta_omega0_squared_over_2_omega():
                                rtol=1e-12)
     np.testing.assert_allclose(ratios(sys_), modal_damping_ratios(BEAM.eta, TABLE2.replace(
         P_ratio=0.5), modes=4), rtol=1e-12)
-    # the local model's cubic damping is 2 η K3 (SPEC section 2)
+    # the local model's cubic damping is 2 η K3 (docs/MODEL.md section 2)
     local = galerkin_system("local", 3, constants("kelvin-voigt"))
     np.testing.assert_allclose(local.C3, 2 * BEAM.eta * local.K3, rtol=1e-12)
 

@@ -163,3 +163,27 @@ def test_the_checker_finds_an_unbacked_number(tmp_path):
     good.write_text(json.dumps(notebook("✓ the peak rises by 1.31 % at 12.52 m/s\n")))
     assert [f.split("'")[1] for f in findings(bad)] == ["1.3", "12.5"]
     assert findings(good) == []
+
+
+def test_the_repository_stands_on_its_own():
+    """The model is docs/MODEL.md: no file refers to a specification outside the
+    repository (the project's shared SPEC.md)."""
+    offenders = []
+    for path in ROOT.rglob("*"):
+        if any(part in (".git", ".venv", "build", "figures", ".pytest_cache",
+                        "__pycache__", ".ruff_cache") for part in path.parts):
+            continue
+        if path.is_file() and path.suffix in (".py", ".ipynb", ".md", ".toml", ".csv", ""):
+            text = path.read_text(errors="ignore")
+            if re.search(r"\bSPEC\b", text) and path.name != "test_prose.py":
+                offenders.append(str(path.relative_to(ROOT)))
+    assert not offenders, f"files citing SPEC instead of docs/MODEL.md: {offenders}"
+
+
+def test_the_model_document_has_its_sections():
+    text = (ROOT / "docs" / "MODEL.md").read_text()
+    for n, title in enumerate(["Conventions", "Beam", "Vehicle", "Road roughness",
+                               "Numerical method", "Quantities reported", "The paper's cases",
+                               "Known problems in the paper"], start=1):
+        assert f"## {n}. {title}" in text
+    assert "## Nomenclature" in text

@@ -1,4 +1,4 @@
-"""Road profiles (SPEC section 4): the spectrum is ISO 8608's, seeds reproduce, and the
+"""Road profiles (docs/MODEL.md section 4): the spectrum is ISO 8608's, seeds reproduce, and the
 grid evaluation equals the direct sum."""
 
 import numpy as np

@@ -405,7 +405,7 @@ def test_compiled_loop_equals_the_numpy_reference(case, model, road):
 
 
 def test_reversed_sign_aid_softens_and_refuses_the_linear_model():
-    """The labelled reproduction aid (SPEC section 8, point 1) flips only the sign of the
+    """The labelled reproduction aid (docs/MODEL.md section 8, point 1) flips only the sign of the
     cubic terms: the beam softens, so the deflection exceeds the linear one."""
     heavy = load_case("moving-force", F=3e5)  # ~0.4 r: a softening beam does not snap yet
     lin = simulate(heavy, model="linear").summary()["w_mid_peak"]

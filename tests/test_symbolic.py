@@ -1,5 +1,5 @@
 """The SymPy derivation against independent routes: numerical quadrature of the
-projected PDE, the facts of SPEC section 2, and SPEC section 3 line by line."""
+projected PDE, the facts of docs/MODEL.md section 2, and docs/MODEL.md section 3 line by line."""
 
 import itertools
 import math
@@ -51,7 +51,7 @@ def _sym_jk(T):
 
 
 def quadrature_tensors(model, n, beam):
-    """Linear matrices and cubic tensors from the PDE of SPEC section 2 (not integrated by
+    """Linear matrices and cubic tensors from the PDE of docs/MODEL.md section 2 (not integrated by
     parts), each integral done numerically."""
     idx = range(1, n + 1)
     EA, eta, P = beam.EA, beam.eta, beam.P
@@ -228,7 +228,7 @@ def test_frequencies_with_prestress():
     i = np.arange(1, 5)
     omega0 = (i * np.pi / 20.0) ** 2 * math.sqrt(TABLE2.EI / TABLE2.rhoA)
     np.testing.assert_allclose(sys.omega, omega0 * np.sqrt(1 - 0.2 / i**2), rtol=1e-13)
-    # Kelvin-Voigt modal damping coefficient η ω_i0² (SPEC section 2), not η ω_i²
+    # Kelvin-Voigt modal damping coefficient η ω_i0² (docs/MODEL.md section 2), not η ω_i²
     np.testing.assert_allclose(np.diag(sys.damping), TABLE2.eta * omega0**2, rtol=1e-13)
 
 
@@ -255,7 +255,7 @@ def test_mode_shapes_and_load_vector():
 
 # ------------------------------------------------------------------ the half-car
 def _spec_section3():
-    """SPEC section 3, typed line by line (residual = lhs − rhs)."""
+    """docs/MODEL.md section 3, typed line by line (residual = lhs − rhs)."""
     t = S.t
     u1, th, u2, u3 = (sp.Function(n)(t) for n in ("u1", "theta", "u2", "u3"))
     d1, d2 = sp.Function("d1")(t), sp.Function("d2")(t)
@@ -305,7 +305,7 @@ def test_papers_inertial_contact_force_equals_the_tyre_force():
 @pytest.mark.parametrize("positions", [(8.0, 12.27), (-2.0, 2.27), (17.0, 21.27)])
 def test_coupled_static_equilibrium_carries_the_static_axle_loads(positions):
     """Vehicle at rest on a linear beam: the coupled matrices are symmetric, and the
-    static solution's tyre forces are the lever-rule axle loads (SPEC section 6)."""
+    static solution's tyre forces are the lever-rule axle loads (docs/MODEL.md section 6)."""
     case = load_case("table2")
     car, n = case.vehicle, 6
     sys = galerkin_system("linear", n, case.beam)

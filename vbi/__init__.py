@@ -4,7 +4,7 @@ beams under moving loads*, Appl. Math. Model., doi:10.1016/j.apm.2017.03.064.
 
 Importing :mod:`vbi` is cheap and has no side effects: it loads no plotting backend,
 touches no network and does not import SymPy (derivations import it when they run).
-The model is specified in SPEC.md; the derivation notebook walks through it.
+The model is stated in docs/MODEL.md; the derivation notebook walks through it.
 """
 
 from importlib.metadata import PackageNotFoundError, version

@@ -105,7 +105,7 @@ def load_case(name: str, **overrides: object) -> Parameters:
     ----------
     name : {"table2", "moving-force", "moving-mass", "moving-oscillator"}
     **overrides
-        Parameter values by their SPEC section 7 names, in SI units; numbers or numeric
+        Parameter values by their docs/MODEL.md section 7 names, in SI units; numbers or numeric
         strings.
 
     Raises

@@ -78,7 +78,7 @@ def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--unilateral", action="store_true",
                    help="tyres cannot pull: contact force max(0, .)")
     p.add_argument("--set", dest="assignments", action="append", nargs="+", default=[],
-                   metavar="NAME=VALUE", help="override a case parameter (SPEC section 7 "
+                   metavar="NAME=VALUE", help="override a case parameter (docs/MODEL.md section 7 "
                    "names, SI units); may be repeated")
     p.add_argument("--max-steps", default=str(MAX_STEPS), metavar="N",
                    help=f"refuse a run of more than N time steps (default: {MAX_STEPS:,}; "

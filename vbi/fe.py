@@ -4,7 +4,7 @@ Scope: the simply supported beam of a case, meshed with ``elasticBeamColumn`` el
 OpenSees' ``Corotational`` geometric transformation (exact rigid-body rotations, so the
 chord stretching of large deflections is captured), ends pinned and horizontally
 immovable; optionally with the horizontal displacement fixed at *every* node (the
-kinematics the paper's ``local`` model assumes, SPEC section 8 point 2). Static
+kinematics the paper's ``local`` model assumes, docs/MODEL.md section 8 point 2). Static
 load-deflection under a midspan force, and a constant force moving at speed V applied as
 consistent (Hermite) nodal loads updated every step, integrated by Newmark's average
 acceleration with Newton iterations. Undamped, no prestress: the check is about stretching.

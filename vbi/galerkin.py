@@ -5,7 +5,7 @@ for ``n`` modes, and the generated half-car coupling blocks into matrices for gi
 positions. SymPy is imported only the first time a model is derived in a process; the
 arrays and the lambdified functions are cached in memory. No coefficient is typed here.
 
-Conventions (SPEC sections 1-2): displacements positive upward; modes
+Conventions (docs/MODEL.md sections 1-2): displacements positive upward; modes
 ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, ``i = 1..n``, mass-normalised so the modal mass
 matrix is the identity; modal equation of mode ``i``::
 
@@ -76,7 +76,7 @@ class BeamConstants:
         "kelvin-voigt"`` (the other models set the modal ratio themselves).
     damping : {"kelvin-voigt", "modal", "rayleigh"}
         Internal damping model. ``"kelvin-voigt"`` (default, the paper's): the PDE terms
-        ``η EI w_xxxxt`` and ``η EA (...)_t`` of SPEC section 2, projected: modal
+        ``η EI w_xxxxt`` and ``η EA (...)_t`` of docs/MODEL.md section 2, projected: modal
         coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``, no prestress), i.e. the
         ratio ``η ω_i0² / (2 ω_i)``, growing like ``i²`` and, at fixed ``η``, like
         ``1/L²``; plus the cubic damping ``C_ijkl`` of the nonlinear models (``2 η K_ijkl``
@@ -318,7 +318,7 @@ class GalerkinSystem:
 
     def quartic_energy(self, q) -> float:
         """Stretching energy ``U = ¼ Σ K_ijkl q_i q_j q_k q_l`` (J), valid because
-        ``Σ K q q q q = 4U`` for both nonlinear models (SPEC section 2)."""
+        ``Σ K q q q q = 4U`` for both nonlinear models (docs/MODEL.md section 2)."""
         return 0.25 * float(np.einsum("ijkl,i,j,k,l->", self.K3, q, q, q, q))
 
 
@@ -329,7 +329,7 @@ def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
     Parameters
     ----------
     model : {"linear", "local", "integrated"}
-        Beam model of SPEC section 2.
+        Beam model of docs/MODEL.md section 2.
     n_modes : int
         Number of sine modes, 1..50.
     beam : BeamConstants or Beam

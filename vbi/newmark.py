@@ -1,4 +1,4 @@
-"""Newmark's average-acceleration method with Newton–Raphson (SPEC section 5).
+"""Newmark's average-acceleration method with Newton–Raphson (docs/MODEL.md section 5).
 
 :func:`newmark` integrates a :class:`vbi.problems.Problem` from ``t0`` to ``t_end``:
 ``γ = 1/2, β = 1/4``, Newton on the new acceleration with the consistent tangent of the
@@ -18,7 +18,7 @@ from .errors import ConvergenceError, VbiInputError, WorkLimitError
 from .options import SolverOptions
 from .problems import HalfCarProblem, Problem
 
-GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (SPEC section 5)
+GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (docs/MODEL.md section 5)
 _CHUNK = 256  #: time steps whose matrices are evaluated together
 
 

@@ -1,7 +1,7 @@
 """Solver options (model, damping, initial conditions, modes, time step, road) with
 validation.
 
-The physics of each option is in SPEC sections 2-5; this module only checks that the
+The physics of each option is in docs/MODEL.md sections 2-5; this module only checks that the
 choice exists and the numbers make sense.
 """
 
@@ -17,14 +17,14 @@ from .cases import roughness_classes
 from .errors import ParameterError, VbiInputError
 from .params import to_number
 
-#: Beam models of SPEC section 2.
+#: Beam models of docs/MODEL.md section 2.
 MODELS = ("linear", "local", "integrated")
 #: Damping models of the beam (see :class:`vbi.galerkin.BeamConstants`): the paper's
 #: Kelvin-Voigt PDE term (default), a constant modal ratio, and Rayleigh damping.
 DAMPING_MODELS = ("kelvin-voigt", "modal", "rayleigh")
 #: The two modes at which Rayleigh damping has the given ratio when none are asked for.
 DEFAULT_RAYLEIGH_MODES = (1, 2)
-#: Initial conditions of SPEC section 5.
+#: Initial conditions of docs/MODEL.md section 5.
 INITIAL_CONDITIONS = ("zero", "static")
 #: Default cap on the time steps of one run (``max_steps``): 1000 s of a crossing at the
 #: default 1 ms step, about 0.2 GB of histories for the half-car with 3 modes and 5 s of
@@ -132,7 +132,7 @@ class SolverOptions:
     Parameters
     ----------
     model : {"linear", "local", "integrated"} or None
-        Beam model (SPEC section 2). ``None`` (default) is the case's own: ``"local"``, the
+        Beam model (docs/MODEL.md section 2). ``None`` (default) is the case's own: ``"local"``, the
         paper's nonlinear model, for ``table2`` and ``moving-force``; ``"linear"`` for the
         validation cases ``moving-mass`` and ``moving-oscillator``, whose beams the paper
         defines without an axial stiffness.
@@ -155,7 +155,7 @@ class SolverOptions:
         fit uses the beam's prestressed frequencies from the closed form, so the modes
         need not be among the ``n_modes`` kept.
     ics : {"zero", "static"}
-        Initial conditions (SPEC section 5). Default ``"zero"`` as the paper.
+        Initial conditions (docs/MODEL.md section 5). Default ``"zero"`` as the paper.
     n_modes : int
         Number of sine modes, 1..50. Default 3 as the paper.
     dt : float or None

@@ -1,6 +1,6 @@
 """Parameter objects of the paper's cases, with validation.
 
-Scope: the four cases of SPEC section 7 (``table2``, ``moving-force``, ``moving-mass``,
+Scope: the four cases of docs/MODEL.md section 7 (``table2``, ``moving-force``, ``moving-mass``,
 ``moving-oscillator``) as frozen dataclasses. Every leaf parameter has a unique name
 (the keys of ``data/cases/*.toml``, of ``--set NAME=VALUE`` and of keyword overrides),
 an SI unit and a rule; a value that breaks its rule raises :class:`ParameterError`
@@ -224,7 +224,7 @@ def unknown_name_error(name: str, allowed, what: str) -> VbiInputError:
 # --------------------------------------------------------------------------- groups
 @dataclass(frozen=True)
 class Beam(Parameters):
-    """Simply supported Euler-Bernoulli beam of SPEC section 2 (Table 2 names)."""
+    """Simply supported Euler-Bernoulli beam of docs/MODEL.md section 2 (Table 2 names)."""
 
     L: float = param("m", "positive", "span", limits=(1.0, 1000.0))
     E: float = param("Pa", "positive", "Young's modulus", limits=(1e6, 1e13))
@@ -261,14 +261,14 @@ class Beam(Parameters):
         return math.sqrt(self.I / self.A)
 
     def omega(self, i: int = 1) -> float:
-        """Circular frequency of mode ``i`` with prestress, rad/s (SPEC section 2)."""
+        """Circular frequency of mode ``i`` with prestress, rad/s (docs/MODEL.md section 2)."""
         lam = i * math.pi / self.L
         return math.sqrt((self.EI * lam**4 - self.P * lam**2) / self.rhoA)
 
 
 @dataclass(frozen=True)
 class HalfCar(Parameters):
-    """4-DOF half-car of SPEC section 3 (paper Fig. 1, Table 2)."""
+    """4-DOF half-car of docs/MODEL.md section 3 (paper Fig. 1, Table 2)."""
 
     m1: float = param("kg", "positive", "body mass", limits=(1.0, 1e6))
     I1: float = param("kg m^2", "positive", "body pitch inertia", limits=(1.0, 1e8))
@@ -298,7 +298,7 @@ class HalfCar(Parameters):
 
     @property
     def static_axle_loads(self) -> tuple[float, float]:
-        """Static (rear, front) axle loads F1s, F2s in N (SPEC section 6)."""
+        """Static (rear, front) axle loads F1s, F2s in N (docs/MODEL.md section 6)."""
         ell = self.wheelbase
         return (
             self.m2 * G + self.m1 * G * self.e2 / ell,
@@ -371,7 +371,7 @@ _ABSOLUTE = ("m1", "m2", "k", "c", "V")
 class MovingOscillatorCase(Parameters):
     """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping.
 
-    The dimensionless groups (SPEC section 7 reading) and a reference beam ``L, EI, rhoA``
+    The dimensionless groups (docs/MODEL.md section 7 reading) and a reference beam ``L, EI, rhoA``
     define the case; ``m1, m2, k, c, V`` are derived from them (:meth:`absolute`) unless
     given explicitly, in which case the given value wins.
     """

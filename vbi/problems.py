@@ -198,7 +198,7 @@ class MovingOscillatorProblem(Problem):
 
 @dataclass(eq=False)
 class HalfCarProblem(Problem):
-    """Table 2: the 4-DOF half-car of SPEC section 3; rear tyre at ``V t − ℓ``, front at
+    """Table 2: the 4-DOF half-car of docs/MODEL.md section 3; rear tyre at ``V t − ℓ``, front at
     ``V t``; a seeded road under both (approach included)."""
 
     car: object = None

@@ -142,7 +142,7 @@ class Result:
         return -self.w(x) / self.case.D_st
 
     def summary(self) -> dict:
-        """The numbers of ``vbi simulate --json`` (SI units; signs as SPEC section 1).
+        """The numbers of ``vbi simulate --json`` (SI units; signs as docs/MODEL.md section 1).
 
         ``damping`` is the beam's damping model (``"kelvin-voigt"``, ``"modal"``,
         ``"rayleigh"``) and ``damping_ratio`` its ratio ζ (``None`` for Kelvin-Voigt, whose

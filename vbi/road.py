@@ -1,4 +1,4 @@
-"""Random road profiles of SPEC section 4 (paper eqs. 32-35, Table 1, ISO 8608).
+"""Random road profiles of docs/MODEL.md section 4 (paper eqs. 32-35, Table 1, ISO 8608).
 
 ``r(x) = Σ_k a_k cos(2π n_k x + θ_k)`` with ``a_k = sqrt(2 S(n_k) Δn)``,
 ``S(n) = S(n0) (n/n0)^-2``, ``n0 = 0.1`` cycle/m, ``n_k`` the midpoints of ``N`` equal bands of

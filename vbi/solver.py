@@ -138,7 +138,7 @@ def _span_speed(case) -> tuple[float, float]:
 
 def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
     """REPRODUCTION AID ONLY: the beam with the sign of its cubic *stiffness* flipped (a
-    softening beam, what the paper's figures would need; SPEC section 8, point 1). Not a
+    softening beam, what the paper's figures would need; docs/MODEL.md section 8, point 1). Not a
     physical model: the derived coefficients come from a positive quartic energy. The
     cubic Kelvin-Voigt damping keeps its sign (flipping it too would inject energy)."""
     K3 = -beam.K3
@@ -265,7 +265,7 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     static : bool
         Also compute the static crossing (for the impact factor).
     reverse_cubic_sign : bool
-        REPRODUCTION AID ONLY (SPEC section 8, point 1): flip the sign of the derived cubic
+        REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the derived cubic
         terms to see what the paper's "softening" curves would need. Never a default.
 
     Returns

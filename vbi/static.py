@@ -1,6 +1,6 @@
 """Static solutions: the reference ``R_s`` of the impact factor, and static equilibria.
 
-The quasi-static crossing (SPEC section 6; the paper's eq. 45 divides by its peak) moves
+The quasi-static crossing (docs/MODEL.md section 6; the paper's eq. 45 divides by its peak) moves
 each load point's static load along the beam and solves ``K q + N(q) = F`` position by
 position, nonlinear for the nonlinear beam models. The Newton solvers here also give the
 static initial state of a vehicle standing on the beam (``ics="static"``).
@@ -81,7 +81,7 @@ def _newton_block(beam, F, q, tol, max_iter, offset, positions):
 
 
 def static_crossing(problem: Problem, t: np.ndarray) -> dict:
-    """Quasi-static crossing (SPEC section 6): the static loads moved along the beam;
+    """Quasi-static crossing (docs/MODEL.md section 6): the static loads moved along the beam;
     nonlinear static solution for the nonlinear models. Returns the midspan deflection
     history and its largest magnitude ``peak`` (``R_s``), m."""
     beam = problem.beam

@@ -64,7 +64,8 @@ def impact_sweep(param: str, values, models=("linear", "local"), case=None, seed
 
 
 def modal_damping_ratios(eta: float, case=None, modes=3) -> np.ndarray:
-    """Kelvin-Voigt damping ratios η ω_i0² / (2 ω_i) of the first modes (SPEC section 2)."""
+    """Kelvin-Voigt damping ratios η ω_i0² / (2 ω_i) of the first modes (docs/MODEL.md
+    section 2)."""
     beam = (case or load_case("table2")).beam.replace(eta=eta)
     out = []
     for i in range(1, modes + 1):

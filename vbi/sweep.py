@@ -83,7 +83,7 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     ----------
     case : Parameters or str
     params : mapping name -> list of values
-        Case parameters (SPEC section 7 names) or solver options (``n_modes``, ``seed``,
+        Case parameters (docs/MODEL.md section 7 names) or solver options (``n_modes``, ``seed``,
         ``model``, ``ics``, ``road``, ``dt``, ``damping``, ``damping_ratio``).
     options : SolverOptions
         Everything not swept.

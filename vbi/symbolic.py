@@ -1,14 +1,14 @@
 """SymPy derivation of the Galerkin equations of the beam and of the half-car.
 
-Scope: SPEC sections 2 and 3. The beam PDE is written as a SymPy expression in
+Scope: docs/MODEL.md sections 2 and 3. The beam PDE is written as a SymPy expression in
 ``w(x, t)`` for each beam model; :func:`project` substitutes the mass-normalised sine
 modes with *symbolic* mode indices and integrates the products of sines and cosines in
 closed form (product-to-sum, then ``∫_0^L cos(mπx/L) dx = L δ_m0``), so one derivation
 serves every number of modes. :func:`halfcar_equations` writes the free-body forces of
-SPEC section 3 and extracts the vehicle matrices from them. Nothing here is on the
+docs/MODEL.md section 3 and extracts the vehicle matrices from them. Nothing here is on the
 solver's hot path: :mod:`vbi.galerkin` turns the results into NumPy arrays once.
 
-Sign convention (SPEC section 1): displacements positive upward; the beam equation is
+Sign convention (docs/MODEL.md section 1): displacements positive upward; the beam equation is
 ``lhs(w) = f(x, t)`` with ``f = -F δ(x - x_c)`` for a downward wheel force ``F``.
 Normalisation: ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, so ``∫ ρA φ_i φ_j dx = δ_ij``.
 """
@@ -49,7 +49,7 @@ def mode_shape(m, var=x):
 
 # --------------------------------------------------------------------------- the PDE
 def axial_force(model: str) -> sp.Expr:
-    """Axial force (tension positive) of each beam model (SPEC section 2 table).
+    """Axial force (tension positive) of each beam model (docs/MODEL.md section 2 table).
 
     ``local``: ``F_N(x,t) = EA w_x²/2 + ηEA w_x w_xt − P`` (paper eq. 14);
     ``integrated``: its average over the span, ``N(t) = (EA/2L)∫w_x² + (ηEA/L)∫w_x w_xt − P``;
@@ -85,7 +85,7 @@ def beam_pde(model: str) -> sp.Expr:
 
 
 def paper_eq18() -> sp.Expr:
-    """The paper's eq. (18) as written in SPEC section 2 (left-hand side), for checking
+    """The paper's eq. (18) as written in docs/MODEL.md section 2 (left-hand side), for checking
     that :func:`beam_pde` ("local") is the same equation."""
     W = w(x, t)
     wx, wxx, wxt = W.diff(x), W.diff(x, 2), W.diff(x, t)
@@ -136,7 +136,7 @@ def _product_to_sum(term: sp.Expr) -> sp.Expr:
 
 def four_cosine_integral(a, b, c, d) -> sp.Expr:
     """``∫_0^L cos(aπx/L)cos(bπx/L)cos(cπx/L)cos(dπx/L) dx = (L/8)·#{signs: a±b±c±d = 0}``
-    (SPEC section 2), written as the sum of the eight Kronecker deltas."""
+    (docs/MODEL.md section 2), written as the sum of the eight Kronecker deltas."""
     return L / 8 * sum(sp.KroneckerDelta(a + s1 * b + s2 * c + s3 * d, 0)
                        for s1 in (1, -1) for s2 in (1, -1) for s3 in (1, -1))
 
@@ -251,7 +251,7 @@ def derive(model: str) -> ModalForms:
     return project(beam_pde(check_model(model)), model)
 
 
-# ------------------------------------------------------------- facts of SPEC section 2
+# ------------------------------------------------------------- facts of docs/MODEL.md section 2
 def local_tensor_by_parts() -> sp.Expr:
     """``(EA/2)∫φ_i'φ_j'φ_k'φ_l' dx``: the local model's cubic tensor after integration by
     parts (φ_i vanishes at both ends), in closed form."""
@@ -260,7 +260,7 @@ def local_tensor_by_parts() -> sp.Expr:
 
 
 def integrated_tensor_placement() -> tuple[sp.Expr, sp.Expr]:
-    """The integrated model's tensors in the SPEC placement,
+    """The integrated model's tensors in the placement of docs/MODEL.md section 2,
     ``K_ijkl = (EA/2L)(∫φ_i'φ_j')(∫φ_k'φ_l')`` and ``C_ijkl = (ηEA/L)(∫φ_i'φ_j')(∫φ_k'φ_l')``
     (``l`` the velocity index): the uniform force ``N(t)`` multiplies ``w_xx`` (giving the
     ``i, j`` factor after integration by parts) and is itself a quadratic form in
@@ -301,7 +301,7 @@ def tensor_quartic_form(expr: sp.Expr, q) -> sp.Expr:
 
 
 # ------------------------------------------------------------------- the half-car
-#: vehicle parameters (SPEC section 3), in the argument order of the generated functions
+#: vehicle parameters (docs/MODEL.md section 3), in the argument order of the generated functions
 m1, I1, e1, e2, m2, m3, k1, k2, k3, k4, c1, c2, c3, c4, g = sp.symbols(
     "m1 I1 e1 e2 m2 m3 k1 k2 k3 k4 c1 c2 c3 c4 g", positive=True)
 VEHICLE_PARAMETERS = (m1, I1, e1, e2, m2, m3, k1, k2, k3, k4, c1, c2, c3, c4, g)
@@ -309,7 +309,7 @@ VEHICLE_PARAMETERS = (m1, I1, e1, e2, m2, m3, k1, k2, k3, k4, c1, c2, c3, c4, g)
 
 @dataclass(frozen=True)
 class HalfCarEquations:
-    """The half-car of SPEC section 3, ``M v̈ + C v̇ + K v = B d + D ḋ + f_g``.
+    """The half-car of docs/MODEL.md section 3, ``M v̈ + C v̇ + K v = B d + D ḋ + f_g``.
 
     ``v = (u1, θ, u2, u3)``; ``d = (d1, d2)`` the road-plus-beam height under the rear and
     front tyre, ``d_a = w(x_a, t) + r(x_a)``, and ``ḋ`` its total time derivative.
@@ -335,7 +335,7 @@ class HalfCarEquations:
 
 @cache
 def halfcar_equations() -> HalfCarEquations:
-    """Write the free-body forces of SPEC section 3 and extract the matrices.
+    """Write the free-body forces of docs/MODEL.md section 3 and extract the matrices.
 
     Suspension ``S_r = k1 s_r + c1 ṡ_r``, ``s_r = u2 − (u1 − e1θ)``; ``S_f`` likewise with
     ``k3, c3`` and ``u3 − (u1 + e2θ)``; tyres ``F1 = k2 δ1 + c2 δ̇1``, ``δ1 = d1 − u2``,
@@ -411,7 +411,7 @@ V = sp.Symbol("V", positive=True)  #: vehicle speed
 class CoupledBlocks:
     """Blocks of the coupled equations ``M Ẍ + C Ẋ + K X + N(q, q̇) = F`` for
     ``X = (q_1..q_n, u1, θ, u2, u3)``, generated from :func:`halfcar_equations` and the
-    contact kinematics of SPEC section 3, for symbolic beam row ``i`` / column ``j``.
+    contact kinematics of docs/MODEL.md section 3, for symbolic beam row ``i`` / column ``j``.
 
     At the rear (``a = 1``) and front (``a = 2``) tyre the beam deflection is
     ``w(x_a) = Σ_j φ_j(x_a) q_j`` and its total rate ``Σ_j (φ_j(x_a) q̇_j + V φ_j'(x_a) q_j)``.
