@@ -101,3 +101,16 @@ def vbi_options(**kw):
     from vbi import SolverOptions
 
     return SolverOptions(**kw)
+
+
+def test_until_clear_covers_the_crossing_and_one_period():
+    """The rear axle (or the force) leaves the beam at (L + l)/V; one period of mode 1 more."""
+    import math
+
+    from vbi.studies import until_clear
+
+    car = load_case("table2", V=20.0)
+    T1 = 2 * math.pi / car.beam.omega(1)
+    assert until_clear(car) == pytest.approx((20.0 + car.vehicle.wheelbase) / 20.0 + T1)
+    force = load_case("moving-force", V=20.0)
+    assert until_clear(force) == pytest.approx(20.0 / 20.0 + T1)

@@ -16,18 +16,19 @@ import numpy as np
 
 from .cases import load_case
 from .options import SolverOptions
-from .params import Table2Case
+from .params import MovingForceCase, Table2Case
 from .sweep import sweep
 
 #: where ``make reproduce`` writes the curves (CSV)
 REPRODUCED = Path(__file__).resolve().parent.parent / "data" / "reproduced"
 
 
-def until_clear(case: Table2Case) -> float:
-    """End time for an impact factor, s: the rear axle leaves the beam at ``(L + ℓ)/V``;
-    one more period of the beam's first mode catches a maximum in the free vibration."""
-    L, ell, V = case.beam.L, case.vehicle.wheelbase, case.V
-    return (L + ell) / V + 2.0 * math.pi / case.beam.omega(1)
+def until_clear(case: Table2Case | MovingForceCase) -> float:
+    """End time for an impact factor, s: the rear axle leaves the beam at ``(L + ℓ)/V``
+    (a moving force: ``ℓ = 0``); one more period of the beam's first mode catches a
+    maximum in the free vibration."""
+    ell = case.vehicle.wheelbase if isinstance(case, Table2Case) else 0.0
+    return (case.beam.L + ell) / case.V + 2.0 * math.pi / case.beam.omega(1)
 
 
 def full_grids() -> bool:
