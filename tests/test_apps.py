@@ -81,3 +81,37 @@ def test_roughness_app_redraws():
         app.controls[name].value = value
         assert app.redraws == count + 1, name
     assert app.summary != first and "class D" in app.summary
+
+
+def test_impact_app_controls_the_studys_own_parameters():
+    """η, the speed and the damping model are controls of the span study (notebook 06); the
+    summary after a change is what impact_sweep gives for the new values."""
+    from vbi.studies import impact_sweep
+
+    spans = [12.0, 18.0]
+    app = apps.impact_app("L", spans, "span L (m)", extra=("eta", "V", "damping"))
+    for name, value in (("eta", 0.05), ("V", 25.0), ("damping", "modal ζ = 0.05")):
+        count = app.redraws
+        app.controls[name].value = value
+        assert app.redraws == count + 1, name
+    ip = impact_sweep("L", spans, models=("local",), case=load_case("table2", eta=0.05, V=25.0),
+                      damping="modal", damping_ratio=0.05, progress=False)["local"]
+    assert f"IP max {ip.max():.3f}" in app.summary
+    with pytest.raises(ValueError, match="unknown extra control"):
+        apps.impact_app("L", spans, "L", extra=("span",))
+
+
+def test_oscillator_app_has_the_initial_conditions():
+    app = apps.oscillator_app()
+    app.controls["ics"].value = "static"
+    case = load_case("moving-oscillator")
+    r = simulate(case, ics="static", static=False)
+    _, _, dd_m = apps.response_factors(r, case)
+    assert f"midspan {np.max(dd_m):.3f}" in app.summary and "static ICs" in app.summary
+
+
+def test_time_history_app_prestress_control():
+    app = apps.time_history_app("beam", extra=("P_ratio",))
+    first = app.summary
+    app.controls["P_ratio"].value = 0.4
+    assert app.summary != first

@@ -159,12 +159,14 @@ def oscillator_app() -> FigureApp:
         "kappa": _slider(case.kappa, 0.1, 5.0, 0.1, "κ"),
         "zeta_v": _slider(case.zeta_v, 0.0, 1.0, 0.025, "ζ_v", ".3f"),
         "unsprung_ratio": _slider(case.unsprung_ratio, 0.0, 2.0, 0.05, "m1/m2"),
+        "ics": widgets.Dropdown(options=["zero", "static"], value="zero",
+                                description="initial"),
     }
 
-    def draw(mu, alpha, kappa, zeta_v, unsprung_ratio):
+    def draw(mu, alpha, kappa, zeta_v, unsprung_ratio, ics):
         c = case.replace(mu=mu, alpha=alpha, kappa=kappa, zeta_v=zeta_v,
                          unsprung_ratio=unsprung_ratio)
-        r = simulate(c, static=False)
+        r = simulate(c, ics=ics, static=False)
         tau, dd_c, dd_m = response_factors(r, c)
         fig, axes = plt.subplots(1, 2, figsize=(9, 3.5), sharex=True)
         axes[0].plot(tau, dd_c)
@@ -175,7 +177,8 @@ def oscillator_app() -> FigureApp:
             ax.set_ylabel("response factor D_d")
             ax.set_title(title)
         text = (f"peak D_d: contact {np.nanmax(dd_c):.3f}, midspan {np.max(dd_m):.3f} "
-                f"(μ={mu:g}, α={alpha:g}, κ={kappa:g}, ζ_v={zeta_v:g}, m1/m2={unsprung_ratio:g})")
+                f"(μ={mu:g}, α={alpha:g}, κ={kappa:g}, ζ_v={zeta_v:g}, m1/m2={unsprung_ratio:g}, "
+                f"{ics} ICs)")
         return fig, text
 
     return FigureApp(controls, draw)
@@ -194,17 +197,18 @@ def _study_controls(road="B", model="local"):
     }
 
 
-def time_history_app(quantity: str = "beam") -> FigureApp:
+def time_history_app(quantity: str = "beam", extra=()) -> FigureApp:
     """Figs. 7 (``quantity="beam"``: midspan w, w_t, w_tt) and 8 (``"body"``: u1 and its
-    rates), linear against the chosen nonlinear model; speed as a control."""
+    rates), linear against the chosen nonlinear model; speed as a control, and the
+    ``extra`` controls of :func:`_extra_controls` (e.g. ``("P_ratio",)``)."""
     case = load_case("table2")
     controls = _study_controls()
-    controls["V"] = _slider(case.V, 5.0, 85.0, 1.0, "V (m/s)", ".0f")
+    controls.update(_extra_controls(case, ["V", *[e for e in extra if e != "V"]]))
 
-    def draw(model, ics, road, seed, V):
-        c = case.replace(V=V)
-        runs = {m: simulate(c, model=m, ics=ics, road=road, seed=seed, static=False)
-                for m in ("linear", model)}
+    def draw(model, ics, road, seed, **more):
+        c, damping = _apply_extra(case, more)
+        runs = {m: simulate(c, model=m, ics=ics, road=road, seed=seed, static=False,
+                            **damping) for m in ("linear", model)}
         fig, axes = plt.subplots(1, 3, figsize=(12, 3.3))
         text = []
         for name, r in runs.items():
@@ -226,16 +230,51 @@ def time_history_app(quantity: str = "beam") -> FigureApp:
     return FigureApp(controls, draw)
 
 
-def impact_app(param: str, values, xlabel: str, case=None) -> FigureApp:
-    """Figs. 10-12: impact factor against ``param``, linear and nonlinear."""
+#: damping choices of the impact app: label -> solver options
+DAMPING_CHOICES = {
+    "Kelvin-Voigt (η)": {},
+    "modal ζ = 0.02": {"damping": "modal", "damping_ratio": 0.02},
+    "modal ζ = 0.05": {"damping": "modal", "damping_ratio": 0.05},
+    "Rayleigh ζ = 0.02": {"damping": "rayleigh", "damping_ratio": 0.02},
+}
+
+
+def _extra_controls(case, extra) -> dict:
+    """Optional controls of the study apps: ``"eta"`` (Kelvin-Voigt η), ``"V"`` (speed),
+    ``"P_ratio"`` (prestress), ``"damping"`` (the damping model)."""
+    known = {
+        "eta": lambda: _slider(case.beam.eta, 0.0, 0.1, 0.005, "η (s)", ".3f"),
+        "V": lambda: _slider(case.V, 5.0, 85.0, 1.0, "V (m/s)", ".0f"),
+        "P_ratio": lambda: _slider(case.beam.P_ratio, 0.0, 0.6, 0.05, "P/P_cr", ".2f"),
+        "damping": lambda: widgets.Dropdown(options=list(DAMPING_CHOICES),
+                                            value="Kelvin-Voigt (η)", description="damping"),
+    }
+    unknown = [name for name in extra if name not in known]
+    if unknown:
+        raise ValueError(f"unknown extra control {unknown[0]!r}; known: {', '.join(known)}")
+    return {name: known[name]() for name in extra}
+
+
+def _apply_extra(case, values: dict) -> tuple[object, dict]:
+    """The case and the solver options of the extra controls' ``values``."""
+    changes = {k: values[k] for k in ("eta", "V", "P_ratio") if k in values}
+    options = dict(DAMPING_CHOICES[values["damping"]]) if "damping" in values else {}
+    return (case.replace(**changes) if changes else case), options
+
+
+def impact_app(param: str, values, xlabel: str, case=None, extra=()) -> FigureApp:
+    """Figs. 10-12: impact factor against ``param``, linear and nonlinear; ``extra``
+    adds controls for the study's own parameters (see :func:`_extra_controls`)."""
     from .studies import impact_sweep
 
     case = case or load_case("table2")
     controls = _study_controls()
+    controls.update(_extra_controls(case, [e for e in extra if e != param]))
 
-    def draw(model, ics, road, seed):
-        ip = impact_sweep(param, values, models=("linear", model), case=case, ics=ics,
-                          road=road, seed=seed, progress=False)
+    def draw(model, ics, road, seed, **more):
+        run_case, damping = _apply_extra(case, more)
+        ip = impact_sweep(param, values, models=("linear", model), case=run_case, ics=ics,
+                          road=road, seed=seed, progress=False, **damping)
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for name, y in ip.items():
             ax.plot(values, y, "o-", label=name)

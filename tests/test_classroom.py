@@ -1,0 +1,230 @@
+"""The classroom edition: every notebook states its objectives and key points and has its
+exercises; every exercise's check accepts the package's own answer, rejects answers 20 %
+off and reaches every hint; the student edition has no solution and runs except in the
+exercise cells; the schematic draws every symbol with the documented signs."""
+
+import json
+import math
+import pathlib
+import re
+
+import pytest
+
+from vbi import exercises as ex
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+STUDIED = [p for p in NOTEBOOKS if not p.stem.startswith("00")]
+VERBS = {"compute", "predict", "explain", "compare", "derive", "identify", "estimate",
+         "interpret", "use", "relate", "reproduce", "judge", "decide", "check", "show",
+         "measure", "describe", "evaluate", "recognise", "quantify", "read", "locate",
+         "distinguish", "set", "run", "build", "project", "justify", "assess", "test"}
+MIN_EXERCISES = {"01": 3}
+HEADING = re.compile(r"^### Exercise (\d\d\.\d+) \((compute|predict|derive|explain)\) — (.+)$",
+                     re.M)
+
+
+def _cells(path):
+    return json.loads(path.read_text())["cells"]
+
+
+def _src(cell):
+    return "".join(cell["source"])
+
+
+def _bullets(text, after):
+    lines = text[text.index(after):].splitlines()[1:]
+    out = []
+    for line in lines:
+        if re.match(r"^\s*([-*]|\d+\.)\s+", line):
+            out.append(re.sub(r"^\s*([-*]|\d+\.)\s+", "", line))
+        elif out and line.strip() == "":
+            break
+        elif out and line.startswith("  "):
+            continue
+        elif out:
+            break
+    return out
+
+
+@pytest.mark.parametrize("path", STUDIED, ids=[p.stem for p in STUDIED])
+def test_each_notebook_states_objectives_prerequisites_time_and_key_points(path):
+    cells = _cells(path)
+    head = "\n".join(_src(c) for c in cells[:3] if c["cell_type"] == "markdown")
+    assert "**Learning objectives.**" in head, "no objectives cell at the top"
+    objectives = _bullets(head, "**Learning objectives.**")
+    assert 3 <= len(objectives) <= 5, objectives
+    for line in objectives:
+        verb = re.sub(r"[^a-z]", "", line.split()[0].lower())
+        assert verb in VERBS, f"objective without an observable verb: {line!r}"
+    assert "**Prerequisites.**" in head and "**Time.**" in head
+    tail = [c for c in cells[-4:] if c["cell_type"] == "markdown"
+            and _src(c).startswith("## Key points")]
+    assert tail, "no '## Key points' cell among the last cells"
+    points = _bullets(_src(tail[0]), "## Key points")
+    assert 3 <= len(points) <= 5, points
+
+
+def _exercise_cells(path):
+    """(id, kind, markdown index, answer cell) of each exercise heading."""
+    cells = _cells(path)
+    out = []
+    for i, cell in enumerate(cells):
+        if cell["cell_type"] != "markdown":
+            continue
+        for m in HEADING.finditer(_src(cell)):
+            answer = next((c for c in cells[i + 1:i + 4]
+                           if c.get("metadata", {}).get("nbgrader", {}).get("solution")), None)
+            out.append((m.group(1), m.group(2), i, answer))
+    return out
+
+
+@pytest.mark.parametrize("path", STUDIED, ids=[p.stem for p in STUDIED])
+def test_each_notebook_has_its_exercises_each_with_an_answer_cell(path):
+    nb = path.stem[:2]
+    found = _exercise_cells(path)
+    assert len(found) >= MIN_EXERCISES.get(nb, 2), f"{len(found)} exercises"
+    kinds = {kind for _, kind, _, _ in found}
+    assert len(kinds) >= 2 or len(found) < 2, "give exercises of mixed kinds"
+    for exercise_id, kind, i, answer in found:
+        assert exercise_id.startswith(nb + "."), exercise_id
+        registered = ex.get(exercise_id)
+        assert registered.kind == kind, exercise_id
+        assert answer is not None, f"{exercise_id}: no nbgrader solution cell after c{i}"
+        text = _src(answer)
+        if kind == "explain":
+            assert answer["cell_type"] == "markdown", exercise_id
+        else:
+            assert answer["cell_type"] == "code", exercise_id
+            assert "### BEGIN SOLUTION" in text and "### END SOLUTION" in text, exercise_id
+            after = text.split("### END SOLUTION", 1)[1]
+            assert f'check("{exercise_id}"' in after, f"{exercise_id}: check after the solution"
+
+
+def test_every_registered_exercise_is_in_its_notebook_and_there_are_enough():
+    in_notebooks = {e for p in STUDIED for e, *_ in _exercise_cells(p)}
+    registered = {e.id for e in ex.all_exercises()}
+    assert registered == in_notebooks
+    assert len(registered) >= 25
+
+
+EXERCISES = [e for e in ex.all_exercises() if e.kind != "explain"] if NOTEBOOKS else []
+
+
+@pytest.mark.parametrize("exercise", EXERCISES, ids=[e.id for e in EXERCISES])
+def test_check_accepts_the_answer_rejects_20_percent_and_reaches_every_hint(exercise):
+    ref = ex.reference(exercise.id)
+    assert math.isfinite(ref)
+    ok, message = ex.feedback(exercise.id, ref)
+    assert ok, message
+    for factor in (0.8, 1.2):
+        wrong = ref * factor if ref else factor - 1.0
+        ok, message = ex.feedback(exercise.id, wrong)
+        assert not ok, f"{exercise.id} accepts {factor} x the answer"
+        for digits in (2, 3, 4):  # the answer never appears in the feedback
+            assert f"{ref:.{digits}g}" not in message
+    far = ref * 1.37 if ref else 1.0
+    assert not any(math.isclose(far, m.value(), rel_tol=exercise.rel_tol)
+                   for m in exercise.mistakes)
+    for attempt, hint in enumerate(exercise.hints, start=1):
+        assert hint in ex.feedback(exercise.id, far, attempt)[1]
+    for mistake in exercise.mistakes:
+        value = float(mistake.value())
+        assert not math.isclose(value, ref, rel_tol=exercise.rel_tol), \
+            f"{exercise.id}: the mistake {mistake.what!r} is within tolerance of the answer"
+        assert mistake.hint in ex.feedback(exercise.id, value)[1]
+
+
+def test_check_talks_to_the_student():
+    first = EXERCISES[0]
+    assert "give your answer as a number" in ex.feedback(first.id, "ten")[1]
+    assert "finite" in ex.feedback(first.id, float("nan"))[1]
+    with pytest.raises(KeyError):
+        ex.get("99.9")
+
+
+def test_the_schematic_draws_every_symbol_with_the_documented_signs():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from vbi.schematic import draw_system
+
+    s = draw_system()
+    text = " ".join(s.labels)
+    for symbol in ("m1", "I1", "m2", "m3", "k1", "k2", "k3", "k4", "c1", "c2", "c3", "c4",
+                   "e1", "e2", "u1", "u2", "u3", "θ", "w(x,t)", "x", "V", "P", "r(x)",
+                   "x1 = Vt − ℓ", "x2 = Vt"):
+        assert symbol in text, symbol
+    for up in ("u1", "u2", "u3", "w"):  # displacements positive up
+        _, _, dx, dy = s.arrows[up]
+        assert dx == 0 and dy > 0, up
+    for right in ("x", "V"):
+        _, _, dx, dy = s.arrows[right]
+        assert dx > 0 and dy == 0, right
+    assert s.arrows["P_left"][2] > 0 > s.arrows["P_right"][2]  # compression: inward
+    assert s.rotation["theta"] == +1  # nose-up pitch: counter-clockwise
+
+
+def _solution_texts(cells):
+    """The lines of every solution (code between the markers; whole Markdown answers)."""
+    lines = []
+    for cell in cells:
+        if not cell.get("metadata", {}).get("nbgrader", {}).get("solution"):
+            continue
+        text = _src(cell)
+        if cell["cell_type"] == "code":
+            inside = False
+            for line in text.splitlines():
+                if "### BEGIN SOLUTION" in line:
+                    inside = True
+                elif "### END SOLUTION" in line:
+                    inside = False
+                elif inside:
+                    lines.append(line.strip())
+        else:
+            lines += [line.strip() for line in text.splitlines()]
+    return [line for line in lines if len(line) > 12]  # not 'pass', blank or a bracket
+
+
+@pytest.fixture(scope="module")
+def student(tmp_path_factory):
+    pytest.importorskip("nbgrader")
+    from vbi.classroom import student_edition
+
+    out = tmp_path_factory.mktemp("student")
+    student_edition(ROOT / "notebooks", out)
+    return out
+
+
+def test_the_student_edition_contains_no_solution(student):
+    for path in NOTEBOOKS:
+        solutions = _solution_texts(_cells(path))
+        text = "\n".join(_src(c) for c in _cells(student / path.name))
+        assert "BEGIN SOLUTION" not in text
+        for line in solutions:
+            assert line not in text, f"{path.name}: solution line left: {line!r}"
+
+
+@pytest.mark.timeout(900)
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student, path):
+    """Executed top to bottom with errors allowed, the cells that fail are exactly the
+    exercise cells (their stubs raise NotImplementedError): everything else still runs."""
+    import os
+
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(str(student / path.name), as_version=4)
+    env_backend = os.environ.pop("MPLBACKEND", None)
+    try:
+        NotebookClient(nb, timeout=600, kernel_name="python3", allow_errors=True,
+                       resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()
+    finally:
+        if env_backend is not None:
+            os.environ["MPLBACKEND"] = env_backend
+    failed = {i for i, c in enumerate(nb.cells) if c.cell_type == "code"
+              and any(o.get("output_type") == "error" for o in c.get("outputs", []))}
+    exercises = {i for i, c in enumerate(nb.cells) if c.cell_type == "code"
+                 and c.get("metadata", {}).get("nbgrader", {}).get("solution")}
+    assert failed == exercises, (failed, exercises)

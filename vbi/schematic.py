@@ -1,0 +1,144 @@
+"""The picture of the system: the beam and the half-car with every symbol and sign.
+
+:func:`draw_system` draws, with Matplotlib patches, the simply supported beam (pinned,
+immovable ends, axial compression ``P``), the road ``r(x)``, and the half-car of
+docs/MODEL.md section 3: body ``m1, I1`` on suspensions ``k1, c1`` (rear) and ``k3, c3``
+(front), axles ``m2, m3`` on tyres ``k2, c2`` and ``k4, c4``, the distances ``e1, e2``,
+the contact points ``x1 = Vt − ℓ``, ``x2 = Vt``. Displacements ``w, u1, u2, u3`` are drawn
+positive **up**, pitch ``θ`` positive **nose-up** (counter-clockwise, the vehicle moving to
+the right), ``x`` and ``V`` to the right. It returns what it drew (labels and arrow
+directions), so the picture is tested like code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Schematic:
+    """What :func:`draw_system` drew."""
+
+    fig: object
+    ax: object
+    labels: set[str] = field(default_factory=set)
+    #: name -> (x, y, dx, dy) of each sign-convention arrow
+    arrows: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
+    #: +1 for a counter-clockwise rotation arrow (pitch)
+    rotation: dict[str, int] = field(default_factory=dict)
+
+
+def _spring(ax, x, y0, y1, width=0.12, turns=5, **kw):
+    ys = np.linspace(y0, y1, 2 * turns + 3)
+    xs = np.full_like(ys, x)
+    xs[1:-1:1] = x + width * np.array([(-1) ** k for k in range(len(ys) - 2)])
+    xs[1], xs[-2] = x, x
+    ax.plot(xs, ys, color="k", lw=1, **kw)
+
+
+def _damper(ax, x, y0, y1, width=0.14):
+    mid = 0.5 * (y0 + y1)
+    ax.plot([x, x], [y0, mid - 0.05], color="k", lw=1)
+    ax.plot([x - width, x - width, x + width, x + width], [mid + 0.12, mid - 0.08,
+                                                           mid - 0.08, mid + 0.12],
+            color="k", lw=1)
+    ax.plot([x - 0.7 * width, x + 0.7 * width], [mid + 0.02, mid + 0.02], color="k", lw=2)
+    ax.plot([x, x], [mid + 0.02, y1], color="k", lw=1)
+
+
+def draw_system(ax=None) -> Schematic:
+    """Draw the beam and the half-car with their symbols and sign conventions."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, FancyArrowPatch, Polygon, Rectangle
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(11, 5.2))
+    else:
+        fig = ax.figure
+    out = Schematic(fig, ax)
+
+    def label(x, y, text, **kw):
+        ax.text(x, y, text, **{"ha": "center", "va": "center", "fontsize": 11, **kw})
+        out.labels.add(text)
+
+    def arrow(name, x, y, dx, dy, text=None, color="C3", **kw):
+        ax.add_patch(FancyArrowPatch((x, y), (x + dx, y + dy), arrowstyle="-|>",
+                                     mutation_scale=14, color=color, lw=1.5))
+        out.arrows[name] = (x, y, dx, dy)
+        if text:
+            label(x + dx + (0.25 if dx else 0.0), y + dy + (0.2 if dy else 0.0), text,
+                  color=color, **kw)
+
+    L, h = 10.0, 0.35  # drawing units: the beam from 0 to L
+    # road, approach and exit (with a little roughness), beam, supports
+    xr = np.linspace(-3.0, 13.0, 400)
+    rough = 0.04 * np.sin(2.3 * xr) + 0.025 * np.sin(5.1 * xr + 1.0)
+    ax.plot(xr[xr < 0], rough[xr < 0], color="0.4", lw=1.2)
+    ax.plot(xr[xr > L], rough[xr > L], color="0.4", lw=1.2)
+    ax.plot(xr[(xr >= 0) & (xr <= L)], h + rough[(xr >= 0) & (xr <= L)], color="0.4",
+            lw=1.0, ls=":")
+    label(-2.2, 0.35, "road r(x)", color="0.3", fontsize=10)
+    ax.add_patch(Rectangle((0.0, 0.0), L, h, facecolor="0.85", edgecolor="k"))
+    label(L / 2, -0.95, "beam: EI, EA, ρA, η, L   (w positive up)", fontsize=10)
+    for xs in (0.0, L):
+        ax.add_patch(Polygon([[xs, 0.0], [xs - 0.3, -0.5], [xs + 0.3, -0.5]],
+                             facecolor="white", edgecolor="k"))
+        ax.plot([xs - 0.45, xs + 0.45], [-0.55, -0.55], color="k", lw=1.5)
+    label(0.0, -0.8, "pin", fontsize=9)
+    label(L, -0.8, "pin", fontsize=9)
+    # axial compression P at both ends, pointing inward
+    arrow("P_left", -1.3, h / 2, 1.1, 0.0, color="C2")
+    arrow("P_right", L + 1.3, h / 2, -1.1, 0.0, color="C2")
+    label(-1.45, h / 2 + 0.35, "P", color="C2")
+    label(L + 1.45, h / 2 + 0.35, "P", color="C2")
+    # axes: x to the right from the left support, w up
+    arrow("x", 0.0, -1.45, 1.6, 0.0, "x", color="k")
+    arrow("w", 8.9, h, 0.0, 0.8, "w(x,t)")
+
+    # the vehicle: rear contact x1, front contact x2 = x1 + e1 + e2
+    x1, e1, e2 = 3.0, 1.8, 2.0
+    x2, xc = x1 + e1 + e2, x1 + e1
+    tyre_top, axle_y, susp_top, body_y = h + 0.9, h + 1.15, h + 2.3, h + 2.3
+    for xa, m, k_t, c_t, k_s, c_s, u in ((x1, "m2", "k2", "c2", "k1", "c1", "u2"),
+                                        (x2, "m3", "k4", "c4", "k3", "c3", "u3")):
+        _spring(ax, xa - 0.2, h, tyre_top)
+        _damper(ax, xa + 0.2, h, tyre_top)
+        ax.add_patch(Circle((xa, axle_y), 0.28, facecolor="0.7", edgecolor="k"))
+        label(xa, axle_y, m, fontsize=9)
+        label(xa - 0.55, h + 0.45, k_t, fontsize=9)
+        label(xa + 0.6, h + 0.45, c_t, fontsize=9)
+        _spring(ax, xa - 0.2, axle_y + 0.28, susp_top)
+        _damper(ax, xa + 0.2, axle_y + 0.28, susp_top)
+        label(xa - 0.55, axle_y + 0.72, k_s, fontsize=9)
+        label(xa + 0.6, axle_y + 0.72, c_s, fontsize=9)
+        arrow(u, xa - 0.95, axle_y - 0.2, 0.0, 0.55, u)
+    ax.add_patch(Rectangle((x1 - 0.6, body_y), x2 - x1 + 1.2, 0.9, facecolor="0.95",
+                           edgecolor="k"))
+    ax.plot([xc], [body_y + 0.45], "ko", ms=5)
+    label(xc + 0.75, body_y + 0.5, "m1, I1", fontsize=10)
+    arrow("u1", x1 - 1.2, body_y + 0.1, 0.0, 0.7, "u1")
+    # pitch, nose-up = counter-clockwise for a vehicle moving to the right
+    ax.add_patch(FancyArrowPatch((x2 + 0.9, body_y + 0.95), (x2 + 0.1, body_y + 1.55),
+                                 connectionstyle="arc3,rad=0.5", arrowstyle="-|>",
+                                 mutation_scale=12, color="C3", lw=1.3))
+    out.rotation["theta"] = +1
+    label(x2 + 1.75, body_y + 1.35, "θ (nose up)", color="C3", fontsize=10)
+    # distances e1 (rear axle behind the centre of mass), e2 (front axle ahead)
+    yd = body_y + 1.15
+    for a, b, name in ((x1, xc, "e1"), (xc, x2, "e2")):
+        ax.annotate("", (a, yd), (b, yd), arrowprops={"arrowstyle": "<->", "lw": 0.8})
+        label(0.5 * (a + b), yd + 0.2, name, fontsize=10)
+    # contact points and the speed
+    for xa, name in ((x1, "x1 = Vt − ℓ"), (x2, "x2 = Vt")):
+        ax.plot([xa, xa], [h - 0.05, -0.25], color="C0", lw=0.8, ls="--")
+        label(xa, -0.4, name, color="C0", fontsize=9)
+    arrow("V", x2 + 0.9, body_y + 0.45, 1.2, 0.0, "V", color="C0")
+    label(xc, h + 4.35, "rear (1)            half-car            front (2)", fontsize=9,
+          color="0.3")
+    ax.set_xlim(-3.2, 13.4)
+    ax.set_ylim(-1.8, h + 4.6)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    return out
