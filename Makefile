@@ -12,13 +12,14 @@ NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with .ci/nbval-sanitize.c
 # notebooks use the kernel's inline backend, whatever the calling shell sets
 unexport MPLBACKEND
 
-.PHONY: help install test lint fe-check unit reproduce lab bench clean
+.PHONY: help install test lint fe-check unit reproduce lab bench student clean
 
 help:
 	@echo "make reproduce  execute every notebook, write figures/ and REPORT.md"
 	@echo "make test       lint, unit tests and nbval over notebooks/"
 	@echo "make lab        open the notebooks in JupyterLab"
 	@echo "make bench      run the benchmarks (benchmarks/)"
+	@echo "make student    write the student edition of the notebooks to build/student/"
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "vbi needs Python >= 3.11; set PYTHON=python3.11 or newer")'
@@ -61,6 +62,10 @@ lab: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
+
+# the notebooks with every solution replaced by a stub (nbgrader's ClearSolutions)
+student: $(STAMP)
+	$(BIN)/python -m vbi student --notebooks notebooks --out build/student
 
 clean:
 	rm -rf build figures REPORT.md .pytest_cache

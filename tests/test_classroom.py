@@ -113,7 +113,12 @@ EXERCISES = [e for e in ex.all_exercises() if e.kind != "explain"] if NOTEBOOKS 
 
 @pytest.mark.parametrize("exercise", EXERCISES, ids=[e.id for e in EXERCISES])
 def test_check_accepts_the_answer_rejects_20_percent_and_reaches_every_hint(exercise):
-    ref = ex.reference(exercise.id)
+    from vbi import VbiInputError
+
+    try:
+        ref = ex.reference(exercise.id)
+    except VbiInputError as exc:  # the FE exercises need openseespy
+        pytest.skip(f"{exercise.id}: {exc}")
     assert math.isfinite(ref)
     ok, message = ex.feedback(exercise.id, ref)
     assert ok, message
@@ -228,3 +233,27 @@ def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student, 
     exercises = {i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                  and c.get("metadata", {}).get("nbgrader", {}).get("solution")}
     assert failed == exercises, (failed, exercises)
+
+
+def test_the_instructor_guide_quotes_the_packages_answers():
+    """docs/instructor.md's exercise section is what `python -m vbi.exercises` generates
+    now: the answers it quotes cannot drift from what `check` accepts."""
+    from vbi.exercises.__main__ import BEGIN, END, markdown
+
+    text = (ROOT / "docs" / "instructor.md").read_text()
+    committed = text.split(BEGIN, 1)[1].split(END, 1)[0].strip()
+    assert committed == markdown().strip(), \
+        "run: python -m vbi.exercises --write docs/instructor.md"
+
+
+def test_vbi_student_writes_the_edition_and_refuses_a_missing_folder(tmp_path, capsys):
+    pytest.importorskip("nbgrader")
+    from vbi.cli import main
+
+    assert main(["student", "--notebooks", str(tmp_path / "none"), "--out",
+                 str(tmp_path / "s")]) == 2
+    assert "no notebooks" in capsys.readouterr().err
+    assert main(["student", "--notebooks", str(ROOT / "notebooks"), "--out",
+                 str(tmp_path / "s")]) == 0
+    assert sorted(p.name for p in (tmp_path / "s").glob("*.ipynb")) == \
+        [p.name for p in NOTEBOOKS]

@@ -2,7 +2,7 @@
 
 Sub-commands: ``cases`` (list or show the paper's cases), ``simulate`` (one crossing),
 ``sweep`` (a parameter study), ``reproduce`` (execute every notebook, write figures and
-the report).
+the report), ``student`` (the student edition of the notebooks).
 
 Every failure is one line on stderr, never a traceback: bad input (an unknown name, a value
 out of range, a malformed option, a run over the work caps) exits with code 2, a numerical
@@ -125,6 +125,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figures", default="figures", help="folder for the figures")
     p.add_argument("--report", default="REPORT.md", help="the reproduction report")
     p.add_argument("--timeout", default="1800", help="seconds per notebook cell")
+
+    p = sub.add_parser("student", help="write the student edition of the notebooks",
+                       description="Write the student edition: every solution replaced by "
+                       "a stub (nbgrader's ClearSolutions), exercise outputs cleared.")
+    p.add_argument("--notebooks", default="notebooks", help="folder of notebooks")
+    p.add_argument("--out", default="build/student", help="folder for the student edition")
     return parser
 
 
@@ -306,8 +312,17 @@ def _cmd_reproduce(args) -> int:
     return reproduce(args.notebooks, args.build, args.figures, args.report, timeout=timeout)
 
 
+def _cmd_student(args) -> int:
+    from .classroom import student_edition
+
+    written = student_edition(args.notebooks, args.out)
+    print(f"vbi student: {len(written)} notebook(s) in {args.out}/ (solutions replaced by "
+          f"stubs)")
+    return EXIT_OK
+
+
 _COMMANDS = {"cases": _cmd_cases, "simulate": _cmd_simulate, "sweep": _cmd_sweep,
-             "reproduce": _cmd_reproduce}
+             "reproduce": _cmd_reproduce, "student": _cmd_student}
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):

@@ -180,14 +180,13 @@ def feedback(exercise_id: str, value, attempt: int = 1) -> tuple[bool, str]:
     return False, f"not yet: {how} — hint: {hint}"
 
 
-def check(exercise_id: str, value) -> bool:
-    """Print whether ``value`` answers exercise ``exercise_id`` (and a hint if not);
-    returns True when it is correct. The reference number is never shown."""
+def check(exercise_id: str, value) -> None:
+    """Print whether ``value`` answers exercise ``exercise_id`` (and a hint if not). The
+    reference number is never shown; :func:`feedback` returns the verdict instead."""
     attempt = _attempts.get(exercise_id, 0) + 1
     ok, message = feedback(exercise_id, value, attempt)
     _attempts[exercise_id] = 0 if ok else attempt
     print(f"{exercise_id}: {message}")
-    return ok
 
 
 __all__ = ["Exercise", "Mistake", "all_exercises", "check", "feedback", "get", "reference",
