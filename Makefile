@@ -17,16 +17,26 @@ unexport MPLBACKEND
 help:
 	@echo "make reproduce  execute every notebook, write figures/ and REPORT.md"
 	@echo "make test       lint, unit tests and nbval over notebooks/"
-	@echo "make lab        open the notebooks in JupyterLab"
+	@echo "make lab        open a working copy of the notebooks in JupyterLab (build/lab/)"
 	@echo "make bench      run the benchmarks (benchmarks/)"
 	@echo "make student    write the student edition of the notebooks to build/student/"
 
-$(STAMP): pyproject.toml
+# the virtual environment itself (Python >= 3.11, an up-to-date pip)
+$(VENV)/.ready:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "vbi needs Python >= 3.11; set PYTHON=python3.11 or newer")'
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	touch $@
+
+$(STAMP): pyproject.toml $(VENV)/.ready
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
+
+# make lab needs only the notebooks extra (JupyterLab, the kernel, numba), not the test one
+LAB_STAMP := $(VENV)/.installed-notebooks
+$(LAB_STAMP): pyproject.toml $(VENV)/.ready
+	$(BIN)/python -m pip install --quiet -e '.[notebooks]'
+	touch $(LAB_STAMP)
 
 install: $(STAMP)
 
@@ -57,8 +67,15 @@ unit: $(STAMP)
 reproduce: $(STAMP) fe-check
 	$(BIN)/python -m vbi reproduce
 
-lab: $(STAMP)
-	$(BIN)/jupyter lab notebooks/
+# JupyterLab on a working copy, build/lab/notebooks: the committed notebooks are nbval's
+# reference and are never rewritten by autosave; a notebook already copied is kept (your
+# work stays) -- delete it from build/lab/notebooks to start again from the committed one.
+lab: $(LAB_STAMP)
+	mkdir -p build/lab/notebooks
+	@for f in notebooks/*.ipynb; do t=build/lab/notebooks/$$(basename $$f); \
+	  test -e $$t || cp $$f $$t; done
+	ln -sfn ../../docs build/lab/docs
+	$(BIN)/jupyter lab build/lab/notebooks
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py

@@ -436,3 +436,27 @@ def test_impact_factor_needs_a_complete_crossing():
     s = slow.summary()
     assert not s["crossing_complete"] and s["impact_factor"] is None
     assert simulate("table2", model="linear").summary()["crossing_complete"]
+
+
+def test_without_numba_the_numpy_loop_gives_the_same_numbers_with_one_notice():
+    """numba is optional: hidden, a crossing still runs (on the NumPy reference loop) with
+    one notice, and its numbers are the compiled loop's."""
+    probe = (
+        "import sys, json, warnings\n"
+        "sys.modules['numba'] = None  # as if numba were not installed\n"
+        "from vbi.solver import simulate\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    a = simulate('moving-force', model='local')\n"
+        "    b = simulate('table2', model='local', t_end=0.5)\n"
+        "notices = [str(w.message) for w in caught if 'numba' in str(w.message)]\n"
+        "print(json.dumps([a.summary()['w_mid_peak'], b.summary()['w_mid_peak'], notices]))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True)
+    peak_force, peak_car, notices = json.loads(out.stdout)
+    assert len(notices) == 1 and "NumPy reference loop" in notices[0]
+    assert peak_force == pytest.approx(simulate("moving-force", model="local")
+                                       .summary()["w_mid_peak"], rel=1e-12)
+    assert peak_car == pytest.approx(simulate("table2", model="local", t_end=0.5)
+                                     .summary()["w_mid_peak"], rel=1e-12)

@@ -11,10 +11,11 @@ steps. Limits: fixed time step, the last one shortened to end exactly at ``t_end
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
-from .errors import ConvergenceError, VbiInputError, WorkLimitError
+from .errors import ConvergenceError, VbiInputError, VbiWarning, WorkLimitError
 from .options import SolverOptions
 from .problems import HalfCarProblem, Problem
 
@@ -71,7 +72,8 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
     """Integrate ``problem`` from ``t0`` to ``t_end`` with time step ``dt`` (the last step
     shortened to end exactly at ``t_end``; see :func:`time_grid`).
 
-    ``engine="compiled"`` runs the step loop in :mod:`vbi._fast` (numba);
+    ``engine="compiled"`` runs the step loop in :mod:`vbi._fast` (numba; without numba,
+    the NumPy loop with one notice);
     ``engine="numpy"`` runs :func:`_step`, the reference implementation, step by step
     (always used for unilateral contact, whose active set is decided in Python).
 
@@ -122,8 +124,8 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
     X[0], Xd[0], Xdd[0] = x0, v0, np.linalg.solve(M0, rhs)
 
     tol, max_iter = options.newton_tol, options.newton_max_iter
-    if engine == "compiled" and not unilateral:
-        from ._fast import run_block
+    run_block = _compiled_loop() if engine == "compiled" and not unilateral else None
+    if run_block is not None:
 
         K3, C3 = np.ascontiguousarray(beam.K3), np.ascontiguousarray(beam.C3)
         blocks = [(start, min(start + _CHUNK, uniform), dt)
@@ -174,6 +176,28 @@ def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "
         if unilateral:
             flags[k] = flags_k  # the state stored at k was computed with these flags
     return t, X, Xd, Xdd, iters, flags
+
+
+_NUMBA_NOTICE = ("numba is not installed: the NumPy reference loop integrates instead (the "
+                 "same numbers, about ten times slower); pip install numba, or the [fast] "
+                 "extra, for the compiled loop")
+
+
+def _compiled_loop():
+    """:func:`vbi._fast.run_block`, or ``None`` (with one notice per process) where numba
+    cannot be imported: the workbook then runs on the NumPy reference loop."""
+    global _NUMBA_MISSING
+    try:
+        from ._fast import run_block
+    except ImportError:
+        if not _NUMBA_MISSING:
+            warnings.warn(_NUMBA_NOTICE, VbiWarning, stacklevel=3)
+            _NUMBA_MISSING = True
+        return None
+    return run_block
+
+
+_NUMBA_MISSING = False
 
 
 def _not_converged(k, tk, res, tol, max_iter) -> ConvergenceError:
