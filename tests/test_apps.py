@@ -115,3 +115,30 @@ def test_time_history_app_prestress_control():
     first = app.summary
     app.controls["P_ratio"].value = 0.4
     assert app.summary != first
+
+
+def test_apps_wrap_their_controls_say_when_they_compute_and_fit_1024_px():
+    """Narrow windows wrap the controls instead of clipping them; the status label reads
+    'computing…' while a figure is redrawn and is empty afterwards; the widest figure (Figs.
+    7-8, three panels) fits a 1024 px window at the apps' 90 dpi."""
+    import base64
+    import struct
+
+    seen, holder = [], {}
+
+    def draw(a):
+        if "app" in holder:
+            seen.append(holder["app"].status.value)
+        fig, ax = apps.plt.subplots()
+        ax.plot([0, a])
+        return fig, f"a = {a}"
+
+    app = holder["app"] = apps.FigureApp({"a": apps._slider(1.0, 0.0, 2.0, 0.5, "a")}, draw)
+    app.controls["a"].value = 2.0
+    assert seen == ["computing…"] and app.status.value == ""
+    row = app.ui.children[0]
+    assert row.layout.flex_flow == "row wrap" and app.status in row.children
+    wide = apps.time_history_app("beam")
+    png = base64.b64decode(wide.output.outputs[0]["data"]["image/png"])
+    width = struct.unpack(">I", png[16:20])[0]  # PNG header: IHDR width
+    assert width <= 1024, width

@@ -50,12 +50,15 @@ class FigureApp:
         self.controls = controls
         self.draw = draw
         self.output = widgets.Output()
+        self.status = widgets.Label(value="")  #: "computing…" while a figure is redrawn
         self.redraws = 0
         self.summary = ""
         for control in controls.values():
             control.observe(self._changed, names="value")
-        self.ui = widgets.VBox([widgets.HBox(list(controls.values())[:3]),
-                                widgets.HBox(list(controls.values())[3:]), self.output])
+        # one row of controls that wraps in a narrow window, rather than clipping them
+        row = widgets.HBox(list(controls.values()) + [self.status],
+                           layout=widgets.Layout(flex_flow="row wrap"))
+        self.ui = widgets.VBox([row, self.output])
         self.refresh()
 
     def values(self) -> dict:
@@ -65,10 +68,15 @@ class FigureApp:
         self.refresh()
 
     def refresh(self) -> None:
-        """Re-run and replace the figure and the summary in the output area."""
-        fig, text = self.draw(**self.values())
-        png = figure_png(fig)
-        plt.close(fig)
+        """Re-run and replace the figure and the summary in the output area (the status
+        label says "computing…" meanwhile)."""
+        self.status.value = "computing…"
+        try:
+            fig, text = self.draw(**self.values())
+            png = figure_png(fig)
+            plt.close(fig)
+        finally:
+            self.status.value = ""
         self.summary = text
         self.output.outputs = (
             {"output_type": "display_data", "metadata": {},
@@ -107,7 +115,7 @@ def moving_mass_app() -> FigureApp:
         opts = SolverOptions(n_modes=n_modes)
         mass = simulate(c, opts, convective=convective, static=False)
         force = simulate(c, opts, inertia=False, static=False)
-        fig, ax = plt.subplots(figsize=(7, 3.5))
+        fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
         rows = []
         for label, r, style in (("moving mass", mass, "-"),
                                 ("moving force (no inertia)", force, "--")):
@@ -168,7 +176,7 @@ def oscillator_app() -> FigureApp:
                          unsprung_ratio=unsprung_ratio)
         r = simulate(c, ics=ics, static=False)
         tau, dd_c, dd_m = response_factors(r, c)
-        fig, axes = plt.subplots(1, 2, figsize=(9, 3.5), sharex=True)
+        fig, axes = plt.subplots(1, 2, figsize=(9, 3.5), sharex=True, layout="constrained")
         axes[0].plot(tau, dd_c)
         axes[1].plot(tau, dd_m)
         for ax, title in zip(axes, ("(a) at the contact point", "(b) at midspan"),
@@ -209,7 +217,7 @@ def time_history_app(quantity: str = "beam", extra=()) -> FigureApp:
         c, damping = _apply_extra(case, more)
         runs = {m: simulate(c, model=m, ics=ics, road=road, seed=seed, static=False,
                             **damping) for m in ("linear", model)}
-        fig, axes = plt.subplots(1, 3, figsize=(12, 3.3))
+        fig, axes = plt.subplots(1, 3, figsize=(11, 3.3), layout="constrained")
         text = []
         for name, r in runs.items():
             if quantity == "beam":
@@ -275,7 +283,7 @@ def impact_app(param: str, values, xlabel: str, case=None, extra=()) -> FigureAp
         run_case, damping = _apply_extra(case, more)
         ip = impact_sweep(param, values, models=("linear", model), case=run_case, ics=ics,
                           road=road, seed=seed, progress=False, **damping)
-        fig, ax = plt.subplots(figsize=(6, 3.5))
+        fig, ax = plt.subplots(figsize=(6, 3.5), layout="constrained")
         for name, y in ip.items():
             ax.plot(values, y, "o-", label=name)
         ax.set_xlabel(xlabel)
@@ -301,7 +309,7 @@ def roughness_app() -> FigureApp:
         r = simulate(c, model=model, ics=ics, road=road, seed=seed, unilateral=unilateral,
                      static=False)
         L = c.beam.L
-        fig, axes = plt.subplots(2, 1, figsize=(8, 4.5), sharex=True)
+        fig, axes = plt.subplots(2, 1, figsize=(8, 4.5), sharex=True, layout="constrained")
         axes[0].plot(r.t, r.vehicle("u1", 2), lw=0.8)
         axes[1].plot(r.t, r.w_tt(L / 2), lw=0.8)
         axes[0].set_ylabel("body acc. (m/s²)")
