@@ -40,7 +40,7 @@ ALLOWED: dict[str, set[str]] = {
     "02_validation_moving_mass": {"9"},  # C_d = 0, 2, 9 1/s: the paper's Fig. 4 levels
     "06_impact_span_damping": {"14", "0.05", "0.07", "0.09"},  # the paper's words and legend
     "09_critical_reproduction": {"0.05", "0.07", "0.09"},  # Fig. 10's legend
-    "10_fe_crosscheck": {"9"},  # the number of Galerkin modes used there
+    "10_fe_crosscheck": {"9", "0.15"},  # Galerkin modes used there; exercise 10.1's target
 }
 
 

@@ -77,17 +77,21 @@ def _answer_2():
 
 register(Exercise(
     id="07.2", title="How much deeper does a compressed beam deflect?", kind="predict",
-    answer=_answer_2, unit="", rel_tol=0.02,
-    tol_reason="the 1/(1 - P/P_cr) scaling is exact for the one-mode static deflection; "
-               "modes 2 and 3 and the shift of the beam's frequencies against the "
-               "vehicle's move the computed dynamic factor by under 1 %, and the widget "
-               "prints five decimals: 2 %",
+    answer=_answer_2, unit="", rel_tol=0.003,
+    tol_reason="the widget prints five decimals, so the ratio of two readings is good to "
+               "about 1e-4; 0.3 % rejects the one-mode static prediction 1/(1 - P/P_cr), "
+               "0.8 % away, so the answer has to come from the widget",
     hints=("What does the compression do to the beam's stiffness for the first mode?",
            "The first-mode stiffness is multiplied by (1 - P/P_cr); a linear deflection "
            "is load divided by stiffness.",
-           "Divide (1 - P/P_cr) at the start by (1 - P/P_cr) at the end, or read the "
-           "linear 'min' of the widget at both settings and divide."),
+           "Now check your prediction: read the linear 'min' of the widget at both "
+           "settings and divide the second by the first."),
     mistakes=(
+        Mistake(value=lambda: (1 - P_RATIO_2[0]) / (1 - P_RATIO_2[1]),
+                hint="that is the one-mode static prediction — a good one; now read the "
+                     "widget at both settings: the dynamic, three-mode answer differs a "
+                     "little",
+                what="gave the prediction 1/(1 - P/P_cr) without reading the widget"),
         Mistake(value=lambda: 1 / math.sqrt(1 - P_RATIO_2[1]),
                 hint="you scaled with the frequency; a static-like deflection scales with "
                      "the stiffness, i.e. with the frequency squared",

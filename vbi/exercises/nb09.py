@@ -44,6 +44,11 @@ register(Exercise(
                 hint="that is the derived (hardening) integrated model; with the reversed "
                      "sign the beam softens",
                 what="gave the derived model's change"),
+        Mistake(value=lambda: _change("integrated", reverse=True)
+                - _change("integrated", reverse=False),
+                hint="you measured from the derived integrated run; the exercise asks for "
+                     "the difference from the linear run",
+                what="took the change from the derived to the reversed-sign peak"),
         Mistake(value=lambda: _change("local", reverse=True),
                 hint="that is the local model (the cell above); the exercise asks for "
                      "model=\"integrated\"",

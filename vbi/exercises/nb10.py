@@ -14,8 +14,9 @@ FORCE, SPEED = 2e6, 15.0
 DT, FINEST = 1e-3, 80
 #: the meshes of the notebook's convergence table
 TABLE_MESHES = (20, 40, 80)
-#: the accuracy asked for: 0.1 % of the finest mesh's peak
-ACCURACY = 1e-3
+#: the accuracy asked for: 0.15 % of the finest mesh's peak (the coarsest meshes within
+#: it and just outside it are 0.134 % and 0.183 % off: a margin either side)
+ACCURACY = 1.5e-3
 
 
 def _beam():
@@ -46,7 +47,7 @@ def _answer_1():
 
 
 register(Exercise(
-    id="10.1", title="How coarse may the FE mesh be for 0.1 %?", kind="compute",
+    id="10.1", title="How coarse may the FE mesh be for 0.15 %?", kind="compute",
     answer=_answer_1, unit="elements", rel_tol=0.03,
     tol_reason="an integer count: only the exact number is right, and the neighbouring "
                "even meshes are more than 10 % away; 3 % also rejects the number of nodes",
@@ -56,19 +57,19 @@ register(Exercise(
            "with fe.moving_force_midspan and its relative difference from the 80-element "
            "peak.",
            "The error falls roughly like 1/n^2; stop at the first n whose relative "
-           "difference is at most 0.001 (not 0.01)."),
+           "difference is at most 0.0015 (not 0.015)."),
     mistakes=(
         Mistake(value=lambda: float(min(TABLE_MESHES)),
                 hint="that is the coarsest mesh of the notebook's table; it is within "
-                     "0.1 %, but so are coarser ones: go below it",
+                     "0.15 %, but so are coarser ones: go below it",
                 what="read the table's coarsest mesh"),
         Mistake(value=lambda: reference("10.1") + 1,
                 hint="count elements, not nodes (n elements have n + 1 nodes)",
                 what="gave the number of nodes"),
         Mistake(value=lambda: _smallest_mesh(10 * ACCURACY),
-                hint="that mesh is within 1 %; the exercise asks for 0.1 %, ten times "
-                     "stricter",
-                what="used 1 % instead of 0.1 %"),
+                hint="that mesh is within 1.5 %; the exercise asks for 0.15 %, ten "
+                     "times stricter",
+                what="used 1.5 % instead of 0.15 %"),
     ),
     discussion="A pitfall to discuss: comparing 1 ms runs with the 0.5 ms reference of the "
                "table mixes the time-step error into the mesh error and can shift the "
