@@ -142,3 +142,76 @@ def test_apps_wrap_their_controls_say_when_they_compute_and_fit_1024_px():
     png = base64.b64decode(wide.output.outputs[0]["data"]["image/png"])
     width = struct.unpack(">I", png[16:20])[0]  # PNG header: IHDR width
     assert width <= 1024, width
+
+
+def _toy_app(debounce=0.15):
+    calls = []
+
+    def draw(a):
+        calls.append(a)
+        fig, ax = apps.plt.subplots()
+        ax.plot([0, a])
+        return fig, f"a = {a}"
+
+    app = apps.FigureApp({"a": apps._slider(1.0, 0.0, 5.0, 0.5, "a")}, draw, debounce=debounce)
+    return app, calls
+
+
+def test_a_burst_of_changes_in_a_kernel_gives_one_redraw_with_the_last_value():
+    """Inside a running event loop (a kernel, Voilà) five quick arrow presses coalesce into
+    one recompute, of the last value; the status says 'computing…' until it is done."""
+    import asyncio
+
+    app, calls = _toy_app()
+
+    async def presses():
+        for value in (1.5, 2.0, 2.5, 3.0, 3.5):
+            app.controls["a"].value = value
+            await asyncio.sleep(0.01)  # faster than the debounce, like held arrow keys
+        assert app.status.value == "computing…" and app.redraws == 1
+        await asyncio.sleep(0.4)
+
+    asyncio.run(presses())
+    assert calls == [1.0, 3.5] and app.redraws == 2 and app.summary == "a = 3.5"
+    assert app.status.value == ""
+
+
+def test_changes_further_apart_than_the_debounce_each_redraw():
+    import asyncio
+
+    app, calls = _toy_app(debounce=0.02)
+
+    async def presses():
+        for value in (2.0, 3.0):
+            app.controls["a"].value = value
+            await asyncio.sleep(0.2)
+
+    asyncio.run(presses())
+    assert calls == [1.0, 2.0, 3.0]
+
+
+def test_a_failing_redraw_in_a_kernel_says_so_in_the_status_line():
+    import asyncio
+
+    app, _ = _toy_app(debounce=0.01)
+    app.draw = lambda a: 1 / 0
+
+    async def press():
+        app.controls["a"].value = 2.0
+        await asyncio.sleep(0.1)
+
+    asyncio.run(press())
+    assert app.status.value.startswith("error: division by zero")
+
+
+def test_the_displayed_app_carries_its_initial_figure_for_pages_without_a_kernel():
+    """The MIME bundle has the widget view (live kernels), the initial figure as PNG (the
+    HTML book, GitHub: a static page shows what the controls draw) and the summary as
+    text, not a widget repr; later changes do not alter the stored initial picture."""
+    app, _ = _toy_app(debounce=0)
+    first = app.png
+    app.controls["a"].value = 4.0
+    bundle = app._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in bundle
+    assert bundle["image/png"] == first != app.png
+    assert bundle["text/plain"] == "interactive figure (initial: a = 1.0)"

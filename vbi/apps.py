@@ -6,8 +6,8 @@ numeric summary. The output is set directly (not captured from a running kernel)
 tests can drive the callbacks without a notebook: set ``app.controls[name].value`` and
 read ``app.summary`` / ``app.output.outputs``.
 
-Scope: the validation apps of notebooks 02 (moving mass, Fig. 4) and 03 (moving
-oscillator, Fig. 6). Imported by notebooks only; ``import vbi`` does not load it.
+Scope: the apps of notebooks 02 (moving mass, Fig. 4), 03 (moving oscillator, Fig. 6)
+and 04-08 (Figs. 7-12). Imported by notebooks only; ``import vbi`` does not load it.
 """
 
 from __future__ import annotations
@@ -43,16 +43,29 @@ class FigureApp:
     controls : dict of name -> ipywidgets value widget
     draw : callable
         ``draw(**values) -> (figure, summary text)``.
+    debounce : float
+        Seconds a change waits for the next one before the model is re-run (inside a
+        running kernel only): a burst of arrow presses or a dragged slider gives one
+        recompute with the last values, not one per step. 0.15 s is shorter than a
+        user notices and longer than the gap between queued key presses.
+
+    Displayed, the app is a widget *and* a static picture: its MIME bundle carries the
+    initial figure as ``image/png`` beside the widget view, so a page rendered without a
+    kernel (the HTML book, GitHub) shows what the controls draw, and ``text/plain`` is the
+    summary line, not a widget repr.
     """
 
     def __init__(self, controls: dict[str, widgets.ValueWidget],
-                 draw: Callable[..., tuple[object, str]]):
+                 draw: Callable[..., tuple[object, str]], debounce: float = 0.15):
         self.controls = controls
         self.draw = draw
+        self.debounce = float(debounce)
         self.output = widgets.Output()
         self.status = widgets.Label(value="")  #: "computing…" while a figure is redrawn
         self.redraws = 0
         self.summary = ""
+        self.png = ""  #: the current figure, base64 PNG
+        self._pending = None  # the scheduled redraw of a burst of changes, if any
         for control in controls.values():
             control.observe(self._changed, names="value")
         # one row of controls that wraps in a narrow window, rather than clipping them
@@ -60,12 +73,34 @@ class FigureApp:
                            layout=widgets.Layout(flex_flow="row wrap"))
         self.ui = widgets.VBox([row, self.output])
         self.refresh()
+        self.initial_png, self.initial_summary = self.png, self.summary
 
     def values(self) -> dict:
         return {name: control.value for name, control in self.controls.items()}
 
     def _changed(self, _change) -> None:
-        self.refresh()
+        """Coalesce: in a kernel, (re)start a short timer and redraw once when it fires;
+        outside an event loop (tests, scripts) redraw at once."""
+        import asyncio
+
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:
+            loop = None
+        if loop is None or self.debounce <= 0:
+            self.refresh()
+            return
+        if self._pending is not None:
+            self._pending.cancel()
+        self.status.value = "computing…"
+        self._pending = loop.call_later(self.debounce, self._fire)
+
+    def _fire(self) -> None:
+        self._pending = None
+        try:
+            self.refresh()
+        except Exception as exc:  # a callback's traceback would land in the log only
+            self.status.value = f"error: {exc}"
 
     def refresh(self) -> None:
         """Re-run and replace the figure and the summary in the output area (the status
@@ -78,6 +113,7 @@ class FigureApp:
         finally:
             self.status.value = ""
         self.summary = text
+        self.png = png
         self.output.outputs = (
             {"output_type": "display_data", "metadata": {},
              "data": {"image/png": png, "text/plain": "<figure>"}},
@@ -85,10 +121,11 @@ class FigureApp:
         )
         self.redraws += 1
 
-    def _ipython_display_(self):
-        from IPython.display import display
-
-        display(self.ui)
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        data = dict(self.ui._repr_mimebundle_() or {})
+        data["image/png"] = self.initial_png
+        data["text/plain"] = f"interactive figure (initial: {self.initial_summary})"
+        return data
 
 
 def _slider(value, lo, hi, step, description, readout_format=".2f"):
