@@ -12,12 +12,16 @@ NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with .ci/nbval-sanitize.c
 # notebooks use the kernel's inline backend, whatever the calling shell sets
 unexport MPLBACKEND
 
-.PHONY: help install test lint fe-check unit reproduce lab bench student clean
+.PHONY: help install test test-fast lint fe-check browser-check unit reproduce lab app book \
+        bench student clean
 
 help:
 	@echo "make reproduce  execute every notebook, write figures/ and REPORT.md"
-	@echo "make test       lint, unit tests and nbval over notebooks/"
+	@echo "make test       lint, unit tests, nbval over notebooks/, browser tests"
+	@echo "make test-fast  the same without the browser tests"
 	@echo "make lab        open a working copy of the notebooks in JupyterLab (build/lab/)"
+	@echo "make app        serve the widget notebooks as apps (Voila) on http://localhost:8866"
+	@echo "make book       render the executed notebooks as a static HTML book (build/book/)"
 	@echo "make bench      run the benchmarks (benchmarks/)"
 	@echo "make student    write the student edition of the notebooks to build/student/"
 
@@ -41,7 +45,7 @@ $(LAB_STAMP): pyproject.toml $(VENV)/.ready
 install: $(STAMP)
 
 lint: $(STAMP)
-	$(BIN)/ruff check vbi tests benchmarks
+	$(BIN)/ruff check vbi tests benchmarks docs/book
 
 # The FE notebook needs OpenSeesPy, whose shared library needs the system BLAS/LAPACK
 # runtime. As root on a Debian-like machine (CI) it is installed; otherwise we say what to do.
@@ -58,8 +62,26 @@ fe-check: $(STAMP)
 	    echo "      On Debian/Ubuntu: apt-get install libblas3 liblapack3"; \
 	    exit 1; }; }
 
-test: lint fe-check
+# The browser tests (tests/test_browser.py) drive Debian's headless Chromium through its
+# ChromeDriver. As root on a Debian-like machine (CI) both are installed; otherwise the
+# tests are skipped and say why.
+BROWSER_OK := command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1
+browser-check:
+	@$(BROWSER_OK) || { \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "make: installing chromium chromium-driver (for the browser tests)"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	      chromium chromium-driver >/dev/null; \
+	  fi; \
+	  $(BROWSER_OK) || echo "make: no chromium/chromedriver: the browser tests will be skipped" \
+	    "(on Debian/Ubuntu: apt-get install chromium chromium-driver)"; }
+
+test: lint fe-check browser-check
 	$(BIN)/python -m pytest $(NBVAL) tests notebooks
+
+# everything but the browser (JupyterLab, Voila, book, Binder venv) tests
+test-fast: lint fe-check
+	$(BIN)/python -m pytest $(NBVAL) -m "not browser and not binder" tests notebooks
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest tests
@@ -76,6 +98,40 @@ lab: $(LAB_STAMP)
 	  test -e $$t || cp $$f $$t; done
 	ln -sfn ../../docs build/lab/docs
 	$(BIN)/jupyter lab build/lab/notebooks
+
+# Voila serves the notebooks as apps (code hidden, widgets live). For a classroom on one
+# machine, e.g.: make app VOILA_ARGS="--Voila.ip=0.0.0.0 --port=8866" and give students
+# http://<this machine>:8866/. notebooks/voila.json lists the extensions Voila skips.
+APP_STAMP := $(VENV)/.installed-app
+VOILA_ARGS ?= --port=8866
+$(APP_STAMP): pyproject.toml $(VENV)/.ready
+	$(BIN)/python -m pip install --quiet -e '.[app]'
+	touch $(APP_STAMP)
+
+app: $(APP_STAMP)
+	cd notebooks && ../$(BIN)/voila --no-browser $(VOILA_ARGS) .
+
+# The static HTML book: Sphinx + MyST-NB render the notebooks as executed and stored (by
+# make reproduce or by hand), without running them again, with 00_start_here as the front
+# page and docs/MODEL.md and docs/instructor.md as pages. Offline: no CDN is needed.
+BOOK_STAMP := $(VENV)/.installed-book
+$(BOOK_STAMP): pyproject.toml $(VENV)/.ready
+	$(BIN)/python -m pip install --quiet -e '.[book]'
+	touch $(BOOK_STAMP)
+
+book: $(BOOK_STAMP)
+	rm -rf build/book-src && mkdir -p build/book-src/notebooks build/book-src/docs
+	@if [ -n "$$(ls build/notebooks/*.ipynb 2>/dev/null)" ] && \
+	    [ "$$(ls build/notebooks/*.ipynb | wc -l)" = "$$(ls notebooks/*.ipynb | wc -l)" ]; then \
+	  echo "make: the book renders build/notebooks/ (executed by make reproduce)"; \
+	  cp build/notebooks/*.ipynb build/book-src/notebooks/; \
+	else \
+	  echo "make: no complete build/notebooks/ (make reproduce): the book renders the" \
+	    "committed notebooks with their stored outputs"; \
+	  cp notebooks/*.ipynb build/book-src/notebooks/; fi
+	cp docs/MODEL.md docs/instructor.md build/book-src/docs/
+	$(BIN)/python -m sphinx -q -b html -W --keep-going -c docs/book build/book-src build/book
+	@echo "make: the book is in build/book/ (open build/book/index.html)"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
