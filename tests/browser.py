@@ -223,6 +223,13 @@ def status(app) -> str:
         "return l.length ? l[l.length - 1].textContent : '';", app)
 
 
+def summary(app) -> str:
+    """The summary line printed under the app's figure."""
+    return app.parent.execute_script(
+        "const o = arguments[0].querySelector(':scope > .widget-output');"
+        "return o ? o.innerText.trim() : '';", app)
+
+
 def controls(app) -> list:
     """The app's controls in order: (kind, element)."""
     row = app.find_element("css selector", ":scope > .widget-hbox")
@@ -299,6 +306,7 @@ def exercise_apps(driver, prefix: str, expected: int) -> list[str]:
                      REDRAW_LIMIT, f"a new figure after changing {describe(kind, el)} "
                      f"({prefix} app {k + 1})", interval=0.1)
             assert not status(app).startswith("error"), status(app)
+            assert summary(app), f"{prefix} app {k + 1}: no summary line under the figure"
             lines.append(f"{prefix} app {k + 1}: {describe(kind, el)} "
                          f"{time.monotonic() - start:.2f} s")
         app.screenshot(str(SCREENS / f"{prefix}-app{k + 1}-changed.png"))

@@ -52,6 +52,7 @@ def workdir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def driver():
+    B.SCREENS.mkdir(parents=True, exist_ok=True)
     d = B.chrome()
     yield d
     B.quit_chrome(d)
@@ -84,6 +85,14 @@ def voila(workdir, tmp_path_factory):
         yield f"http://127.0.0.1:{port}", proc, started
 
 
+def _one_picture_per_figure(driver, name):
+    """Each stored figure is on the page once: an app shows its live figure, not also the
+    static copy of its initial one that its MIME bundle carries for kernel-less pages."""
+    shown = driver.execute_script(
+        "return document.querySelectorAll('.jp-OutputArea-output img').length;")
+    assert shown == _png_outputs(NOTEBOOKS / name), f"{name}: {shown} pictures on the page"
+
+
 _KERNEL_READY = """
 const w = window.jupyterapp && window.jupyterapp.shell.currentWidget;
 const k = w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel;
@@ -109,6 +118,7 @@ def test_every_app_renders_and_redraws_in_jupyterlab(lab, driver, name):
     started |= B._children(lab[1].pid)  # its kernel, stopped with the server
     lines = B.exercise_apps(driver, f"lab-{name[:2]}", app_count(NOTEBOOKS / name))
     print("\n".join(lines))
+    _one_picture_per_figure(driver, name)
     errors = B.severe_console_entries(driver)
     driver.execute_script("return window.jupyterapp.shell.currentWidget.sessionContext"
                           ".shutdown()")
@@ -123,10 +133,39 @@ def test_every_app_renders_and_redraws_in_voila(voila, driver, name):
     started |= B._children(voila[1].pid)
     lines = B.exercise_apps(driver, f"voila-{name[:2]}", app_count(NOTEBOOKS / name))
     print("\n".join(lines))
+    _one_picture_per_figure(driver, name)
     assert "Traceback" not in B.page_text(driver), f"{name}: a cell failed in Voilà"
     errors = B.severe_console_entries(driver)
     driver.get("about:blank")  # leaving the page shuts its kernel down
     assert not errors, f"{name}: console errors: {errors[:3]}"
+
+
+def test_no_notebook_stores_a_widget_that_is_not_an_app():
+    """A progress bar or any other widget besides the apps (e.g. a tqdm bar closed with
+    leave=False) is what Voilà and saved pages show as "model not found": the stored
+    outputs of every notebook (what a kernel run produces) hold none."""
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
+        nb = json.loads(path.read_text())
+        views = [o for c in nb["cells"] if c["cell_type"] == "code"
+                 for o in c.get("outputs", [])
+                 if "application/vnd.jupyter.widget-view+json" in o.get("data", {})]
+        assert len(views) == app_count(path), f"{path.name}: a widget that is not an app"
+
+
+def test_the_front_page_renders_in_voila(voila, driver):
+    """00_start_here, the page a classroom opens first, as an app page: no widget error,
+    no failed cell, no console error."""
+    url, _, started = voila
+    driver.get(f"{url}/voila/render/00_start_here.ipynb")
+    started |= B._children(voila[1].pid)
+    B.wait_for(lambda: "Key points" in B.page_text(driver), 30, "the front page to render")
+    assert not B.widget_errors(driver), B.widget_errors(driver)
+    assert "Traceback" not in B.page_text(driver), "a cell failed in Voilà"
+    assert driver.find_elements("css selector", ".jp-OutputArea-output img"), "no figure"
+    errors = B.severe_console_entries(driver)
+    driver.save_screenshot(str(B.SCREENS / "voila-00.png"))
+    driver.get("about:blank")
+    assert not errors, f"console errors: {errors[:3]}"
 
 
 # ---------------------------------------------------------------------- the HTML book

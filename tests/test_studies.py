@@ -114,3 +114,28 @@ def test_until_clear_covers_the_crossing_and_one_period():
     assert until_clear(car) == pytest.approx((20.0 + car.vehicle.wheelbase) / 20.0 + T1)
     force = load_case("moving-force", V=20.0)
     assert until_clear(force) == pytest.approx(20.0 / 20.0 + T1)
+
+
+def test_a_notebook_progress_bar_is_left_in_place_so_saved_pages_can_show_it(monkeypatch):
+    """tqdm's notebook bar closed with leave=False destroys its widget model; Voilà and a
+    saved notebook then show "Error displaying widget: model not found". The sweep's bar
+    stays (leave=True), counts every run and is closed once."""
+    import tqdm.auto
+
+    made = []
+
+    class Bar:
+        def __init__(self, total, desc, leave):
+            self.total, self.leave, self.n, self.closed = total, leave, 0, 0
+            made.append(self)
+
+        def update(self):
+            self.n += 1
+
+        def close(self):
+            self.closed += 1
+
+    monkeypatch.setattr(tqdm.auto, "tqdm", Bar)
+    rows = sweep("moving-force", {"V": [20.0, 40.0]}, progress=True)
+    (bar,) = made
+    assert bar.leave is True and bar.total == bar.n == len(rows) == 2 and bar.closed == 1

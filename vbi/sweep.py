@@ -169,7 +169,9 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(jobs), desc=f"sweep {case.case_name}", leave=False)
+        # leave=True: a notebook bar closed with leave=False destroys its widget model, and
+        # a page rendered later (Voilà, a saved notebook) shows "model not found" for it
+        bar = tqdm(total=len(jobs), desc=f"sweep {case.case_name}", leave=True)
     rows: list[dict] = []
 
     def done(row):
