@@ -56,14 +56,21 @@ def symbolic_section() -> list[str]:
     other = BeamConstants(L=15.0, rhoA=beam.rhoA, EI=beam.EI, EA=beam.EA, eta=beam.eta)
     rows = ["| model | n | cold (s) | new beam, derivation cached (s) | cached (s) |",
             "|---|---|---|---|---|"]
+    rows[0] = rows[0].replace("| cold (s) |", "| cold, derived (s) | cold, generated (s) |")
+    rows[1] += "---|"
     for model in ("linear", "local", "integrated"):
         for n in (3, 10, 20):
+            os.environ["VBI_DERIVE"] = "1"  # the derivation in this process (reference)
             clear_caches()
             clear_cache()  # SymPy's own cache too: a truly cold derivation
             cold = _timed(lambda m=model, n=n: galerkin_system(m, n, beam))
+            del os.environ["VBI_DERIVE"]
+            clear_caches()  # vbi/_generated.py (what every run uses)
+            generated = _timed(lambda m=model, n=n: galerkin_system(m, n, beam))
             arrays = _timed(lambda m=model, n=n: galerkin_system(m, n, other))
             cached = _timed(lambda m=model, n=n: galerkin_system(m, n, beam), repeat=5)
-            rows.append(f"| {model} | {n} | {cold:.3f} | {arrays:.2e} | {cached:.2e} |")
+            rows.append(f"| {model} | {n} | {cold:.3f} | {generated:.2e} | {arrays:.2e} "
+                        f"| {cached:.2e} |")
 
     def direct(n=2):
         dphi = [S.mode_shape(m).diff(S.x) for m in range(1, n + 1)]
@@ -74,9 +81,12 @@ def symbolic_section() -> list[str]:
                         sp.integrate(S.EA / 2 * dphi[a] * dphi[b] * dphi[c] * dphi[d],
                                      (S.x, 0, S.L))
 
+    os.environ["VBI_DERIVE"] = "1"
     clear_caches()
     clear_cache()
     ours = _timed(lambda: galerkin_system("local", 2, beam))
+    del os.environ["VBI_DERIVE"]
+    clear_caches()
     base = _timed(direct)
     rows += ["", f"Baseline, local tensor for n = 2: SymPy `integrate` entry by entry "
              f"{base:.2f} s; closed-form derivation + arrays {ours:.2f} s; "
@@ -205,7 +215,63 @@ def sweep_section() -> list[str]:
             f"same runs: {ivp / ours:.0f}x."]
 
 
-SECTIONS = {"symbolic": symbolic_section, "crossing": crossing_section, "sweep": sweep_section}
+def fresh_section() -> list[str]:
+    """What a user waits for: ``vbi simulate table2 --json`` in a new process (median of 5),
+    with the generated module against ``VBI_DERIVE=1`` (the derivation redone in every
+    process, as before vbi/_generated.py); the floor is ``python -c "import numpy,
+    numba"``. Then, in this process, one class-B table2 crossing, and the road on its grid
+    by our Bluestein transform against scipy.signal.CZT."""
+    import statistics
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    def wall(argv, env=None, repeat=5):
+        times = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            subprocess.run(argv, check=True, capture_output=True,
+                           env={**os.environ, **(env or {})})
+            times.append(time.perf_counter() - start)
+        return statistics.median(times)
+
+    cmd = [sys.executable, "-m", "vbi", "simulate", "table2", "--json"]
+    wall(cmd, repeat=1)  # the first call ever: numba compiles its cache
+    generated = wall(cmd)
+    derived = wall(cmd, {"VBI_DERIVE": "1"})
+    floor = wall([sys.executable, "-c", "import numpy, numba"])
+    rows = ["| a new process | wall (s) |", "|---|---|",
+            f"| `vbi simulate table2 --json` (generated module) | {generated:.3f} |",
+            f"| the same, `VBI_DERIVE=1` (derivation in the process) | {derived:.3f} |",
+            f"| `python -c 'import numpy, numba'` (floor) | {floor:.3f} |",
+            "", f"Ratio: {derived / generated:.1f}x faster."]
+    from scipy.signal import CZT
+
+    from vbi import load_case
+    from vbi.road import RoadProfile, _czt
+    from vbi.solver import simulate
+
+    case = load_case("table2")
+    simulate(case)
+    crossing = _timed(lambda: simulate(case), repeat=5)
+    road = RoadProfile.from_class("B", 0)
+    n, dn, h, count = road.frequencies, road.frequencies[1] - road.frequencies[0], \
+        case.V * 1e-3, 3001
+    c = np.exp(1j * road.phases)[None, :].repeat(4, axis=0)
+    ours = _timed(lambda: _czt(c, count, dn * h), repeat=5)
+    transform = CZT(n.size, m=count, w=np.exp(2j * np.pi * dn * h), a=1.0)
+    theirs = _timed(lambda: transform(c, axis=-1), repeat=5)
+    rows += ["", f"One class-B table2 crossing in this process (3 s, dt 1 ms, n = 3, local, "
+             f"static crossing included): {crossing * 1e3:.1f} ms.",
+             f"The road on its grid (4 rows x {n.size} harmonics -> {count} points): "
+             f"ours {ours * 1e3:.1f} ms, scipy.signal.CZT {theirs * 1e3:.1f} ms "
+             f"(ratio {theirs / ours:.2f})."]
+    return rows
+
+
+SECTIONS = {"symbolic": symbolic_section, "fresh": fresh_section, "crossing": crossing_section,
+            "sweep": sweep_section}
 
 
 def main() -> None:

@@ -43,11 +43,31 @@ def test_grid_evaluation_equals_the_direct_sum_with_slope():
     x = x0 + h * np.arange(m)
     pick = np.arange(0, m, 50)
     rd, sd = road.height_and_slope(x[pick])
-    np.testing.assert_allclose(r[pick], rd, atol=1e-8 * np.abs(rd).max())
-    np.testing.assert_allclose(s[pick], sd, atol=1e-7 * np.abs(sd).max())
+    np.testing.assert_allclose(r[pick], rd, atol=1e-11 * np.abs(rd).max())
+    np.testing.assert_allclose(s[pick], sd, atol=1e-10 * np.abs(sd).max())
     # the slope is the derivative of the height
     np.testing.assert_allclose(np.gradient(r, h)[5:-5:50], s[5:-5:50], rtol=0,
                                atol=0.05 * np.abs(s).max())
+
+
+def test_the_transform_is_exact_to_rounding_on_long_fine_grids():
+    """Bluestein's chirp with the exact integer k² (reduced to whole turns before the
+    exponential) keeps the grid evaluation within ~1e-12 of the direct sum of 32 768
+    harmonics; scipy.signal.CZT, which raises w to the power k²/2, was 1e-10 to 4e-10 off
+    on these grids, so this bound is tighter than the transform the code used before."""
+    road = RoadProfile(1024e-6, seed=5)
+    for x0, h, m in ((-10.0, 0.06, 6000), (0.0, 0.001, 3000)):
+        r, s = road.on_grid(x0, h, m)
+        x = x0 + h * np.arange(m)
+        pick = np.arange(0, m, 7)
+        rd, sd = road.height_and_slope(x[pick])
+        assert np.abs(r[pick] - rd).max() < 5e-12 * np.abs(rd).max()
+        assert np.abs(s[pick] - sd).max() < 5e-11 * np.abs(sd).max()
+    # several starts at once (one per wheel) equal one start at a time
+    both = road.on_grid([1.0, -3.5], 0.02, 500)
+    for row, start in zip(both[0], (1.0, -3.5), strict=True):
+        np.testing.assert_allclose(row, road.on_grid(start, 0.02, 500)[0], rtol=0,
+                                   atol=1e-15)
 
 
 def test_profile_repeats_far_beyond_any_wheel_path():
@@ -69,3 +89,18 @@ def test_bad_road_inputs():
         RoadProfile(1e-6, seed=-2)
     with pytest.raises(ParameterError, match="'road'"):
         RoadProfile.from_class("Z")
+
+
+def test_fast_transform_length_is_the_least_5_smooth_number_not_below_n():
+    from vbi.road import _fast_length
+
+    def smooth(m):
+        for p in (2, 3, 5):
+            while m % p == 0:
+                m //= p
+        return m == 1
+
+    for n in (1, 2, 7, 97, 1000, 35768, 65537):
+        got = _fast_length(n)
+        assert got >= n and smooth(got)
+        assert not any(smooth(m) for m in range(n, got)), n

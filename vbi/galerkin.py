@@ -2,8 +2,9 @@
 
 Scope: turns the closed forms of :mod:`vbi.symbolic` (symbolic mode indices) into arrays
 for ``n`` modes, and the generated half-car coupling blocks into matrices for given contact
-positions. SymPy is imported only the first time a model is derived in a process; the
-arrays and the lambdified functions are cached in memory. No coefficient is typed here.
+positions. The closed forms come as NumPy functions from :mod:`vbi.codegen` (generated
+once per machine into ``vbi/_generated.py``; SymPy is not imported to run), the arrays are
+cached in memory. No coefficient is typed here.
 
 Conventions (docs/MODEL.md sections 1-2): displacements positive upward; modes
 ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, ``i = 1..n``, mass-normalised so the modal mass
@@ -23,29 +24,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import cache, lru_cache
+from functools import lru_cache
 
 import numpy as np
 
 from .errors import ParameterError, VbiInputError
 from .options import MAX_MODES, MODELS, check_choice, check_damping
 from .params import Beam, G, HalfCar, check_rule, to_number
-
-
-def _kronecker(a, b):
-    return np.equal(a, b).astype(float)
-
-
-_MODULES = [{"kdelta": _kronecker}, "numpy"]
-
-
-def _lambdify(args, expr):
-    """``sympy.lambdify`` that vectorises Kronecker deltas over index grids (SymPy's own
-    printer writes them as a scalar ``if``)."""
-    import sympy as sp
-
-    expr = sp.sympify(expr).replace(sp.KroneckerDelta, sp.Function("kdelta"))
-    return sp.lambdify(args, expr, modules=_MODULES)
 
 
 @dataclass(frozen=True)
@@ -176,34 +161,20 @@ class BeamConstants:
         return (self.L, self.rhoA, self.EI, self.EA, eta, self.P, self.c_d)
 
 
-@cache
 def _lambdified(model: str):
-    """Lambdified closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
-    from . import symbolic as S
+    """The closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
+    from .codegen import PARTS, functions
 
-    forms = S.derive(model)
-    two = (S.i, S.j, *S.PARAMETERS)
-    four = (S.i, S.j, S.k, S.l, *S.PARAMETERS)
-    return {
-        "mass": _lambdify(two, forms.mass),
-        "damping": _lambdify(two, forms.damping),
-        "stiffness": _lambdify(two, forms.stiffness),
-        "K3": _lambdify(four, forms.cubic_stiffness),
-        "C3": _lambdify(four, forms.cubic_damping),
-    }
+    f = functions()
+    return {part: getattr(f, f"{model}_{part}") for part in PARTS}
 
 
-@cache
 def _mode_functions():
-    """Lambdified φ_i(x), φ_i'(x), φ_i''(x) as functions of (i, x, L, rhoA)."""
-    import sympy as sp
+    """φ_i(x), φ_i'(x), φ_i''(x) as functions of (i, x, L, rhoA)."""
+    from .codegen import functions
 
-    from . import symbolic as S
-
-    phi = S.mode_shape(S.i)
-    args = (S.i, S.x, S.L, S.rhoA)
-    return tuple(sp.lambdify(args, phi.diff(S.x, order), modules="numpy")
-                 for order in (0, 1, 2))
+    f = functions()
+    return f.mode_d0, f.mode_d1, f.mode_d2
 
 
 def _grid(n: int, dims: int):
@@ -376,39 +347,22 @@ def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
 
 def clear_caches() -> None:
     """Forget every derivation and array (for benchmarks of the cold path)."""
+    from . import codegen
     from . import symbolic as S
 
     _build.cache_clear()
-    _lambdified.cache_clear()
-    _mode_functions.cache_clear()
-    _halfcar_kernel.cache_clear()
+    codegen.functions.cache_clear()
     for fn in (S.derive, S.halfcar_equations, S.coupled_halfcar_blocks):
         fn.cache_clear()
 
 
-# ------------------------------------------------------------------- the half-car
-_BLOCKS = ("C_bb", "K_bb", "C_bv", "K_bv", "F_b", "C_vb", "K_vb", "M_vv", "C_vv", "K_vv",
-           "F_v")
-
-
-@cache
 def _halfcar_kernel():
-    """One lambdified function returning every element of every coupling block of
+    """One function returning every element of every coupling block of
     :func:`vbi.symbolic.coupled_halfcar_blocks`, and the layout of the blocks."""
-    import sympy as sp
+    from .codegen import functions
 
-    from . import symbolic as S
-
-    b = S.coupled_halfcar_blocks()
-    phi_i, phi_j, dphi_j, r, dr = b.contact_symbols
-    args = (*phi_i, *phi_j, *dphi_j, *r, *dr, S.V, *S.VEHICLE_PARAMETERS)
-    layout, exprs = [], []
-    for name in _BLOCKS:
-        block = getattr(b, name)
-        block = block if isinstance(block, sp.Matrix) else sp.Matrix([[block]])
-        layout.append((name, block.shape))
-        exprs.extend(block)
-    return layout, sp.lambdify(args, exprs, modules="numpy")
+    f = functions()
+    return f.HALFCAR_LAYOUT, f.halfcar_blocks
 
 
 def halfcar_values(car: HalfCar) -> tuple[float, ...]:

@@ -115,8 +115,6 @@ class RoadProfile:
         ``w = e^{2πiΔn h}``, ``c_k = a_k e^{i(2π n_k x0 + θ_k)}``, times ``e^{2πi n_1 h m}``;
         one transform serves every start, height and slope.
         """
-        from scipy.signal import CZT
-
         starts = np.atleast_1d(np.asarray(x0, dtype=float))
         shape = (count,) if np.ndim(x0) == 0 else (starts.size, count)
         if self.Sn0 == 0.0 or count == 0:
@@ -126,9 +124,7 @@ class RoadProfile:
         m = np.arange(count)
         carrier = np.exp(2j * np.pi * n[0] * h * m)
         c = a * np.exp(1j * (2.0 * np.pi * np.outer(starts, n) + self.phases))
-        # scipy: X[m] = sum_k x[k] * (a * w**-m)**-k, i.e. sum_k x[k] w**(k m) for a = 1
-        transform = CZT(n.size, m=count, w=np.exp(2j * np.pi * dn * h), a=1.0)
-        z = transform(np.concatenate([c, c * (2j * np.pi * n)]), axis=-1) * carrier
+        z = _czt(np.concatenate([c, c * (2j * np.pi * n)]), count, dn * h) * carrier
         r, s = z[:starts.size].real, z[starts.size:].real
         return r.reshape(shape), s.reshape(shape)
 
@@ -136,6 +132,42 @@ class RoadProfile:
         """``r(x)`` in m."""
         return self.height_and_slope(x)[0]
 
+
+
+def _fast_length(n: int) -> int:
+    """The least 2^a 3^b 5^c >= n (NumPy's FFT is fastest on such lengths: 36 000 for the
+    35 768 of a 3 s crossing, against 65 536 for the next power of two)."""
+    best = 1 << (n - 1).bit_length()
+    p5 = 1
+    while p5 < best:
+        p35 = p5
+        while p35 < best:
+            p = p35
+            while p < n:
+                p *= 2
+            best = min(best, p)
+            p35 *= 3
+        p5 *= 5
+    return best
+
+
+def _czt(c: np.ndarray, count: int, turns: float) -> np.ndarray:
+    """``X[..., m] = Σ_k c[..., k] w^{k m}``, ``w = e^{2πi·turns}``, ``m = 0..count-1``, by
+    Bluestein's algorithm (``k m = (k² + m² − (m − k)²)/2``: a convolution, done with
+    NumPy's FFT). scipy.signal.CZT computes the same; importing scipy.signal costs a fresh
+    process about 0.7 s, more than the whole crossing (benchmarks/RESULTS.md), so the
+    transform is written here and checked against the direct sum of harmonics
+    (tests/test_road.py)."""
+    size = c.shape[-1]
+    length = _fast_length(size + count - 1)
+    k = np.arange(max(size, count), dtype=np.int64)
+    # w^(k²/2) with the exact integer k², reduced to whole turns before the exponential
+    chirp = np.exp(1j * np.pi * np.mod(turns * (k * k).astype(float), 2.0))
+    kernel = np.zeros(length, dtype=complex)
+    kernel[:count] = np.conj(chirp[:count])
+    kernel[length - size + 1:] = np.conj(chirp[1:size])[::-1]
+    spectrum = np.fft.fft(c * chirp[:size], n=length, axis=-1) * np.fft.fft(kernel)
+    return np.fft.ifft(spectrum, axis=-1)[..., :count] * chirp[:count]
 
 
 def road_label(road: RoadProfile | None, seed: int, explicit: bool = False) -> tuple[str, float,

@@ -1,0 +1,190 @@
+"""The derivation once per machine: the SymPy closed forms as generated NumPy code.
+
+Scope: every function the solver evaluates from the symbolic derivation -- the Galerkin
+coefficients of each beam model as functions of the mode indices and the beam constants,
+the mode shapes and their derivatives, the half-car coupling blocks -- is printed by
+SymPy's ``lambdify`` into ``vbi/_generated.py``, a module committed with the package (the
+pattern of pydy and sympy.physics code generation). A process then needs no SymPy at all
+and no derivation (about 2 s of SymPy per model otherwise).
+
+The file is checked, not trusted:
+
+* its header records the SymPy version that wrote it and the SHA-256 of
+  ``vbi/symbolic.py``; if the derivation's source has changed since, :func:`functions`
+  warns once and derives in the process instead (regenerate with
+  ``python -m vbi.codegen``);
+* ``VBI_DERIVE=1`` forces the derivation in the process (the reference path);
+* tests regenerate the file and compare it with the committed one (exactly, with the
+  same SymPy version), and evaluate both paths on index grids (to 1e-13, any version).
+
+Nothing here is imported by ``import vbi``; SymPy is imported only to derive or generate.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import inspect
+import os
+import sys
+import types
+import warnings
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+GENERATED = HERE / "_generated.py"
+SYMBOLIC = HERE / "symbolic.py"
+
+#: the Galerkin parts of each model, in the order of GalerkinSystem's arrays
+PARTS = {"mass": "mass", "damping": "damping", "stiffness": "stiffness",
+         "K3": "cubic_stiffness", "C3": "cubic_damping"}
+#: the half-car coupling blocks, in the order of the kernel's flat output
+BLOCKS = ("C_bb", "K_bb", "C_bv", "K_bv", "F_b", "C_vb", "K_vb", "M_vv", "C_vv", "K_vv",
+          "F_v")
+
+
+def kdelta(a, b):
+    """Kronecker delta over index grids (SymPy's printer writes a scalar ``if``)."""
+    return np.equal(a, b).astype(float)
+
+
+_MODULES = [{"kdelta": kdelta}, "numpy"]
+
+
+def source_hash() -> str:
+    """SHA-256 of the derivation's source, ``vbi/symbolic.py``."""
+    return hashlib.sha256(SYMBOLIC.read_bytes()).hexdigest()
+
+
+def _definitions() -> tuple[dict[str, tuple[tuple, object]], list]:
+    """``name -> (arguments, SymPy expression)`` for every generated function, and the
+    half-car block layout ``[(block name, shape), ...]``. Imports SymPy and derives."""
+    import sympy as sp
+
+    from . import symbolic as S
+    from .options import MODELS
+
+    defs: dict[str, tuple[tuple, object]] = {}
+    two = (S.i, S.j, *S.PARAMETERS)
+    four = (S.i, S.j, S.k, S.l, *S.PARAMETERS)
+    for model in MODELS:
+        forms = S.derive(model)
+        for part, attr in PARTS.items():
+            args = four if part in ("K3", "C3") else two
+            expr = sp.sympify(getattr(forms, attr)).replace(sp.KroneckerDelta,
+                                                             sp.Function("kdelta"))
+            defs[f"{model}_{part}"] = (args, expr)
+    phi = S.mode_shape(S.i)
+    for order in (0, 1, 2):
+        defs[f"mode_d{order}"] = ((S.i, S.x, S.L, S.rhoA), phi.diff(S.x, order))
+    b = S.coupled_halfcar_blocks()
+    phi_i, phi_j, dphi_j, r, dr = b.contact_symbols
+    layout, exprs = [], []
+    for name in BLOCKS:
+        block = getattr(b, name)
+        block = block if isinstance(block, sp.Matrix) else sp.Matrix([[block]])
+        layout.append((name, tuple(block.shape)))
+        exprs.extend(block)
+    defs["halfcar_blocks"] = ((*phi_i, *phi_j, *dphi_j, *r, *dr, S.V,
+                               *S.VEHICLE_PARAMETERS), exprs)
+    return defs, layout
+
+
+def _lambdified(defs) -> dict:
+    import sympy as sp
+
+    return {name: sp.lambdify(args, expr, modules=_MODULES)
+            for name, (args, expr) in defs.items()}
+
+
+def derive_functions() -> types.SimpleNamespace:
+    """Every function derived and lambdified in this process (the reference path)."""
+    defs, layout = _definitions()
+    return types.SimpleNamespace(**_lambdified(defs), HALFCAR_LAYOUT=layout,
+                                 origin="derived in this process")
+
+
+def render() -> str:
+    """The text of ``vbi/_generated.py``: each function as lambdify prints it."""
+    import sympy as sp
+
+    defs, layout = _definitions()
+    functions = _lambdified(defs)
+    bodies, names = [], set()
+    for name, fn in functions.items():
+        source = inspect.getsource(fn).replace("def _lambdifygenerated(", f"def {name}(", 1)
+        tree = ast.parse(source)
+        args = {a.arg for a in tree.body[0].args.args}
+        names |= {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - args
+        bodies.append(source.rstrip() + "\n")
+    names.discard("kdelta")
+    unknown = sorted(n for n in names if not hasattr(np, n))
+    if unknown:
+        raise RuntimeError(f"generated code uses names outside NumPy: {unknown}")
+    header = [
+        '"""Generated by ``python -m vbi.codegen`` from vbi/symbolic.py: do not edit.',
+        "",
+        "Each function is SymPy's lambdify of one closed form (docs/MODEL.md sections 2-3);",
+        "the argument order is the one of vbi.symbolic (mode indices, then PARAMETERS or",
+        "the contact symbols, V and VEHICLE_PARAMETERS). vbi.codegen checks SOURCE_HASH",
+        'against vbi/symbolic.py before using this module."""',
+        "",
+        "# ruff: noqa",
+        f"from numpy import {', '.join(sorted(names))}",
+        "",
+        "from vbi.codegen import kdelta",
+        "",
+        f'SYMPY_VERSION = "{sp.__version__}"',
+        f'SOURCE_HASH = "{source_hash()}"',
+        f"HALFCAR_LAYOUT = {layout!r}",
+        "",
+    ]
+    return "\n".join(header) + "\n" + "\n\n".join(bodies)
+
+
+def write(path: Path = GENERATED) -> Path:
+    path.write_text(render())
+    return path
+
+
+@cache
+def functions() -> types.SimpleNamespace | types.ModuleType:
+    """The generated functions if ``vbi/_generated.py`` matches the derivation's source;
+    otherwise (or with ``VBI_DERIVE=1``) the same functions derived in this process."""
+    if os.environ.get("VBI_DERIVE") == "1":
+        return derive_functions()
+    try:
+        from . import _generated as gen
+    except ImportError:
+        gen = None
+    if gen is not None and getattr(gen, "SOURCE_HASH", None) == source_hash():
+        gen.origin = f"generated by SymPy {gen.SYMPY_VERSION} (vbi/_generated.py)"
+        return gen
+    from .errors import VbiWarning
+
+    warnings.warn("vbi/_generated.py does not match vbi/symbolic.py: deriving with SymPy "
+                  "in this process (regenerate it: python -m vbi.codegen)", VbiWarning,
+                  stacklevel=2)
+    return derive_functions()
+
+
+def main(argv=None) -> int:
+    """``python -m vbi.codegen [--check]``: write vbi/_generated.py, or (``--check``)
+    exit 1 if it differs from what the derivation prints now."""
+    argv = sys.argv[1:] if argv is None else argv
+    text = render()
+    if "--check" in argv:
+        same = GENERATED.exists() and GENERATED.read_text() == text
+        print("vbi/_generated.py is up to date" if same else
+              "vbi/_generated.py differs: run python -m vbi.codegen")
+        return 0 if same else 1
+    GENERATED.write_text(text)
+    print(f"wrote {GENERATED} ({len(text.splitlines())} lines)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
