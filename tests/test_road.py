@@ -104,3 +104,29 @@ def test_fast_transform_length_is_the_least_5_smooth_number_not_below_n():
         got = _fast_length(n)
         assert got >= n and smooth(got)
         assert not any(smooth(m) for m in range(n, got)), n
+
+
+def test_grid_cache_returns_the_same_road_never_an_alias_and_stays_bounded(monkeypatch):
+    """A sweep's second model at one speed reuses the road on its grid: the same numbers
+    as a fresh evaluation, a copy the caller may change, other seeds or grids not mixed
+    up, and the cache never above its byte bound."""
+    from vbi import road as R
+
+    monkeypatch.setattr(R, "_GRIDS", R.OrderedDict())
+    a = RoadProfile(256e-6, seed=3)
+    first = a.on_grid([-4.0, 0.0], 0.02, 400)
+    first[0][...] = 0.0  # the caller's copy
+    again = RoadProfile(256e-6, seed=3).on_grid([-4.0, 0.0], 0.02, 400)
+    direct = a._on_grid(np.array([-4.0, 0.0]), 0.02, 400, (2, 400))
+    np.testing.assert_array_equal(again[0], direct[0])
+    np.testing.assert_array_equal(again[1], direct[1])
+    assert len(R._GRIDS) == 1
+    other_seed = RoadProfile(256e-6, seed=4).on_grid([-4.0, 0.0], 0.02, 400)[0]
+    other_h = a.on_grid([-4.0, 0.0], 0.021, 400)[0]
+    assert not np.allclose(other_seed, again[0]) and not np.allclose(other_h, again[0])
+    assert len(R._GRIDS) == 3
+    monkeypatch.setattr(R, "_GRID_CACHE_BYTES", 2 * 2 * 400 * 8 * 2)  # two entries
+    a.on_grid([-4.0, 0.0], 0.022, 400)
+    assert len(R._GRIDS) == 2
+    with pytest.raises(ValueError):
+        a.phases[0] = 1.0  # one spectrum per seed in a process, shared: read-only

@@ -423,30 +423,30 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
     out = kernel(phi[0][..., :, None], phi[1][..., :, None], phi[0][..., None, :],
                  phi[1][..., None, :], dphi[0][..., None, :], dphi[1][..., None, :],
                  *r, V, *vals)
-    full = (*shape, n, n)
-    blocks, pos = {}, 0
+    # every element broadcast to (*shape, n, n) and stacked once: E[e] is element e of the
+    # kernel's flat output (blocks in layout order, each block row-major)
+    full = np.empty((*shape, n, n))
+    E = np.stack(np.broadcast_arrays(*(np.asarray(e, dtype=float) for e in out), full)[:-1])
+    at, pos = {}, 0
     for name, (rows, cols) in layout:
-        elements = [np.broadcast_to(np.asarray(e, dtype=float), full)
-                    for e in out[pos:pos + rows * cols]]
+        at[name] = slice(pos, pos + rows * cols)
         pos += rows * cols
-        blocks[name] = [elements[a * cols:(a + 1) * cols] for a in range(rows)]
     N = n + 4
     M = np.zeros((*shape, N, N))
     C = np.zeros_like(M)
     K = np.zeros_like(M)
     F = np.zeros((*shape, N))
     M[..., :n, :n] = system.mass
-    C[..., :n, :n] = system.damping + blocks["C_bb"][0][0]
-    K[..., :n, :n] = system.stiffness + blocks["K_bb"][0][0]
-    F[..., :n] = blocks["F_b"][0][0][..., :, 0]
-    for m in range(4):
-        C[..., :n, n + m] = blocks["C_bv"][0][m][..., :, 0]
-        K[..., :n, n + m] = blocks["K_bv"][0][m][..., :, 0]
-        C[..., n + m, :n] = blocks["C_vb"][m][0][..., 0, :]
-        K[..., n + m, :n] = blocks["K_vb"][m][0][..., 0, :]
-        F[..., n + m] = blocks["F_v"][m][0][..., 0, 0]
-        for c in range(4):
-            M[..., n + m, n + c] = blocks["M_vv"][m][c][..., 0, 0]
-            C[..., n + m, n + c] = blocks["C_vv"][m][c][..., 0, 0]
-            K[..., n + m, n + c] = blocks["K_vv"][m][c][..., 0, 0]
+    C[..., :n, :n] = system.damping + E[at["C_bb"]][0]
+    K[..., :n, :n] = system.stiffness + E[at["K_bb"]][0]
+    F[..., :n] = E[at["F_b"]][0][..., :, 0]
+    # beam rows, vehicle columns: element m is a column over the modes
+    C[..., :n, n:] = np.moveaxis(E[at["C_bv"]][..., :, 0], 0, -1)
+    K[..., :n, n:] = np.moveaxis(E[at["K_bv"]][..., :, 0], 0, -1)
+    # vehicle rows, beam columns: element m is a row over the modes
+    C[..., n:, :n] = np.moveaxis(E[at["C_vb"]][..., 0, :], 0, -2)
+    K[..., n:, :n] = np.moveaxis(E[at["K_vb"]][..., 0, :], 0, -2)
+    F[..., n:] = np.moveaxis(E[at["F_v"]][..., 0, 0], 0, -1)
+    for name, target in (("M_vv", M), ("C_vv", C), ("K_vv", K)):
+        target[..., n:, n:] = np.moveaxis(E[at[name]][..., 0, 0], 0, -1).reshape(*shape, 4, 4)
     return CoupledMatrices(M, C, K, F)

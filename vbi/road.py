@@ -8,13 +8,18 @@ machine. Shifted by ``1/Δn`` m every cosine gains the same phase ``2π(n_min/Δ
 the profile comes back to itself only in its spectrum (exactly periodic when that number is
 an integer); the default ``N`` makes ``1/Δn`` 3.3 km, far longer than any wheel path here.
 On a uniform grid of points (the wheel positions of a constant-speed crossing) the sum is
-evaluated exactly by SciPy's chirp z-transform, in O((N + M) log(N + M)) operations.
+evaluated exactly by a chirp z-transform (Bluestein's algorithm on NumPy's FFT), in
+O((N + M) log(N + M)) operations. The phases of a seed and the grid values of a crossing
+are kept in small in-process caches, so the runs of a sweep that share a road and a grid
+(the linear and the nonlinear model at one speed) compute it once.
 Heights in m, positive up; ``x`` is the position along the road in m (the beam starts at 0).
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -35,6 +40,27 @@ SN0_LIMITS = (0.0, 1.0)
 def psd(n, Sn0: float):
     """Displacement PSD ``S(n) = S(n0) (n/n0)^-2`` in m^3 (one-sided, per cycle/m)."""
     return Sn0 * (np.asarray(n, dtype=float) / N0) ** -2.0
+
+
+@lru_cache(maxsize=32)
+def _spectrum(Sn0: float, seed: int, n_harmonics: int):
+    """Frequencies (cycle/m), amplitudes (m) and phases (rad) of a road, read-only; one
+    draw of the seeded generator per road in a process."""
+    dn = (N_MAX - N_MIN) / n_harmonics
+    n = N_MIN + (np.arange(1, n_harmonics + 1) - 0.5) * dn
+    rng = np.random.Generator(np.random.PCG64(seed))
+    phases = rng.uniform(0.0, 2.0 * np.pi, size=n_harmonics)
+    arrays = (n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
+
+
+#: bytes of grid evaluations kept, least recently used first out: a crossing's grid is
+#: ~0.1-0.4 MB, so a sweep over 81 speeds for one road keeps every speed's grid and its
+#: second model (impact_sweep runs the models one after the other) reuses all of them
+_GRID_CACHE_BYTES = 64 * 2**20
+_GRIDS: OrderedDict = OrderedDict()
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,13 +93,10 @@ class RoadProfile:
             raise ParameterError("seed", self.seed, "an integer >= 0")
         if not isinstance(self.n_harmonics, int | np.integer) or self.n_harmonics < 1:
             raise ParameterError("n_harmonics", self.n_harmonics, "an integer >= 1")
-        dn = (N_MAX - N_MIN) / self.n_harmonics
-        n = N_MIN + (np.arange(1, self.n_harmonics + 1) - 0.5) * dn
-        rng = np.random.Generator(np.random.PCG64(int(self.seed)))
-        phases = rng.uniform(0.0, 2.0 * np.pi, size=self.n_harmonics)
+        n, amplitudes, phases = _spectrum(Sn0, int(self.seed), int(self.n_harmonics))
         object.__setattr__(self, "Sn0", Sn0)
         object.__setattr__(self, "frequencies", n)
-        object.__setattr__(self, "amplitudes", np.sqrt(2.0 * psd(n, Sn0) * dn))
+        object.__setattr__(self, "amplitudes", amplitudes)
         object.__setattr__(self, "phases", phases)
 
     @classmethod
@@ -119,6 +142,19 @@ class RoadProfile:
         shape = (count,) if np.ndim(x0) == 0 else (starts.size, count)
         if self.Sn0 == 0.0 or count == 0:
             return np.zeros(shape), np.zeros(shape)
+        key = (self.Sn0, self.seed, self.n_harmonics, tuple(starts.tolist()), float(h),
+               int(count), shape)
+        if key in _GRIDS:
+            _GRIDS.move_to_end(key)
+        else:
+            _GRIDS[key] = self._on_grid(starts, float(h), int(count), shape)
+            while len(_GRIDS) > 1 and sum(r.nbytes + s.nbytes for r, s in
+                                          _GRIDS.values()) > _GRID_CACHE_BYTES:
+                _GRIDS.popitem(last=False)
+        r, s = _GRIDS[key]
+        return r.copy(), s.copy()
+
+    def _on_grid(self, starts, h, count, shape):
         n, a = self.frequencies, self.amplitudes
         dn = n[1] - n[0] if n.size > 1 else 1.0
         m = np.arange(count)
