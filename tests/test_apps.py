@@ -215,3 +215,22 @@ def test_the_displayed_app_carries_its_initial_figure_for_pages_without_a_kernel
     assert "application/vnd.jupyter.widget-view+json" in bundle
     assert bundle["image/png"] == first != app.png
     assert bundle["text/plain"] == "interactive figure (initial: a = 1.0)"
+
+
+def test_monte_carlo_app_reads_the_table_and_moves_the_allowance():
+    rng = np.random.default_rng(0)
+    speeds = [10.0, 20.0, 30.0]
+    table = {("B", "zero"): {"linear": rng.uniform(0, 1, (3, 8)),
+                             "local": rng.uniform(0, 1, (3, 8))},
+             ("B", "static"): {"linear": rng.uniform(0, 0.2, (3, 8)),
+                               "local": rng.uniform(0, 0.2, (3, 8))}}
+    app = apps.monte_carlo_app(speeds, table)
+    ip = table[("B", "zero")]["local"]
+    p = (ip > 0.33).mean(axis=1)
+    assert f"largest {p.max():.2f} at {speeds[int(np.argmax(p))]:g} m/s" in app.summary
+    app.controls["allowance"].value = 0.9
+    p = (ip > 0.9).mean(axis=1)
+    assert f"P(IP > 0.90) largest {p.max():.2f}" in app.summary
+    app.controls["ics"].value = "static"
+    assert "static ICs" in app.summary and app.redraws == 3
+    assert app.controls["road"].options == ("B",)

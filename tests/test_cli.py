@@ -129,3 +129,24 @@ def test_sweep_prints_one_json_row_per_run_and_writes_csv(tmp_path):
     assert [r["kappa"] for r in rows] == [0.5, 2.0]
     assert all("dd_mid_peak" in r for r in rows)
     assert path.read_text().splitlines()[0].startswith("kappa,")
+
+
+def test_sweep_until_clear_gives_the_monte_carlo_table_of_the_notebook():
+    """`vbi sweep ... --seeds K --until-clear` is notebook 11's table: the same impact
+    factors as vbi.studies.monte_carlo, run for run."""
+    from vbi.studies import monte_carlo
+
+    out = run("sweep", "table2", "--param", "V", "--values", "20,50", "--road", "C",
+              "--ics", "static", "--seeds", "2", "--until-clear", "--json")
+    assert out.returncode == 0, out.stderr
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    got = {(r["V"], r["seed"]): r["impact_factor"] for r in rows}
+    table = monte_carlo([20.0, 50.0], 2, settings=(("C", "static"),),
+                        models=("local",))[("C", "static")]["local"]
+    for i, V in enumerate((20.0, 50.0)):
+        for seed in (0, 1):
+            assert got[(V, seed)] == pytest.approx(table[i, seed], rel=1e-12)
+    for bad in (["table2", "--until-clear", "--t-end", "2"],
+                ["moving-mass", "--until-clear"]):
+        out = run("sweep", *bad, "--param", "V", "--values", "10")
+        assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr

@@ -41,6 +41,8 @@ ALLOWED: dict[str, set[str]] = {
     "06_impact_span_damping": {"14", "0.05", "0.07", "0.09"},  # the paper's words and legend
     "09_critical_reproduction": {"0.05", "0.07", "0.09"},  # Fig. 10's legend
     "10_fe_crosscheck": {"9", "0.15"},  # Galerkin modes used there; exercise 10.1's target
+    # quantile levels (5-95 %, a 90 % band), AASHTO's IM = 0.33 (33 %), exercises' 35 m/s
+    "11_monte_carlo": {"5", "90", "95", "0.33", "33", "35"},
 }
 
 

@@ -139,3 +139,20 @@ def test_a_notebook_progress_bar_is_left_in_place_so_saved_pages_can_show_it(mon
     rows = sweep("moving-force", {"V": [20.0, 40.0]}, progress=True)
     (bar,) = made
     assert bar.leave is True and bar.total == bar.n == len(rows) == 2 and bar.closed == 1
+
+
+def test_monte_carlo_rows_are_the_seeded_single_road_runs():
+    """Each entry of the Monte Carlo table is the impact factor of one seeded road, the
+    same number a single run with that seed gives; exceedance and the running quantile
+    are what their definitions say."""
+    from vbi.studies import exceedance, monte_carlo, running_quantile
+
+    table = monte_carlo([20.0, 50.0], 3, settings=(("C", "static"),), models=("local",))
+    ip = table[("C", "static")]["local"]
+    assert ip.shape == (2, 3)
+    case = load_case("table2", V=50.0)
+    one = simulate(case, road="C", seed=2, ics="static", t_end=until_clear(case))
+    assert ip[1, 2] == pytest.approx(one.impact_factor, rel=1e-12)
+    assert len({round(v, 9) for v in ip[1]}) == 3  # three different roads
+    np.testing.assert_array_equal(exceedance([[0.1, 0.4, 0.5, 0.2]], 0.33), [0.5])
+    np.testing.assert_allclose(running_quantile([1.0, 3.0, 2.0], 0.5), [1.0, 2.0, 2.0])

@@ -363,3 +363,54 @@ def roughness_app() -> FigureApp:
                      f"midspan peak {s['a_mid_peak']:.3f} m/s², {lost}")
 
     return FigureApp(controls, draw)
+
+
+# ------------------------------------------------------------ notebook 11: Monte Carlo
+def monte_carlo_app(speeds, table) -> FigureApp:
+    """Notebook 11: the impact factor over many roads, from a table already computed
+    (:func:`vbi.studies.monte_carlo`); pick the road class, the initial conditions, the
+    model and the design allowance. Redrawing computes nothing, so it is immediate."""
+    from .studies import AASHTO_IM, exceedance
+
+    speeds = np.asarray(speeds, dtype=float)
+    classes = sorted({road for road, _ in table})
+    ics_choices = [i for i in ("zero", "static") if any(k[1] == i for k in table)]
+    models = list(next(iter(table.values())))
+    controls = {
+        "road": widgets.Dropdown(options=classes, value=classes[0], description="road"),
+        "ics": widgets.Dropdown(options=ics_choices, value=ics_choices[0],
+                                description="initial"),
+        "model": widgets.Dropdown(options=models, value=models[-1], description="model"),
+        "allowance": _slider(AASHTO_IM, 0.05, 1.0, 0.01, "allowance IM"),
+    }
+
+    def draw(road, ics, model, allowance):
+        if (road, ics) not in table:
+            fig, ax = plt.subplots(figsize=(6, 2), layout="constrained")
+            ax.set_axis_off()
+            ax.text(0.5, 0.5, f"class {road} with {ics} ICs was not computed", ha="center")
+            return fig, f"class {road}, {ics} ICs: not in the table"
+        ip = table[(road, ics)][model]
+        lo, mid, hi = np.quantile(ip, [0.05, 0.5, 0.95], axis=1)
+        p = exceedance(ip, allowance)
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), layout="constrained")
+        axes[0].fill_between(speeds, lo, hi, alpha=0.3, label="5-95 % of the roads")
+        axes[0].plot(speeds, mid, label="median")
+        axes[0].plot(speeds, ip.mean(axis=1), "--", label="mean")
+        axes[0].plot(speeds, ip[:, 0], "k.", ms=4, label="one road (seed 0)")
+        axes[0].axhline(allowance, color="C3", lw=1, label=f"allowance IM = {allowance:.2f}")
+        axes[0].set_xlabel("speed V (m/s)")
+        axes[0].set_ylabel("impact factor IP")
+        axes[0].legend(fontsize=7)
+        axes[1].plot(speeds, p, "o-", color="C3")
+        axes[1].set_ylim(-0.03, 1.03)
+        axes[1].set_xlabel("speed V (m/s)")
+        axes[1].set_ylabel(f"P(IP > {allowance:.2f})")
+        fig.suptitle(f"class {road}, {ics} initial conditions, {model}, "
+                     f"{ip.shape[1]} roads", fontsize=10)
+        i = int(np.argmax(p))
+        return fig, (f"class {road}, {ics} ICs, {model}: P(IP > {allowance:.2f}) largest "
+                     f"{p[i]:.2f} at {speeds[i]:g} m/s; mean IP largest "
+                     f"{ip.mean(axis=1).max():.3f}; 95 % quantile largest {hi.max():.3f}")
+
+    return FigureApp(controls, draw)

@@ -112,6 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="its values, one --values per --param")
     p.add_argument("--seeds", default=None, metavar="K", help="repeat every run over the K "
                    "road seeds S, S+1, ..., S+K-1, S the --seed (default: the --seed alone)")
+    p.add_argument("--until-clear", action="store_true", help="end each run when the rear "
+                   "axle has left the beam plus one period of mode 1 (the impact-factor "
+                   "studies of the notebooks, vbi.studies.until_clear); not with --t-end")
     p.add_argument("--max-runs", default=None, metavar="N", help="refuse a sweep of more "
                    "than N runs (default: 100,000)")
     p.add_argument("--csv", metavar="FILE", help="write the rows to FILE as they finish (- "
@@ -284,10 +287,19 @@ def _cmd_sweep(args) -> int:
         if args.json or fh is None:
             print(_json(row), flush=True)
 
+    rule = None
+    if args.until_clear:
+        if args.t_end is not None:
+            raise VbiInputError("--until-clear and --t-end both set the end of a run; "
+                                "give one")
+        if case.case_name not in ("table2", "moving-force"):
+            raise VbiInputError(f"--until-clear is for table2 and moving-force (a load that "
+                                f"leaves the beam), not {case.case_name}")
+        from .studies import until_clear as rule
     try:
         sweep(case, params, options, seeds=seeds, progress=sys.stderr.isatty(),
               approach=to_number("approach", args.approach), max_runs=max_runs,
-              on_row=on_row)
+              on_row=on_row, t_end_rule=rule)
     except SweepInterrupted as exc:
         where = f"; the finished rows are in {args.csv}" if target is not None else ""
         print(f"vbi sweep: interrupted after {len(exc.rows)} of {exc.total} runs{where}",

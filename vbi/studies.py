@@ -91,3 +91,45 @@ def write_csv(name: str, columns: dict[str, np.ndarray], settings: str,
         np.savetxt(fh, data, delimiter=",", header=",".join(columns), comments="",
                    fmt="%.8g")
     return path
+
+
+# ------------------------------------------------------------ Monte Carlo over roads
+#: AASHTO LRFD Bridge Design Specifications (9th ed., 2020), Art. 3.6.2.1, Table
+#: 3.6.2.1-1: the dynamic load allowance IM for "all other components, all other limit
+#: states" is 33 % of the static effect of the design truck
+AASHTO_IM = 0.33
+#: the road classes and initial conditions of the Monte Carlo study (notebook 11)
+MC_SETTINGS = (("B", "zero"), ("C", "zero"), ("B", "static"), ("C", "static"))
+
+
+def monte_carlo_grid() -> tuple[np.ndarray, int]:
+    """``(speeds in m/s, number of roads)`` of notebook 11: 41 speeds x 100 roads under
+    ``make reproduce``, 9 speeds x 12 roads otherwise (the nbval run)."""
+    if full_grids():
+        return np.arange(5.0, 85.01, 2.0), 100
+    return np.arange(5.0, 85.01, 10.0), 12
+
+
+def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "local"),
+                executor=None, case=None) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+    """The impact factor over ``n_roads`` seeded roads (seeds 0, 1, ...) at every speed:
+    ``{(road class, ics): {model: IP array of shape (len(speeds), n_roads)}}``. Each run
+    lasts until the vehicle has left the beam plus a period (:func:`until_clear`); the
+    static crossing ``R_s`` of each run is its own. ``executor`` as in
+    :func:`vbi.sweep.sweep` (a process pool, a Dask ``Client``)."""
+    return {(road, ics): impact_sweep("V", speeds, models=models, case=case,
+                                      seeds=range(int(n_roads)), road=road, ics=ics,
+                                      progress=False, executor=executor)
+            for road, ics in settings}
+
+
+def exceedance(ip: np.ndarray, allowance: float = AASHTO_IM) -> np.ndarray:
+    """Fraction of the roads (last axis) whose impact factor exceeds ``allowance``."""
+    return np.mean(np.asarray(ip) > allowance, axis=-1)
+
+
+def running_quantile(samples, q: float = 0.95) -> np.ndarray:
+    """The ``q`` quantile of the first ``k`` samples, for ``k = 1 .. len(samples)``
+    (NumPy's default, linear interpolation): how an estimate settles as roads are added."""
+    samples = np.asarray(samples, dtype=float)
+    return np.array([np.quantile(samples[:k], q) for k in range(1, samples.size + 1)])
