@@ -381,7 +381,7 @@ def monte_carlo_app(speeds, table) -> FigureApp:
         "ics": widgets.Dropdown(options=ics_choices, value=ics_choices[0],
                                 description="initial"),
         "model": widgets.Dropdown(options=models, value=models[-1], description="model"),
-        "allowance": _slider(AASHTO_IM, 0.05, 1.0, 0.01, "allowance IM"),
+        "allowance": _slider(AASHTO_IM, 0.05, 1.0, 0.01, "IM"),  # (a longer label is cut)
     }
 
     def draw(road, ics, model, allowance):
