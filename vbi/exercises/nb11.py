@@ -1,5 +1,7 @@
 """Exercises of notebook 11 (the impact factor over many roads: a Monte Carlo study)."""
 
+from functools import cache
+
 import numpy as np
 
 from vbi.exercises import Exercise, Mistake, reference, register
@@ -8,8 +10,10 @@ from vbi.exercises import Exercise, Mistake, reference, register
 SPEED = 35.0
 
 
+@cache
 def _ip(road, ics, model="local"):
-    """The notebook's row at SPEED: IP over its roads (as many as the notebook uses)."""
+    """The notebook's row at SPEED: IP over its roads (as many as the notebook uses); one
+    sweep per setting in a process, shared by the answers and the expected mistakes."""
     from vbi.studies import monte_carlo, monte_carlo_grid
 
     _, n_roads = monte_carlo_grid()
