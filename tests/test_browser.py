@@ -223,8 +223,12 @@ def test_the_book_front_page_and_a_notebook_page(book, driver):
     driver.get(f"{book}/index.html")
     B.wait_for(lambda: driver.current_url.endswith("notebooks/00_start_here.html"), 10,
                "the redirect to the front page")
-    assert "Start here" in driver.title
     front = NOTEBOOKS / "00_start_here.ipynb"
+    # the URL changes when the redirect starts, before the page has loaded: wait for it
+    B.wait_for(lambda: driver.execute_script("return document.readyState") == "complete"
+               and "Start here" in driver.title
+               and driver.find_elements("css selector", ".cell_output img"), 20,
+               "the front page to load")
     assert len(driver.find_elements("css selector", ".cell_output img")) == _png_outputs(front)
     sidebar = driver.execute_script(
         "return [...document.querySelectorAll('nav.bd-links a')].map(a => a.href);")
