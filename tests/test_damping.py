@@ -51,10 +51,10 @@ def free_decay_ratio(beam, mode, n=4, periods=8, steps_per_period=400):
     vibration of the linear beam released from a displacement in that mode alone."""
     sys_ = galerkin_system("linear", n, beam)
     T = 2 * math.pi / float(omega(beam, mode))
-    problem = FreeBeam(sys_, V=1.0, t0=0.0, t_end=periods * T)
+    problem = FreeBeam(sys_, V=1.0, t0=0.0, t_end=periods * T, dt=T / steps_per_period)
     problem.q0 = np.zeros(n)
     problem.q0[mode - 1] = 1e-3
-    _, X, *_ = newmark(problem, T / steps_per_period, SolverOptions(model="linear", n_modes=n))
+    _, X, *_ = newmark(problem, SolverOptions(model="linear", n_modes=n))
     others = np.delete(X, mode - 1, axis=1)
     assert not others.any()  # proportional damping: the modes stay uncoupled
     q = X[:, mode - 1]

@@ -220,7 +220,7 @@ def test_the_run_ends_exactly_at_t_end_with_a_shortened_last_step():
     np.testing.assert_array_equal(longer.X[:-1], short.X)
     # the road under the tyres at the off-grid end time is the road's direct sum
     problem = longer.problem
-    r, s = problem.road_at_steps(np.arange(len(longer.t)), len(longer.t) - 1)
+    r, s = problem.road_at_steps(longer.t, longer.problem.dt, np.arange(len(longer.t)))
     r_end, s_end = problem.road.height_and_slope(problem.contact_positions(longer.t[-1:]))
     np.testing.assert_allclose(r[-1], r_end[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(s[-1], s_end[0], rtol=0, atol=1e-10)

@@ -40,26 +40,35 @@ ALLOWED: dict[str, set[str]] = {
     "02_validation_moving_mass": {"9"},  # C_d = 0, 2, 9 1/s: the paper's Fig. 4 levels
     "06_impact_span_damping": {"14", "0.05", "0.07", "0.09"},  # the paper's words and legend
     "09_critical_reproduction": {"0.05", "0.07", "0.09"},  # Fig. 10's legend
+    "04_time_histories": {"30"},  # the speed exercise 4.2 asks about
     "10_fe_crosscheck": {"9", "0.15"},  # Galerkin modes used there; exercise 10.1's target
     # quantile levels (5-95 %, a 90 % band), AASHTO's IM = 0.33 (33 %), exercises' 35 m/s
     "11_monte_carlo": {"5", "90", "95", "0.33", "33", "35"},
     # the settings the app's "Things to try" suggests (braking at 7 m/s², gaps of 5 and 40 m);
     # exercise 12.4's deck length (a common semitrailer, 13.6 m); make reproduce's speed
-    # step (2.5 m/s), named beside the quick grid's
-    "12_vehicle_library": {"7", "5", "40", "13.6", "2.5"},
+    # step (2.5 m/s), named beside the quick grid's; the meeting speeds exercise 12.3 asks
+    # the student to try (10, 20 and 30 m/s)
+    "12_vehicle_library": {"7", "5", "40", "13.6", "2.5", "30"},
 }
 
 
 def _case_values() -> set[float]:
-    """Every number in the case files and Table 1 (the paper's own parameter values)."""
+    """Every number in the case files, the Table 2 vehicle's description and Table 1 (the
+    paper's own parameter values)."""
     values = set()
-    for path in (ROOT / "data" / "cases").glob("*.toml"):
-        doc = tomllib.loads(path.read_text())
-        for table in doc.values():
-            if isinstance(table, dict):
-                for raw in table.values():
+    for path in [*(ROOT / "data" / "cases").glob("*.toml"),
+                 ROOT / "data" / "vehicles" / "half-car.toml"]:
+        stack = [tomllib.loads(path.read_text())]
+        while stack:  # every table, and the tables in lists ([[body]], [[group.tyre]])
+            table = stack.pop()
+            for raw in table.values():
+                if isinstance(raw, list):
+                    stack += [x for x in raw if isinstance(x, dict)]
+                elif isinstance(raw, dict) and "value" not in raw:
+                    stack.append(raw)
+                else:
                     v = raw.get("value") if isinstance(raw, dict) else raw
-                    if isinstance(v, int | float):
+                    if isinstance(v, int | float) and not isinstance(v, bool):
                         values.update({float(v), float(v) * 1e6, float(v) / 1e3})
     for line in (ROOT / "data" / "roughness_classes.csv").read_text().splitlines():
         for token in re.findall(NUMBER, line):

@@ -3,7 +3,6 @@ identities between formulations, dimensionless invariance, hardening, bad input.
 
 import json
 import math
-import os
 import subprocess
 import sys
 
@@ -14,7 +13,7 @@ from vbi import G, SolverOptions, VbiInputError, load_case
 from vbi.errors import ConvergenceError, VbiWarning
 from vbi.galerkin import BeamConstants, galerkin_system
 from vbi.newmark import BETA, GAMMA, newmark
-from vbi.problems import MovingForceProblem, Problem
+from vbi.problems import LoadProblem, MovingForceProblem
 from vbi.solver import simulate
 from vbi.static import static_crossing
 
@@ -55,8 +54,8 @@ def fryba_midspan(beam, F, V, t, n, c_modal):
 
 def _force_run(beam, F, V, n, dt):
     sys_ = galerkin_system("linear", n, beam)
-    problem = MovingForceProblem(sys_, V=V, t0=0.0, t_end=beam.L / V, F=F)
-    t, X, *_ = newmark(problem, dt, SolverOptions(model="linear", n_modes=n))
+    problem = MovingForceProblem(sys_, V=V, t0=0.0, t_end=beam.L / V, F=F, dt=dt)
+    t, X, *_ = newmark(problem, SolverOptions(model="linear", n_modes=n))
     return t, X[:, :n] @ sys_.phi(beam.L / 2)
 
 
@@ -93,10 +92,10 @@ def test_newmark_converges_at_second_order_on_frybas_problem():
 
 
 # --------------------------------------------------------------------------- energy
-class FreeBeam(Problem):
+class FreeBeam(LoadProblem):
     """No load: the beam released from an initial modal displacement."""
 
-    def matrices(self, t, scale=None):
+    def matrices(self, t):
         n, T = self.n, len(t)
         return (np.broadcast_to(self.beam.mass, (T, n, n)),
                 np.broadcast_to(self.beam.damping, (T, n, n)),
@@ -120,10 +119,9 @@ def _free_run(model, eta, q0, periods, steps_per_period):
     beam = BeamConstants.from_beam(TABLE2.beam.replace(eta=eta))
     sys_ = galerkin_system(model, 3, beam)
     T1 = 2 * math.pi / sys_.omega[0]
-    problem = FreeBeam(sys_, V=1.0, t0=0.0, t_end=periods * T1)
+    problem = FreeBeam(sys_, V=1.0, t0=0.0, t_end=periods * T1, dt=T1 / steps_per_period)
     problem.q0 = q0
-    t, X, Xd, *_ = newmark(problem, T1 / steps_per_period,
-                           SolverOptions(model=model, newton_tol=1e-11))
+    t, X, Xd, *_ = newmark(problem, SolverOptions(model=model, newton_tol=1e-11))
     return t, _energy(sys_, X, Xd)
 
 
@@ -384,17 +382,16 @@ def test_simulate_oscillator_fields_and_csv(tmp_path):
 
 # --------------------------------------------------------- compiled vs reference loop
 def _engine_available(engine):
-    from vbi.newmark import compiled_backend
+    from vbi.backends import backend
 
     try:
-        return compiled_backend(engine) is not None
+        return backend(engine) is not None
     except VbiInputError:
         return False
 
 
-COMPILED = [pytest.param(e, marks=pytest.mark.skipif(not _engine_available(e),
-                                                     reason=f"no {e} backend here"))
-            for e in ("c", "numba")]
+COMPILED = [pytest.param("c", marks=pytest.mark.skipif(not _engine_available("c"),
+                                                       reason="no C compiler here"))]
 
 
 @pytest.mark.parametrize("engine", COMPILED)
@@ -405,17 +402,16 @@ COMPILED = [pytest.param(e, marks=pytest.mark.skipif(not _engine_available(e),
     ("moving-oscillator", "linear", "none", False), ("moving-force", "local", "none", False),
 ])
 def test_compiled_loop_equals_the_numpy_reference(case, model, road, unilateral, engine):
-    """The compiled loops, C and numba (the half-car's assembles its matrices and decides
-    the tyres' active set inside the loop), against the NumPy reference, step by step."""
-    from vbi.solver import build_problem, default_dt
+    """The C loop (with tyres, it assembles the matrices and decides the tyres' active set
+    inside the loop) against the NumPy reference, step by step."""
+    from vbi.solver import build_problem
 
     c = load_case(case)
     options = SolverOptions(model=model, road=road, seed=3, unilateral=unilateral)
-    dt = default_dt(c)
     out = {}
     for name in (engine, "numpy"):
         problem = build_problem(c, options)
-        out[name] = newmark(problem, dt, options, engine=name)
+        out[name] = newmark(problem, options, engine=name)
     for a, b in zip(out[engine][1:4], out["numpy"][1:4], strict=True):
         scale = np.max(np.abs(b), axis=0)
         assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(scale, 1e-300)), \
@@ -438,7 +434,7 @@ def test_compiled_halfcar_loop_equals_the_reference_with_approach_and_a_short_la
     out = {}
     for name in (engine, "numpy"):
         problem = build_problem(c, options, approach=5.0)
-        out[name] = newmark(problem, 1e-3, options, engine=name)
+        out[name] = newmark(problem, options, engine=name)
     t = out["numpy"][0]
     assert t[0] < 0 and t[-1] == pytest.approx(1.2345) and t[-1] - t[-2] < 1e-3 - 1e-9
     for a, b in zip(out[engine][1:4], out["numpy"][1:4], strict=True):
@@ -448,46 +444,61 @@ def test_compiled_halfcar_loop_equals_the_reference_with_approach_and_a_short_la
 
 
 @pytest.mark.parametrize("engine", COMPILED)
-def test_generated_step_assembly_equals_the_vectorised_blocks(engine):
-    """``halfcar_fill`` (the SymPy blocks printed as loops in Python for numba and in C
-    for the C kernel, compiled into the step loop) gives the matrices of
-    :func:`vbi.galerkin.coupled_halfcar_matrices` at random tyre positions, roads and tyre
-    factors, one tyre off the beam included."""
-    from vbi.galerkin import coupled_halfcar_matrices, halfcar_values
-    from vbi.newmark import compiled_backend
+def test_a_convoy_with_lifting_tyres_on_the_c_loop_equals_the_numpy_reference(engine):
+    """Several vehicles (blocks of the step's linear system), a walking beam, both
+    directions and unilateral tyres on a rough road: the C loop's assembly, block
+    elimination and active set against the reference's."""
+    from vbi.solver import build_problem, traffic_of
 
-    _fast = compiled_backend(engine)
+    c = load_case("table2", V=20.0)
+    options = SolverOptions(model="integrated", road="E", seed=2, unilateral=True,
+                            ics="static", t_end=1.5)
+    out = {}
+    for name in (engine, "numpy"):
+        traffic = traffic_of(c, ["tractor-semitrailer", "half-car", "quarter-car"],
+                             directions=[1, -1, 1], seed_offsets=[0, 1, 0], spacing=3.0)
+        problem = build_problem(c, options, traffic=traffic)
+        out[name] = newmark(problem, options, engine=name)
+    for a, b in zip(out[engine][1:4], out["numpy"][1:4], strict=True):
+        scale = np.max(np.abs(b), axis=0)
+        assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(scale, 1e-300))
+    np.testing.assert_array_equal(out[engine][5], out["numpy"][5])
+    assert (out["numpy"][5] == 0).sum() > 50
+
+
+def test_the_tyre_map_of_the_half_car_description_gives_the_papers_coupled_matrices():
+    """The paper's half-car runs on its description (data/vehicles/half-car.toml) through
+    the tyre map; its coupled matrices equal those of the paper's equations 26-29 coupled
+    by vbi.galerkin.coupled_halfcar_matrices (SymPy's blocks) to 1e-12, at tyres on and
+    off the beam, on a rough road, with either tyre in the air."""
+    from vbi.galerkin import coupled_halfcar_matrices
+    from vbi.solver import build_problem
 
     c = load_case("table2")
-    beam = galerkin_system("local", 4, c.beam)
-    car, n, N, L = c.vehicle, 4, 8, c.beam.L
+    options = SolverOptions(model="local", n_modes=4)
+    problem = build_problem(c, options)
+    beam, car = problem.beam, c.vehicle
     rng = np.random.default_rng(11)
-    x = np.array([[-2.0, 1.5], [3.0, 17.0], [25.0, 31.0]])  # rear, front; m
-    on = ((x >= 0) & (x <= L))[..., None]
-    P, D = on * beam.phi(x), on * beam.dphi(x)
-    R, S = rng.normal(0, 0.01, (3, 2)), rng.normal(0, 0.02, (3, 2))
-    P, D = np.ascontiguousarray(P), np.ascontiguousarray(D)
-    M0, C0, K0 = (np.zeros((N, N)) for _ in range(3))
-    M0[:n, :n], C0[:n, :n], K0[:n, :n] = beam.mass, beam.damping, beam.stiffness
-    h = np.full(3, 1e-3)
-    p = np.array(halfcar_values(car))
-    for k, (s1, s2) in enumerate([(1.0, 1.0), (0.0, 1.0), (1.0, 0.0)]):
-        M, C, K, J = (np.zeros((N, N)) for _ in range(4))
-        F, pk = np.zeros(N), np.zeros(p.size)
-        _fast._assemble(k, P, D, R, S, c.V, p, s1, s2, M0, C0, K0, h, M, C, K, F, J, pk)
-        ref = coupled_halfcar_matrices(beam, car, c.V, x[k], R[k], S[k], (s1, s2))
-        for got, want in ((M, ref.M), (C, ref.C), (K, ref.K), (F, ref.F)):
-            np.testing.assert_allclose(got, want, rtol=1e-14, atol=1e-12 * np.abs(want).max())
-        np.testing.assert_allclose(J, ref.M + 0.5e-3 * ref.C + 0.25e-6 * ref.K, rtol=1e-14)
+    t = np.array([-0.1, 0.3, 1.2, 1.5])  # rear off / both on / front off the beam
+    x = problem.contact_positions(t)
+    R, S = rng.normal(0, 0.01, (4, 2)), rng.normal(0, 0.02, (4, 2))
+    for flags in ([1.0, 1.0], [0.0, 1.0], [1.0, 0.0]):
+        s = np.tile(flags, (4, 1))
+        M, C, K, F = problem.matrices(t, s, road=(R, S))
+        for k in range(4):
+            ref = coupled_halfcar_matrices(beam, car, c.V, x[k], R[k], S[k], tuple(flags))
+            for got, want in ((M[k], ref.M), (C[k], ref.C), (K[k], ref.K), (F[k], ref.F)):
+                np.testing.assert_allclose(got, want, rtol=1e-12,
+                                           atol=1e-12 * np.abs(want).max())
 
 
 @pytest.mark.parametrize("engine", COMPILED)
 def test_compiled_static_crossing_equals_the_batch_newton(engine):
     """The position-by-position compiled Newton solves the same static problem."""
-    from vbi.newmark import compiled_backend
+    from vbi import backends
     from vbi.static import static_newton_batch
 
-    _fast = compiled_backend(engine)
+    lib = backends.backend(engine)
 
     c = load_case("table2")
     beam = galerkin_system("local", 5, c.beam)
@@ -496,8 +507,7 @@ def test_compiled_static_crossing_equals_the_batch_newton(engine):
     q = np.linalg.solve(beam.stiffness, F.T).T
     ref = static_newton_batch(beam, F, q)
     out = q.copy()
-    assert _fast.static_crossing_q(np.ascontiguousarray(beam.stiffness),
-                                   np.ascontiguousarray(beam.K3), F, out, 1e-12, 50) == -1
+    assert backends.static_crossing(lib, beam.stiffness, beam.K3, F, out) == -1
     assert np.abs(ref - q).max() > 1e-3 * np.abs(q).max()  # nonlinear enough to tell
     np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-14 * np.abs(ref).max())
 
@@ -524,7 +534,7 @@ def test_unilateral_tyres_never_pull_even_at_the_first_step():
         assert np.all(r.contact_force >= 0.0), seed
         # where a tyre is in the air its compression is not positive or it would push
         comp = r.problem.tyre_compression(r.t, r.X, r.problem.road_at_steps(
-            np.arange(len(r.t)), len(r.t) - 1))
+            r.t, r.problem.dt, np.arange(len(r.t))))
         active = r.contact_active > 0
         assert np.all(comp[active] > 0)
 
@@ -534,36 +544,3 @@ def test_impact_factor_needs_a_complete_crossing():
     s = slow.summary()
     assert not s["crossing_complete"] and s["impact_factor"] is None
     assert simulate("table2", model="linear").summary()["crossing_complete"]
-
-
-@pytest.mark.parametrize("kernel", ["auto", "numba"])
-def test_without_numba_a_crossing_runs_on_c_or_numpy_with_the_same_numbers(kernel):
-    """numba is optional: hidden, a crossing runs on the C kernel (no notice, numba never
-    imported) or, with VBI_KERNEL=numba (no C kernel), on the NumPy reference loop with
-    one notice; the numbers are the compiled loop's either way."""
-    from vbi._ckernel import kernel as c_kernel
-
-    if kernel == "auto" and c_kernel() is None:
-        pytest.skip("no C compiler here")
-    probe = (
-        "import sys, json, warnings\n"
-        "sys.modules['numba'] = None  # as if numba were not installed\n"
-        "from vbi.solver import simulate\n"
-        "with warnings.catch_warnings(record=True) as caught:\n"
-        "    warnings.simplefilter('always')\n"
-        "    a = simulate('moving-force', model='local')\n"
-        "    b = simulate('table2', model='local', t_end=0.5)\n"
-        "notices = [str(w.message) for w in caught if 'numba' in str(w.message)]\n"
-        "print(json.dumps([a.summary()['w_mid_peak'], b.summary()['w_mid_peak'], notices]))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
-                         check=True, env={**os.environ, "VBI_KERNEL": kernel})
-    peak_force, peak_car, notices = json.loads(out.stdout)
-    if kernel == "auto":
-        assert notices == []
-    else:
-        assert len(notices) == 1 and "NumPy reference loop" in notices[0]
-    assert peak_force == pytest.approx(simulate("moving-force", model="local")
-                                       .summary()["w_mid_peak"], rel=1e-12)
-    assert peak_car == pytest.approx(simulate("table2", model="local", t_end=0.5)
-                                     .summary()["w_mid_peak"], rel=1e-12)

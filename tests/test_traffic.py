@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from vbi import VbiInputError, load_case
+from vbi import SolverOptions, VbiInputError, load_case
 from vbi.solver import simulate
 from vbi.studies import vehicles_until_clear
 
@@ -102,7 +102,7 @@ def test_a_seed_offset_is_that_vehicles_own_lane_an_independent_road():
                     t_end=t_end)
     apart = simulate(CASE, vehicles=["quarter-car", "quarter-car"], spacing=10.0, road="B",
                      seed_offsets=[0, 1], t_end=t_end)
-    rs, ra = (r.problem.road_at_steps(np.arange(len(r.t)), len(r.t) - 1)[0]
+    rs, ra = (r.problem.road_at_steps(r.t, r.problem.dt, np.arange(len(r.t)))[0]
               for r in (same, apart))
     np.testing.assert_array_equal(rs[:, 0], ra[:, 0])  # the front vehicle's road: lane 0
     assert np.max(np.abs(rs[:, 1] - ra[:, 1])) > 1e-3  # the second: its own lane
@@ -121,8 +121,9 @@ def test_bad_directions_and_offsets_are_one_line(kwargs, message):
     with pytest.raises(VbiInputError, match=message) as bad:
         simulate(CASE, vehicles=["half-car", "quarter-car"], t_end=0.1, **kwargs)
     assert "\n" not in str(bad.value)
-    with pytest.raises(VbiInputError, match="need library vehicles"):
+    with pytest.raises(VbiInputError) as own:  # the case's own vehicle: one line too
         simulate(CASE, t_end=0.1, **kwargs)
+    assert "\n" not in str(own.value)
 
 
 def test_directions_are_numbers_however_they_are_written():
@@ -180,33 +181,42 @@ def test_a_run_of_too_many_vehicles_is_refused_in_one_line():
     assert "\n" not in str(bad.value)
 
 
-def test_a_large_convoy_evaluates_its_matrices_in_smaller_blocks_with_the_same_numbers():
-    """A block of steps holds at most _BLOCK_NUMBERS numbers per matrix; the block size
-    changes how many steps are assembled together, not any step's numbers."""
-    from vbi import newmark
-    from vbi.traffic import VehiclesProblem
+@pytest.mark.parametrize("engine", ["c", "numpy"])
+def test_a_large_convoy_reads_its_tyres_in_smaller_blocks_with_the_same_numbers(engine):
+    """A block of steps holds at most _BLOCK_NUMBERS numbers per array (the tyres' inputs
+    for the C loop, the assembled matrices for the NumPy loop); the block size changes how
+    many steps are prepared together, not any step's numbers."""
+    from vbi import backends, newmark
+    from vbi.solver import build_problem, traffic_of
+    from vbi.vehicle_problem import VehiclesProblem
 
-    kw = dict(vehicles=["tractor-semitrailer"] * 3, spacing=2.0, road="B", t_end=0.6,
-              model="local")
+    if engine == "c" and backends.load() is None:
+        pytest.skip("no C compiler here")
+
+    options = SolverOptions(road="B", t_end=0.6, model="local")
+    traffic = traffic_of(CASE, ["tractor-semitrailer"] * 3, spacing=2.0)
     sizes = []
-    original = VehiclesProblem.matrices
+    original = VehiclesProblem.grid_inputs
 
-    def recording(self, t, *args, **kwargs):
-        sizes.append(len(t))
-        return original(self, t, *args, **kwargs)
+    def recording(self, t, dt, index):
+        sizes.append(len(index))
+        return original(self, t, dt, index)
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(VehiclesProblem, "matrices", recording)
+    mp.setattr(VehiclesProblem, "grid_inputs", recording)
+    problem = build_problem(CASE, options, traffic=traffic)
+    per_step = (problem.tyre_map.tyres * (problem.n + 2) if engine == "c"
+                else problem.size**2)  # 15 tyres, 27 unknowns
     try:
-        a = simulate(CASE, **kw)
-        assert max(sizes) == newmark._CHUNK  # 35 unknowns: full blocks
+        a = newmark.newmark(problem, options, engine)
+        assert max(sizes) == 600  # the whole run in one block
         sizes.clear()
-        mp.setattr(newmark, "_BLOCK_NUMBERS", 7 * a.X.shape[1] ** 2)  # 7 steps per block
-        b = simulate(CASE, **kw)
+        mp.setattr(newmark, "_BLOCK_NUMBERS", 7 * per_step)  # 7 steps per block
+        b = newmark.newmark(build_problem(CASE, options, traffic=traffic), options, engine)
         assert max(sizes) == 7
     finally:
         mp.undo()
-    np.testing.assert_array_equal(a.X, b.X)
+    np.testing.assert_array_equal(a[1], b[1])
 
 
 def test_the_deflection_under_the_front_tyre_is_the_first_vehicles_front_tyre():

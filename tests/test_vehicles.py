@@ -231,29 +231,125 @@ def test_vbi_vehicles_lists_the_library_and_shows_one(capsys):
 
 
 # ------------------------------------------------------------ vehicles on the beam
-@pytest.mark.parametrize(("model", "road", "ics", "unilateral"), [
-    ("local", "B", "zero", False), ("linear", "C", "static", False),
-    ("local", "E", "zero", True), ("integrated", "none", "static", False),
+@pytest.mark.parametrize(("model", "road", "ics"), [
+    ("linear", "B", "zero"), ("local", "D", "static"), ("integrated", "none", "static"),
 ])
-def test_the_half_car_from_its_description_reproduces_the_half_car_crossing(model, road, ics,
-                                                                            unilateral):
-    """Every state, tyre force and the impact factor, to 1e-12: the generic coupling of
-    vbi.traffic (any tyre map, NumPy assembly) against the half-car's own path (the
-    generated coupling blocks, assembled in the compiled loop)."""
-    from vbi.solver import simulate
+def test_the_paper_case_on_its_description_is_the_crossing_of_the_papers_equations(model,
+                                                                                 road, ics):
+    """Two formulations of one crossing: the paper's half-car as it runs (its description,
+    coupled through the tyre map, matrices assembled in the compiled loop) and the paper's
+    equations 26-29 coupled by SymPy's blocks (vbi.galerkin.coupled_halfcar_matrices),
+    integrated by the same Newmark loop with the matrices given: every state, tyre force
+    and the impact factor agree to 1e-12."""
+    from vbi.galerkin import coupled_halfcar_matrices
+    from vbi.problems import LoadProblem
+    from vbi.solver import run, simulate
 
-    a = simulate("table2", model=model, road=road, ics=ics, unilateral=unilateral)
-    b = simulate("table2", model=model, road=road, ics=ics, unilateral=unilateral,
-                 vehicles="half-car")
+    a = simulate("table2", model=model, road=road, ics=ics, approach=3.0)
+    p, car = a.problem, a.case.vehicle
+
+    class PaperHalfCar(LoadProblem):
+        def matrices(self, t):
+            r, s = p.road_at_steps(a.t, p.dt, np.searchsorted(a.t, t))
+            x = p.contact_positions(t)
+            cm = coupled_halfcar_matrices(p.beam, car, p.V, (x[:, 0], x[:, 1]),
+                                          (r[:, 0], r[:, 1]), (s[:, 0], s[:, 1]))
+            return cm.M, cm.C, cm.K, cm.F
+
+        def initial_state(self, ics):
+            return p.initial_state(ics)
+
+        def contact_forces(self, t, X, Xd, Xdd):
+            return p.contact_forces(t, X, Xd, Xdd, road=p.road_at_steps(a.t, p.dt,
+                                                                        np.arange(len(t))))
+
+        def contact_positions(self, t):
+            return p.contact_positions(t)
+
+        @property
+        def static_loads(self):
+            return car.static_axle_loads
+
+    paper = PaperHalfCar(p.beam, p.V, p.t0, p.t_end, dof_names=p.dof_names, dt=p.dt)
+    b = run(paper, a.case, a.options)
     scale = np.maximum(np.abs(a.X).max(axis=0), 1e-300)
     assert np.all(np.abs(a.X - b.X) <= 1e-12 * scale)
     np.testing.assert_allclose(b.contact_force, a.contact_force, rtol=0,
                                atol=1e-12 * np.abs(a.contact_force).max())
-    assert b.summary()["impact_factor"] == pytest.approx(a.summary()["impact_factor"],
-                                                         rel=1e-12)
-    if unilateral:
-        np.testing.assert_array_equal(a.contact_active, b.contact_active)
-        assert (a.contact_active == 0).any()
+    assert b.impact_factor == pytest.approx(a.impact_factor, rel=1e-12)
+
+
+def test_the_cases_vehicle_parameters_change_the_vehicle_that_runs(capsys):
+    """``--set m1=...`` (the paper's names, aliases of the description's numbers) changes
+    the half-car of the paper case and of ``--vehicles half-car`` alike, and a sweep over
+    m1 gives one row per value of a changed vehicle."""
+    from vbi.cli import main
+    from vbi.solver import simulate
+    from vbi.sweep import sweep
+
+    heavy = load_case("table2", m1=3e4, e1=1.5)
+    a = simulate(heavy, model="linear", t_end=1.0)
+    b = simulate(heavy, model="linear", t_end=1.0, vehicles="half-car")
+    base = simulate("table2", model="linear", t_end=1.0)
+    np.testing.assert_allclose(a.X, b.X, rtol=0, atol=1e-12 * np.abs(a.X).max())
+    assert a.problem.vehicles[0].bodies[0].mass == 3e4
+    assert a.problem.vehicles[0].groups[0].position == -1.5
+    assert a.summary()["w_mid_peak"] > 1.1 * base.summary()["w_mid_peak"]
+    rows = sweep("table2", {"m1": [1e4, 3e4]}, SolverOptions(model="linear"),
+                 progress=False)
+    assert rows[1]["w_mid_peak"] > 1.5 * rows[0]["w_mid_peak"]
+    assert main(["simulate", "table2", "--vehicles", "half-car", "--set", "m1=3e4",
+                 "--set", "e1=1.5", "--model", "linear", "--t-end", "1", "--json"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["w_mid_peak"] == pytest.approx(b.summary()["w_mid_peak"], rel=1e-12)
+
+
+def test_a_library_vehicles_pitch_columns_are_in_radians(tmp_path):
+    """Units come from the description's DOF kinds, not from a column's name."""
+    from vbi.solver import simulate
+
+    r = simulate("table2", vehicles="tractor-semitrailer", t_end=0.3)
+    path = tmp_path / "truck.csv"
+    r.to_csv(path)
+    header = path.read_text().splitlines()[1].split(",")
+    assert "tractor-semitrailer[0].theta_tractor_rad" in header
+    assert "tractor-semitrailer[0].theta_tractor_dot_rad_s" in header
+    assert "tractor-semitrailer[0].z_tractor_m" in header
+    paper = simulate("table2", t_end=0.3)
+    paper.to_csv(path)
+    header = path.read_text().splitlines()[1].split(",")
+    assert "theta_rad" in header and "u1_m" in header
+
+
+def test_a_description_file_is_accepted_wherever_a_library_name_is(tmp_path, capsys):
+    from vbi.cli import main
+    from vbi.solver import simulate
+
+    path = tmp_path / "my-car.toml"
+    from vbi.vehicles import vehicles_dir
+
+    path.write_text((vehicles_dir() / "quarter-car.toml").read_text().replace(
+        'name = "quarter-car"', 'name = "my-car"'))
+    r = simulate("table2", vehicles=[str(path), "half-car"], spacing=5.0, t_end=0.5)
+    assert [v.name for v in r.problem.vehicles] == ["my-car", "half-car"]
+    assert main(["simulate", "table2", "--vehicles", f"{path},half-car", "--t-end", "0.5",
+                 "--json"]) == 0
+    capsys.readouterr()
+
+
+def test_the_tridem_on_a_walking_beam_shares_its_load_as_hand_statics_say():
+    """VBI-2D's Vehicle_2A3_G_1_1_3: the semitrailer rests on the fifth wheel 6.15 m ahead
+    of its centre of mass and on the tridem 1.9 m behind it; the tridem's equal tyres,
+    symmetric about the group's centre, carry a third each of (its share of the
+    semitrailer + the group's own weight)."""
+    v = load_vehicle("tractor-semitrailer-tridem")
+    forces = v.static_tyre_forces()
+    share = 31450.0 * G * 6.15 / (6.15 + 1.9)
+    np.testing.assert_allclose(forces[2:], (share + 2250.0 * G) / 3, rtol=1e-12)
+    assert forces.sum() == pytest.approx(v.total_mass * G, rel=1e-12)
+    assert "theta_tridem" in v.equations().dofs
 
 
 def test_a_second_vehicle_still_on_the_approach_changes_nothing_on_the_beam():
@@ -315,8 +411,11 @@ def test_vbi_simulate_with_library_vehicles(capsys):
                  "4", "--json"]) == 0  # brakes to a stop on the beam
     out = json.loads(capsys.readouterr().out)
     assert not out["crossing_complete"] and out["impact_factor"] is None
-    assert main(["simulate", "table2", "--accel", "2"]) == 2
-    assert "accel needs library vehicles" in capsys.readouterr().err
+    # without --vehicles the options drive the case's own vehicle, the paper's half-car
+    assert main(["simulate", "table2", "--accel", "-7", "--t-end", "4", "--json"]) == 0
+    own = json.loads(capsys.readouterr().out)
+    assert own["body_disp_min"] < 0 and own["w_mid_peak"] == pytest.approx(
+        out["w_mid_peak"], rel=1e-12)
 
 
 # ------------------------------------------------------------ changing speed
@@ -363,7 +462,7 @@ def test_an_accelerating_vehicle_on_a_rough_road_reads_the_interpolated_road():
                  t_end=2.0)
     t = r.t[::97]
     x = r.problem.contact_positions(t)
-    road, slope = r.problem.road_at_steps(np.arange(0, len(r.t), 97), len(r.t) - 1)
+    road, slope = r.problem.road_at_steps(r.t, r.problem.dt, np.arange(0, len(r.t), 97))
     direct, direct_slope = r.problem.road.height_and_slope(x)
     assert np.abs(road - direct).max() < 1e-8 * np.abs(direct).max()
     assert np.abs(slope - direct_slope).max() < 1e-5 * np.abs(direct_slope).max()
@@ -374,7 +473,7 @@ def test_an_accelerating_vehicle_on_a_rough_road_reads_the_interpolated_road():
     ({"vehicles": "half-car", "accel": -12.0}, "outside \\[-9.81, 9.81\\]"),
     ({"vehicles": "half-car", "accel": 9.0, "t_end": 12.0}, "above 100 m/s"),
     ({"vehicles": ["half-car", "half-car"], "accel": [1.0, 2.0, 3.0]}, "3 accelerations"),
-    ({"accel": 2.0}, "accel needs library vehicles"),
+    ({"accel": 12.0}, "outside \\[-9.81, 9.81\\]"),  # the case's own vehicle
 ])
 def test_bad_kinematics_are_one_line(kwargs, message):
     from vbi.solver import simulate
@@ -405,27 +504,42 @@ def test_per_vehicle_summaries_of_a_convoy():
 
 @pytest.mark.parametrize("name", LIBRARY)
 def test_the_generated_equations_are_the_derivation(name):
-    """vbi/_generated_vehicles.py (no SymPy in a run) holds what the derivation gives now."""
-    from vbi.vehicles import _generated, derive_numbers, fingerprint
+    """vbi/_generated_vehicles.py (no SymPy in a run) holds what the derivation gives now,
+    for the library's numbers and for others of the same structure."""
+    from vbi import _generated_vehicles as gen
+    from vbi.vehicles import derive, derive_numbers, fingerprint, with_value
 
     v = load_vehicle(name)
-    gen = _generated(fingerprint(v))
-    assert gen is not None, "regenerate: python -m vbi.codegen"
-    ref = derive_numbers(v)
-    assert gen.dofs == ref.dofs
-    for k in ("M", "C", "K", "f_g", "B", "k_tyre", "c_tyre"):
-        np.testing.assert_allclose(getattr(gen, k), getattr(ref, k), rtol=1e-14, atol=0)
+    assert fingerprint(v) in gen.VEHICLES, "regenerate: python -m vbi.codegen"
+    body = v.bodies[0].name if v.bodies else None
+    other = with_value(v, f"{body}.mass", 1.7 * v.bodies[0].mass) if body else \
+        with_value(v, f"{v.groups[0].name}.mass", 2.0 * v.groups[0].mass)
+    for x in (v, other):
+        got, ref = derive(x), derive_numbers(x)
+        assert got.dofs == ref.dofs and ref.symbolic is not None
+        for k in ("M", "C", "K", "f_g", "B", "k_tyre", "c_tyre"):
+            np.testing.assert_allclose(getattr(got, k), getattr(ref, k), rtol=1e-14, atol=0)
 
 
-def test_a_changed_description_is_derived_not_read_from_the_generated_file():
-    from vbi.vehicles import _generated, fingerprint
+def test_a_new_structure_is_derived_and_a_changed_number_plugged_in():
+    """A description whose structure the library lacks (a damped tyre on the quarter car)
+    is derived in the process; the same structure with other numbers gives the matrices
+    of those numbers (here: the suspension stiffness, exactly where it enters K)."""
+    from vbi import _generated_vehicles as gen
+    from vbi.vehicles import fingerprint
 
-    data = {"name": "quarter-car-stiff", "body": [{"name": "body", "mass": 250.0}],
+    data = {"name": "quarter-car-damped", "body": [{"name": "body", "mass": 250.0}],
             "group": [{"name": "axle", "body": "body", "mass": 37.5, "stiffness": 3e4,
-                       "damping": 1500.0, "tyre": [{"stiffness": 163250.0}]}]}
+                       "damping": 1500.0, "tyre": [{"stiffness": 163250.0,
+                                                    "damping": 200.0}]}]}
     v = from_dict(data)
-    assert _generated(fingerprint(v)) is None
-    assert v.equations().K[0, 0] == pytest.approx(3e4)
+    assert fingerprint(v) not in gen.VEHICLES
+    K = v.equations().K
+    np.testing.assert_allclose(K, [[3e4, -3e4], [-3e4, 3e4 + 163250.0]], rtol=1e-15)
+    data["group"][0]["stiffness"] = 5e4
+    np.testing.assert_allclose(from_dict(data).equations().K,
+                               [[5e4, -5e4], [-5e4, 5e4 + 163250.0]], rtol=1e-15)
+    assert from_dict(data).equations().C[1, 1] == pytest.approx(1700.0, rel=1e-15)
 
 
 def test_a_run_of_library_vehicles_in_a_new_process_needs_no_sympy():
@@ -497,17 +611,16 @@ def test_two_moving_forces_far_apart_on_a_linear_beam_are_the_sum_of_the_single_
     case = load_case("moving-force")
     options = SolverOptions(model="linear", t_end=4.0)
     base = build_problem(case, options)
-    kw = {"V": base.V, "t0": base.t0, "t_end": 4.0}
+    kw = {"V": base.V, "t0": base.t0, "t_end": 4.0, "dt": 1e-3}
     pair = MovingForceProblem(base.beam, **kw, forces=(2e5, 1e5), offsets=(0.0, 30.0))
     first = MovingForceProblem(base.beam, **kw, forces=(2e5,), offsets=(0.0,))
     second = MovingForceProblem(base.beam, **kw, forces=(1e5,), offsets=(30.0,))
-    dt = 1e-3
-    X2, X0, X1 = (newmark(p, dt, options)[1] for p in (pair, first, second))
+    X2, X0, X1 = (newmark(p, options)[1] for p in (pair, first, second))
     np.testing.assert_allclose(X2, X0 + X1, rtol=0, atol=1e-12 * np.abs(X2).max())
     assert np.abs(X1).max() > 0.1 * np.abs(X0).max()  # the second force does act
     from vbi.static import static_crossing
 
-    t = newmark(pair, dt, options)[0]
+    t = newmark(pair, options)[0]
     np.testing.assert_allclose(static_crossing(pair, t)["w_mid"],
                                static_crossing(first, t)["w_mid"]
                                + static_crossing(second, t)["w_mid"], rtol=0, atol=1e-15)

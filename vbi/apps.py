@@ -179,7 +179,8 @@ def oscillator_limits(case, options: SolverOptions):
     a = case.absolute()
     beam = galerkin_system("linear", options.n_modes,
                            BeamConstants(L=case.L, rhoA=case.rhoA, EI=case.EI, zeta=case.zeta))
-    common = {"V": a["V"], "t0": 0.0, "t_end": case.L / a["V"]}
+    common = {"V": a["V"], "t0": 0.0, "t_end": case.L / a["V"],
+              "dt": options.dt or case.default_dt()}
     total = a["m1"] + a["m2"]
     problems = {
         "moving force": MovingForceProblem(beam, **common, F=total * G),

@@ -12,9 +12,9 @@ import csv
 import tomllib
 from dataclasses import dataclass
 from functools import cache
-from pathlib import Path
 
 from .errors import VbiInputError
+from .files import data_dir
 from .params import (
     MovingForceCase,
     MovingMassCase,
@@ -33,15 +33,7 @@ CASE_TYPES: dict[str, type[Parameters]] = {
 }
 
 _DOC_TABLES = {"derived"}
-_META_KEYS = {"case", "description", "load_model"}
-
-
-def data_dir() -> Path:
-    """The folder holding ``cases/`` and ``roughness_classes.csv``."""
-    packaged = Path(__file__).parent / "_data"
-    if packaged.is_dir():
-        return packaged
-    return Path(__file__).resolve().parent.parent / "data"
+_META_KEYS = {"case", "description", "load_model", "vehicle"}
 
 
 def _check_case_name(name: str) -> str:
@@ -84,6 +76,10 @@ def _read(name: str) -> tuple[dict, tuple[Entry, ...], tuple[Entry, ...]]:
                 value, unit, source = raw, "", ""
             entry = Entry(key, to_number(key, value), unit, source, table)
             (documentation if table in _DOC_TABLES else inputs).append(entry)
+    if "vehicle" in meta:  # the vehicle's numbers, under the names of its aliases
+        from .vehicles import alias_entries
+
+        inputs += [Entry(*e, "vehicle") for e in alias_entries(str(meta["vehicle"]))]
     return meta, tuple(inputs), tuple(documentation)
 
 
@@ -91,6 +87,14 @@ def case_entries(name: str, *, include_derived: bool = False) -> list[Entry]:
     """The parameters of case ``name`` with units and sources, as written in its file."""
     _, inputs, documentation = _read(name)
     return list(inputs) + (list(documentation) if include_derived else [])
+
+
+def case_vehicle_name(name: str) -> str:
+    """The library vehicle a case file names (``vehicle = "half-car"`` in table2.toml)."""
+    meta = _read(name)[0]
+    if "vehicle" not in meta:
+        raise VbiInputError(f"case '{name}' has no vehicle")
+    return str(meta["vehicle"])
 
 
 def list_cases() -> list[tuple[str, str]]:

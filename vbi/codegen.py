@@ -2,7 +2,8 @@
 
 Scope: every function the solver evaluates from the symbolic derivation -- the Galerkin
 coefficients of each beam model as functions of the mode indices and the beam constants,
-the mode shapes and their derivatives, the half-car coupling blocks -- is printed by
+the mode shapes and their derivatives, the paper's half-car coupling blocks (which
+notebook 01 and the tests compare with the library's tyre map) -- is printed by
 SymPy's ``lambdify`` into ``vbi/_generated.py``, a module committed with the package (the
 pattern of pydy and sympy.physics code generation). A process then needs no SymPy at all
 and no derivation (about 2 s of SymPy per model otherwise).
@@ -93,133 +94,6 @@ def _definitions() -> tuple[dict[str, tuple[tuple, object]], list]:
     return defs, layout
 
 
-def _vehicle_rows(block, code, index, end, closing=None) -> list[str]:
-    """The statements of ``halfcar_fill`` after the beam rows, in Python or C: the vehicle
-    rows' beam columns (inside the loop over ``j`` opened before), then the vehicle
-    blocks. ``index(row, col)`` prints a matrix subscript, ``end`` ends a statement."""
-    lines = []
-    for a in range(4):
-        for name, target in (("C_vb", "C"), ("K_vb", "K")):
-            lines.append(f"        {target}[{index(f'n + {a}', 'j')}] = "
-                         f"{code(block(name)[a, 0])}{end}")
-    if closing:
-        lines.append(closing)
-    for name, target in (("M_vv", "M"), ("C_vv", "C"), ("K_vv", "K")):
-        m = block(name)
-        for a in range(4):
-            for c in range(4):
-                lines.append(f"    {target}[{index(f'n + {a}', f'n + {c}')}] = "
-                             f"{code(m[a, c])}{end}")
-    for a in range(4):
-        lines.append(f"    F[n + {a}] = {code(block('F_v')[a, 0])}{end}")
-    return lines
-
-
-def fill_source_c() -> str:
-    """The same coupling as :func:`fill_source`, printed by SymPy's ``ccode`` as a C
-    function over row-major ``N x N`` arrays (``N = n + 4``), for the C kernel of
-    :mod:`vbi._ckernel`."""
-    import sympy as sp
-
-    from . import symbolic as S
-
-    b = S.coupled_halfcar_blocks()
-    phi_i, phi_j, dphi_j, r, dr = b.contact_symbols
-    params = [str(s) for s in S.VEHICLE_PARAMETERS]
-
-    def code(e) -> str:
-        return sp.ccode(sp.sympify(e), standard="c99")
-
-    def block(name):
-        m = getattr(b, name)
-        return m if isinstance(m, sp.Matrix) else sp.Matrix([[m]])
-
-    i_vals = [f"        const double {phi_i[a]} = P{a + 1}[i];" for a in range(2)]
-    j_vals = [f"const double {s} = {arr}{a + 1}[j];" for a in range(2)
-              for s, arr in ((phi_j[a], "P"), (dphi_j[a], "D"))]
-    lines = [
-        "/* The half-car coupling of one time step (vbi.codegen.fill_source_c): on entry M, C,",
-        "   K hold the beam's modal matrices in the first n rows and columns and zeros",
-        "   elsewhere, F zeros; row-major N x N with N = n + 4. */",
-        "static void halfcar_fill(int n, const double *P1, const double *P2, const double *D1,",
-        "                         const double *D2, double r1, double r2, double dr1,",
-        "                         double dr2, double V, const double *p, double *M, double *C,",
-        "                         double *K, double *F)",
-        "{",
-        "    const int N = n + 4;",
-        *[f"    const double {name} = p[{k}];" for k, name in enumerate(params)],
-        "    " + " ".join(f"(void){name};" for name in params),
-        "    for (int i = 0; i < n; i++) {",
-        *i_vals,
-        "        for (int j = 0; j < n; j++) {",
-        *[f"            {v}" for v in j_vals],
-        f"            C[i * N + j] += {code(b.C_bb)};",
-        f"            K[i * N + j] += {code(b.K_bb)};",
-        "        }",
-    ]
-    for c in range(4):
-        lines.append(f"        C[i * N + n + {c}] = {code(block('C_bv')[0, c])};")
-        lines.append(f"        K[i * N + n + {c}] = {code(block('K_bv')[0, c])};")
-    lines.append(f"        F[i] = {code(b.F_b)};")
-    lines += ["    }", "    for (int j = 0; j < n; j++) {", *[f"        {v}" for v in j_vals]]
-    lines += _vehicle_rows(block, code, lambda r, c: f"({r}) * N + {c}", ";", closing="    }")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
-
-
-def fill_source() -> str:
-    """Source of ``halfcar_fill``: the coupling blocks of
-    :func:`vbi.symbolic.coupled_halfcar_blocks` written into the coupled matrices of one
-    time step, as plain loops over the modes (no NumPy calls), so that numba compiles it
-    into the step loop (:func:`vbi._fast.run_halfcar`). Every right-hand side is SymPy's
-    ``pycode`` of a block element; nothing of the vehicle is typed by hand."""
-    import sympy as sp
-
-    from . import symbolic as S
-
-    b = S.coupled_halfcar_blocks()
-    phi_i, phi_j, dphi_j, r, dr = b.contact_symbols
-    params = [str(s) for s in S.VEHICLE_PARAMETERS]
-
-    def code(e) -> str:
-        text = sp.pycode(sp.sympify(e))
-        if "math." in text or "numpy." in text:
-            raise RuntimeError(f"a coupling element is not plain arithmetic: {text}")
-        return text
-
-    def block(name):
-        m = getattr(b, name)
-        return m if isinstance(m, sp.Matrix) else sp.Matrix([[m]])
-
-    i_vals = [f"        {phi_i[a]} = P{a + 1}[i]" for a in range(2)]
-    j_vals = [f"{pad}{s} = {arr}{a + 1}[j]" for pad in ("            ",)
-              for a in range(2) for s, arr in ((phi_j[a], "P"), (dphi_j[a], "D"))]
-    lines = [
-        "def halfcar_fill(P1, P2, D1, D2, r1, r2, dr1, dr2, V, p, M, C, K, F):",
-        '    """Write the half-car coupling of one time step into ``M, C, K, F``.',
-        "",
-        "    On entry ``M, C, K`` hold the beam's modal matrices in the first ``n`` rows",
-        "    and columns and zeros elsewhere, ``F`` zeros; ``P1, P2`` (``D1, D2``) are the",
-        "    mode values (slopes) under the rear and front tyre, zero off the beam; ``p``",
-        '    the vehicle parameters in the order of VEHICLE_PARAMETERS."""',
-        f"    {', '.join(params)} = {', '.join(f'p[{k}]' for k in range(len(params)))}",
-        "    n = P1.shape[0]",
-        "    for i in range(n):",
-        *i_vals,
-        "        for j in range(n):",
-        *[v.replace("            ", "            ", 1) for v in j_vals],
-        f"            C[i, j] += {code(b.C_bb)}",
-        f"            K[i, j] += {code(b.K_bb)}",
-    ]
-    for c in range(4):
-        lines.append(f"        C[i, n + {c}] = {code(block('C_bv')[0, c])}")
-        lines.append(f"        K[i, n + {c}] = {code(block('K_bv')[0, c])}")
-    lines.append(f"        F[i] = {code(b.F_b)}")
-    lines += ["    for j in range(n):", *[v[4:] for v in j_vals]]
-    lines += _vehicle_rows(block, code, lambda r, c: f"{r}, {c}", "")
-    return "\n".join(lines) + "\n"
-
-
 def _lambdified(defs) -> dict:
     import sympy as sp
 
@@ -230,11 +104,7 @@ def _lambdified(defs) -> dict:
 def derive_functions() -> types.SimpleNamespace:
     """Every function derived and lambdified in this process (the reference path)."""
     defs, layout = _definitions()
-    scope: dict = {}
-    exec(compile(fill_source(), "<vbi.codegen.fill_source>", "exec"), scope)  # noqa: S102
     return types.SimpleNamespace(**_lambdified(defs), HALFCAR_LAYOUT=layout,
-                                 halfcar_fill=scope["halfcar_fill"],
-                                 HALFCAR_FILL_C=fill_source_c(),
                                  origin="derived in this process")
 
 
@@ -273,23 +143,12 @@ def render() -> str:
         f"HALFCAR_LAYOUT = {layout!r}",
         "",
     ]
-    bodies.append(fill_source())
-    bodies.append(f"HALFCAR_FILL_C = r\"\"\"\n{fill_source_c()}\"\"\"\n")
     return "\n".join(header) + "\n" + "\n\n".join(bodies)
 
 
 def write(path: Path = GENERATED) -> Path:
     path.write_text(render())
-    _forget_compiled_loops()
     return path
-
-
-def _forget_compiled_loops() -> None:
-    """Delete numba's on-disk machine code of :mod:`vbi._fast`: it inlines
-    ``halfcar_fill`` from this module, and numba checks only ``_fast.py`` itself for
-    changes, so code compiled against the previous ``_generated.py`` would be reused."""
-    for cached in (HERE / "__pycache__").glob("_fast.*.nb[ic]"):
-        cached.unlink(missing_ok=True)
 
 
 @cache
@@ -320,7 +179,7 @@ def main(argv=None) -> int:
     """``python -m vbi.codegen [--check]``: write vbi/_generated.py and
     vbi/_generated_vehicles.py, or (``--check``) exit 1 if either differs from what the
     derivations print now."""
-    from .vehicles import render_generated
+    from .vehicle_derivation import render_generated
 
     argv = sys.argv[1:] if argv is None else argv
     text = render()
@@ -335,7 +194,6 @@ def main(argv=None) -> int:
         return 0 if same and same_v else 1
     GENERATED_VEHICLES.write_text(vehicles)
     GENERATED.write_text(text)
-    _forget_compiled_loops()
     print(f"wrote {GENERATED} ({len(text.splitlines())} lines)")
     return 0
 

@@ -1,38 +1,42 @@
 """Newmark's average-acceleration method with Newton–Raphson (docs/MODEL.md section 5).
 
-:func:`newmark` integrates a :class:`vbi.problems.Problem` from ``t0`` to ``t_end``:
-``γ = 1/2, β = 1/4``, Newton on the new acceleration with the consistent tangent of the
-cubic force (one solve per step for a linear problem), and, for a unilateral half-car, the
-tyres' active set decided step by step (:func:`_contact_flags`). :func:`_step` is the NumPy
-reference of one step; :mod:`vbi._fast` runs the same algorithm compiled (a half-car's
-matrices and its tyres' active set inside the loop). Limits: fixed time step, the last
-one shortened to end exactly at ``t_end``.
+:func:`newmark` integrates a problem (:class:`vbi.problems.Problem`, the protocol) from
+``t0`` to ``t_end``: ``γ = 1/2, β = 1/4``, Newton on the new acceleration with the
+consistent tangent of the cubic force (one solve per step for a linear problem). A problem
+with tyres (a tyre map, :mod:`vbi.coupling`) has its coupled matrices assembled step by
+step and, with unilateral tyres, its active set decided step by step; any other gives
+its matrices for blocks of steps. This module is the NumPy reference of the loop
+(:func:`_step`, :func:`_reference_loop`); the C kernel of :mod:`vbi.backends` runs the
+same algorithm, step for step. Limits: fixed time step, the last one shortened to end
+exactly at ``t_end``.
 """
 
 from __future__ import annotations
 
 import math
-import os
-import warnings
 
 import numpy as np
 
-from .errors import ConvergenceError, VbiInputError, VbiWarning, WorkLimitError
+from . import backends
+from .backends import BETA, GAMMA
+from .coupling import assemble, contact_flags
+from .errors import ConvergenceError, VbiInputError, WorkLimitError
 from .options import SolverOptions
-from .problems import HalfCarProblem, Problem
+from .problems import Problem
 
-GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (docs/MODEL.md section 5)
-#: the step loops :func:`newmark` can run on (see :func:`compiled_backend`)
-ENGINES = ("compiled", "c", "numba", "blocks", "numpy")
-_CHUNK = 256  #: time steps whose matrices are evaluated together
-#: ... fewer for a large system, so that one block's matrix stays below this many numbers
-#: (8 MB; a convoy of many vehicles has hundreds of unknowns)
+#: the time steps evaluated together are bounded so that one block's matrices (or the
+#: tyre inputs) stay below this many numbers per array (8 MB; a convoy has hundreds of
+#: unknowns and tyres)
 _BLOCK_NUMBERS = 2**20
 
 
-def _block(size: int) -> int:
-    """Time steps per block of matrices for a system of ``size`` unknowns."""
-    return max(1, min(_CHUNK, _BLOCK_NUMBERS // (size * size)))
+def _block(problem: Problem, compiled: bool) -> int:
+    """Time steps per block for ``problem``: its matrices assembled here, or (the C
+    kernel, with a tyre map) the tyres' inputs."""
+    tm = problem.tyre_map
+    per_step = (tm.tyres * (problem.n + 2) if compiled and tm is not None
+                else problem.size**2)
+    return max(1, _BLOCK_NUMBERS // per_step)
 
 
 def count_steps(t0: float, t_end: float, dt: float, max_steps: int,
@@ -80,185 +84,120 @@ def _memory(steps: float, size: int) -> str:
     return f"{mb / 1000:.1f} GB" if mb >= 1000 else f"{mb:.0f} MB"
 
 
-def newmark(problem: Problem, dt: float, options: SolverOptions, engine: str = "compiled"):
-    """Integrate ``problem`` from ``t0`` to ``t_end`` with time step ``dt`` (the last step
-    shortened to end exactly at ``t_end``; see :func:`time_grid`).
+def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
+    """Integrate ``problem`` from its ``t0`` to its ``t_end`` with its time step ``dt``
+    (the last step shortened to end exactly at ``t_end``; see :func:`time_grid`);
+    ``options`` gives the Newton tolerance and iteration cap and the step cap.
 
-    ``engine="compiled"`` runs the step loop compiled (the C kernel of :mod:`vbi._ckernel`,
-    else numba's :mod:`vbi._fast`, else the NumPy loop with one notice; see
-    :func:`compiled_backend`; ``"c"`` and ``"numba"`` ask for one): a half-car's matrices
-    (and a unilateral tyre's active set) are then assembled inside the loop, step by step
-    (``run_halfcar``), any other problem's beforehand, in blocks of steps;
-    ``engine="blocks"`` assembles a half-car's matrices beforehand too (the path
-    before issue 16: a baseline for benchmarks; a unilateral half-car then runs on the
-    NumPy loop); ``engine="numpy"`` runs :func:`_step`, the reference implementation,
-    step by step, with the active set decided in Python.
+    ``engine``: ``"compiled"`` (default) the C kernel of :mod:`vbi.backends` where a C
+    compiler builds it, else the NumPy reference loop with one notice; ``"c"`` the C
+    kernel or an error; ``"numpy"`` the reference loop (:func:`_reference_loop`).
 
-    Returns ``(t, X, Xd, Xdd, newton_iterations, scale)`` where ``scale`` (T, 2) holds
-    the tyre contact flags of a unilateral half-car (else ``None``).
+    Returns ``(t, X, Xd, Xdd, newton_iterations, flags)``; ``flags`` (T, tyres) holds the
+    contact flags of unilateral tyres (1 in contact, 0 in the air), else ``None``.
     """
-    if engine not in ENGINES:
-        raise VbiInputError(f"engine = {engine!r}: one of {', '.join(map(repr, ENGINES))}")
+    lib = backends.backend(engine)
+    dt = problem.dt
+    if dt is None:
+        raise VbiInputError("this problem has no time step: give it one (dt=..., s), or "
+                            "build it with vbi.solver.build_problem")
     t = time_grid(problem.t0, problem.t_end, dt, options.max_steps, problem.size)
     steps = len(t) - 1
     h = np.full(steps + 1, dt)  # h[k]: the step that ends at t[k]
     h[-1] = t[-1] - t[-2]
-    uniform = steps if h[-1] != dt else steps + 1  # steps of exactly dt: 1 .. uniform - 1
-    N, n = problem.size, problem.n
-    beam = problem.beam
-    half_car = isinstance(problem, HalfCarProblem)
-    on_road = hasattr(problem, "road_at_steps")  # tyres on a road: the half-car, vehicles
-    if on_road:
-        problem.use_time_grid(t, dt)  # the road is evaluated on these times
-    nonlinear = not beam.is_linear
-    X = np.zeros((steps + 1, N))
-    Xd = np.zeros_like(X)
-    Xdd = np.zeros_like(X)
+    X = np.zeros((steps + 1, problem.size))
+    Xd, Xdd = np.zeros_like(X), np.zeros_like(X)
     iters = np.zeros(steps, dtype=np.int64)
-    unilateral = problem.unilateral and on_road
-    tyres = problem.contact_positions(t[:1]).shape[1]
-    flags = np.ones((steps + 1, tyres)) if unilateral else None
-
-    def mats(index, scale=None):
-        """(J_lin, C, K, F, M) for the steps ``index``."""
-        tt = t[index]
-        if on_road:
-            road = problem.road_at_steps(index, steps)
-            M, C, K, F = problem.matrices(tt, scale, road=road)
+    X[0], Xd[0] = problem.initial_state(options.ics)
+    tm = problem.tyre_map
+    flags = None
+    if tm is not None and problem.unilateral:
+        flags = np.ones((steps + 1, tm.tyres))
+        # a tyre already in tension at t0 (e.g. zero ICs on a rough road) is off
+        flags[0] = contact_flags(tm, problem.grid_inputs(t, dt, [0]), X[:1], Xd[:1])[0]
+    M, C, K, F = _matrices(problem, t, dt, h, np.array([0]),
+                           None if flags is None else flags[:1])[1:]
+    Xdd[0] = _initial_acceleration(problem.beam, M[0], C[0], K[0], F[0], X[0], Xd[0])
+    beam = problem.beam
+    common = {"N": problem.size, "n": problem.n, "nonlinear": int(not beam.is_linear),
+              "K3": beam.K3, "C3": beam.C3, "tol": options.newton_tol,
+              "max_iter": options.newton_max_iter, "h": h, "X": X, "Xd": Xd, "Xdd": Xdd,
+              "iters": iters, "blocks": np.array(problem.blocks, dtype=np.intc),
+              "nblocks": len(problem.blocks) - 1}
+    if tm is not None:
+        B = tm.sparse_B()
+        common.update(coupled=1, tyres=tm.tyres, unilateral=int(flags is not None),
+                      flags=flags, M0=tm.M0, C0=tm.C0, K0=tm.K0, Mv=tm.Mv, Cv=tm.Cv,
+                      Kv=tm.Kv, fg=tm.fg, Bptr=B[0], Bcol=B[1], Bval=B[2], kt=tm.k,
+                      ct=tm.c)
+    chunk = _block(problem, lib is not None)
+    for start in range(1, steps + 1, chunk):
+        index = np.arange(start, min(start + chunk, steps + 1))
+        if lib is None:
+            _reference_loop(problem, t, dt, h, index, X, Xd, Xdd, iters, flags, options)
+            continue
+        if tm is not None:
+            x = problem.grid_inputs(t, dt, index)
+            given = {"P": x.P, "D": x.D, "R": x.R, "S": x.S, "U": x.U, "V": x.V}
         else:
-            M, C, K, F = problem.matrices(tt)
-        hk = h[index]
-        if np.all(hk == dt):
-            return M + GAMMA * dt * C + BETA * dt * dt * K, C, K, F, M
-        hk = hk[:, None, None]
-        return M + GAMMA * hk * C + BETA * hk * hk * K, C, K, F, M
-
-    fast = compiled_backend(engine)
-    compiled_car = (fast is not None and half_car and engine != "blocks"
-                    and _halfcar_kernel_is_current())
-    x0, v0 = problem.initial_state(options.ics)
-    if unilateral:  # a tyre already in tension at t0 (e.g. zero ICs on a rough road) is off
-        X[0], Xd[0] = x0, v0
-        flags[0] = _contact_flags(problem, t, 0, steps, X, Xd, np.ones(tyres))
-    tol, max_iter = options.newton_tol, options.newton_max_iter
-    if compiled_car:
-        X[0], Xd[0] = x0, v0
-        _halfcar_compiled(fast, problem, t, h, X, Xd, Xdd, iters, flags, tol, max_iter)
-        return t, X, Xd, Xdd, iters, flags
-    _, C0, K0, F0, M0 = (a[0] for a in mats(np.array([0]), None if flags is None
-                                           else flags[0][None, :]))
-    X[0], Xd[0], Xdd[0] = x0, v0, _initial_acceleration(beam, M0, C0, K0, F0, x0, v0)
-    if fast is not None and not unilateral:
-        K3, C3 = np.ascontiguousarray(beam.K3), np.ascontiguousarray(beam.C3)
-        chunk = _block(N)
-        blocks = [(start, min(start + chunk, uniform), dt)
-                  for start in range(1, uniform, chunk)]
-        if uniform == steps:  # the shortened last step
-            blocks.append((steps, steps + 1, h[-1]))
-        for start, stop, hk in blocks:
-            index = np.arange(start, stop)
-            J, C, K, F, _ = (np.ascontiguousarray(a, dtype=float) for a in mats(index))
-            k, res = fast.run_block(J, C, K, F, K3, C3, n, nonlinear, X, Xd, Xdd, iters,
-                                    start, hk, tol, max_iter)
-            _raise_if_failed(fast, k, t, res, tol, max_iter)
-        return t, X, Xd, Xdd, iters, flags
-    chunk = None
-    for s in range(steps):
-        k = s + 1
-        if chunk is None or k >= chunk[0] + len(chunk[1][0]):
-            index = np.arange(k, min(k + _block(N), steps + 1))
-            chunk = (k, mats(index))
-        c = k - chunk[0]
-        J, C, K, F, _ = (a[c] for a in chunk[1])
-        if unilateral and not np.all(flags[s] == 1.0):
-            J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags[s][None, :]))
-        flags_k = flags[s].copy() if unilateral else None
-        tried = []
-        while True:
-            X[k], Xd[k], Xdd[k], iters[s] = _step(
-                J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], h[k], tol, max_iter, k,
-                t[k])
-            if not unilateral:
-                break
-            tried.append(flags_k)
-            new = _contact_flags(problem, t, k, steps, X, Xd, flags_k)
-            if np.array_equal(new, flags_k):
-                break
-            if any(np.array_equal(new, f) for f in tried):
-                # the active set cycles within the step (a tyre touching the road while its
-                # damper would pull): such a tyre carries no force, F = max(0, .) = 0
-                flags_k = np.minimum.reduce([*tried, new])
-                J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
-                X[k], Xd[k], Xdd[k], iters[s] = _step(
-                    J, C, K, F, beam, n, nonlinear, X[s], Xd[s], Xdd[s], h[k], tol,
-                    max_iter, k, t[k])
-                break
-            flags_k = new
-            J, C, K, F, _ = (a[0] for a in mats(np.array([k]), flags_k[None, :]))
-        if unilateral:
-            flags[k] = flags_k  # the state stored at k was computed with these flags
+            J, _, C, K, F = _matrices(problem, t, dt, h, index)
+            given = {"J": J, "C": C, "K": K, "F": F}
+        k, res = backends.run(lib, **common, **given, start=int(start), count=len(index))
+        if k >= 0:
+            if res == backends.SINGULAR:
+                raise np.linalg.LinAlgError(f"singular matrix at time step {k} "
+                                            f"(t = {t[k]:.6g} s)")
+            raise _not_converged(k, t[k], res, options.newton_tol, options.newton_max_iter)
     return t, X, Xd, Xdd, iters, flags
 
 
-_NUMBA_NOTICE = ("no C compiler for the C kernel and numba is not installed: the NumPy "
-                 "reference loop integrates instead (the same numbers, about ten times "
-                 "slower); install a C compiler (cc), or pip install numba, or the [fast] "
-                 "extra, for the compiled loop")
+def _matrices(problem, t, dt, h, index, s=None, inputs=None):
+    """``(J, M, C, K, F)`` at the steps ``index``: ``J = M + γ h C + β h² K``; a problem
+    with tyres is assembled with the contact factors ``s`` (one row per step)."""
+    if problem.tyre_map is None:
+        M, C, K, F = problem.matrices(t[index])
+    else:
+        inputs = problem.grid_inputs(t, dt, index) if inputs is None else inputs
+        M, C, K, F = assemble(problem.tyre_map, inputs, s)
+    hk = h[index][:, None, None]
+    return M + GAMMA * hk * C + BETA * hk * hk * K, M, C, K, F
 
 
-def compiled_backend(engine: str = "compiled"):
-    """The compiled step loops for ``engine``: the C kernel (:mod:`vbi._ckernel`), numba's
-    (:mod:`vbi._fast`), or ``None`` for the NumPy reference loop.
-
-    ``"compiled"`` and ``"blocks"`` take the C kernel where it can be built, else numba,
-    else the NumPy loop with one notice per process; the environment variable
-    ``VBI_KERNEL=numba`` skips the C kernel, ``VBI_KERNEL=numpy`` both (no notice).
-    ``"c"`` and ``"numba"`` ask for one of them (an error where it is not available)."""
-    if engine == "numpy":
-        return None
-    choice = os.environ.get("VBI_KERNEL", "auto")
-    if engine == "c" or (engine in ("compiled", "blocks") and choice == "auto"):
-        from ._ckernel import kernel
-
-        backend = kernel()
-        if backend is not None:
-            return backend
-        if engine == "c":
-            raise VbiInputError("engine = 'c': the C kernel cannot be built here (no C "
-                                "compiler as $CC or cc, or VBI_KERNEL is set)")
-    if choice == "numpy" and engine != "numba":
-        return None
-    global _NUMBA_MISSING
-    try:
-        from . import _fast
-    except ImportError:
-        if engine == "numba":
-            raise VbiInputError("engine = 'numba': numba is not installed") from None
-        if not _NUMBA_MISSING:
-            warnings.warn(_NUMBA_NOTICE, VbiWarning, stacklevel=3)
-            _NUMBA_MISSING = True
-        return None
-    return _fast
-
-
-_NUMBA_MISSING = False
-
-
-def _halfcar_kernel_is_current() -> bool:
-    """The compiled half-car loop assembles through ``vbi/_generated.py``; it is used only
-    while that module is the derivation in force (:func:`vbi.codegen.functions`)."""
-    from . import _generated
-    from .codegen import functions
-
-    return functions() is _generated
-
-
-def _raise_if_failed(fast, k, t, res, tol, max_iter) -> None:
-    if k < 0:
-        return
-    if res == fast.SINGULAR:
-        raise np.linalg.LinAlgError(f"singular matrix at time step {k} (t = {t[k]:.6g} s)")
-    raise _not_converged(k, t[k], res, tol, max_iter)
+def _reference_loop(problem, t, dt, h, index, X, Xd, Xdd, iters, flags, options):
+    """The NumPy reference of the kernel's loop over the steps ``index``: the matrices of
+    the block at once (tyres all in contact), those of a step again with its tyres'
+    active set, which is decided after each step and the step repeated until the set no
+    longer changes (a set that cycles within the step: a tyre on in one of its sets and off
+    in another carries no force, ``F = max(0, ·) = 0``)."""
+    tm, beam, n = problem.tyre_map, problem.beam, problem.n
+    inputs = None if tm is None else problem.grid_inputs(t, dt, index)
+    J, _, C, K, F = _matrices(problem, t, dt, h, index, inputs=inputs)
+    tol, max_iter = options.newton_tol, options.newton_max_iter
+    for c, k in enumerate(index):
+        s = k - 1
+        Jk, Ck, Kk, Fk = J[c], C[c], K[c], F[c]
+        if flags is None:
+            X[k], Xd[k], Xdd[k], iters[s] = _step(Jk, Ck, Kk, Fk, beam, n, X[s], Xd[s],
+                                                   Xdd[s], h[k], tol, max_iter, k, t[k])
+            continue
+        row = inputs.rows([c])
+        set_k, tried, last = flags[s].copy(), [], False
+        while True:
+            if not np.all(set_k == 1.0):
+                Jk, _, Ck, Kk, Fk = (a[0] for a in _matrices(
+                    problem, t, dt, h, np.array([k]), set_k[None, :], inputs=row))
+            X[k], Xd[k], Xdd[k], iters[s] = _step(Jk, Ck, Kk, Fk, beam, n, X[s], Xd[s],
+                                                   Xdd[s], h[k], tol, max_iter, k, t[k])
+            if last:
+                break
+            tried.append(set_k)
+            new = contact_flags(tm, row, X[k:k + 1], Xd[k:k + 1])[0]
+            if np.array_equal(new, set_k):
+                break
+            last = any(np.array_equal(new, f) for f in tried) or len(tried) == 8
+            set_k = np.minimum.reduce([*tried, new]) if last else new
+            Jk, Ck, Kk, Fk = J[c], C[c], K[c], F[c]
+        flags[k] = set_k  # the state stored at k was computed with these flags
 
 
 def _initial_acceleration(beam, M, C, K, F, x0, v0):
@@ -270,37 +209,6 @@ def _initial_acceleration(beam, M, C, K, F, x0, v0):
     return np.linalg.solve(M, rhs)
 
 
-def _halfcar_compiled(fast, problem, t, h, X, Xd, Xdd, iters, flags, tol, max_iter):
-    """A half-car crossing on :func:`vbi._fast.run_halfcar` from the state ``X[0],
-    Xd[0]``: the mode values and the road under both tyres at every step are evaluated here
-    at once, the coupled matrices of each step (the first one for the initial acceleration
-    ``Xdd[0]`` too) and a unilateral tyre's active set inside the compiled code."""
-    from .galerkin import halfcar_values
-
-    beam, n, N = problem.beam, problem.n, problem.size
-    steps = len(t) - 1
-    P, D = problem.modes_under_tyres(t)
-    R, S = (np.ascontiguousarray(a, dtype=float)
-            for a in problem.road_at_steps(np.arange(steps + 1), steps))
-    M0, C0, K0 = (np.zeros((N, N)) for _ in range(3))
-    M0[:n, :n], C0[:n, :n], K0[:n, :n] = beam.mass, beam.damping, beam.stiffness
-    vals = np.array(halfcar_values(problem.car), dtype=float)
-    unilateral = flags is not None
-    active = flags if unilateral else np.ones((steps + 1, 2))
-    K3, C3 = np.ascontiguousarray(beam.K3), np.ascontiguousarray(beam.C3)
-    M, C, K, J = (np.zeros((N, N)) for _ in range(4))
-    F, pk = np.zeros(N), np.zeros(vals.size)
-    fast._assemble(0, P, D, R, S, float(problem.V), vals, active[0, 0], active[0, 1], M0, C0,
-                   K0, h, M, C, K, F, J, pk)
-    Xdd[0] = _initial_acceleration(beam, M, C, K, F, X[0], Xd[0])
-    k, res = fast.run_halfcar(P, D, R, S, float(problem.V), vals, M0, C0, K0, K3, C3, n,
-                              not beam.is_linear, unilateral, X, Xd, Xdd, iters, active, h,
-                              tol, max_iter)
-    _raise_if_failed(fast, k, t, res, tol, max_iter)
-
-
-
-
 def _not_converged(k, tk, res, tol, max_iter) -> ConvergenceError:
     return ConvergenceError(
         f"Newton-Raphson did not converge at time step {k} (t = {tk:.6g} s): relative "
@@ -308,17 +216,7 @@ def _not_converged(k, tk, res, tol, max_iter) -> ConvergenceError:
         f"time step (--dt) or the load")
 
 
-def _contact_flags(problem, t, k, steps, X, Xd, flags):
-    """Active set of a unilateral tyre at step ``k``: the tyre carries its spring-damper
-    force ``k δ + c δ̇`` while it touches the road (compression ``δ = w + r − u > 0``) and
-    that force pushes; otherwise it carries nothing, ``F = max(0, ·)``."""
-    road = problem.road_at_steps(np.array([k]), steps)
-    force = problem.contact_forces(t[k:k + 1], X[k:k + 1], Xd[k:k + 1], None, road=road)[0]
-    compression = problem.tyre_compression(t[k:k + 1], X[k:k + 1], road=road)[0]
-    return ((force > 0.0) & (compression > 0.0)).astype(float)
-
-
-def _step(J_lin, C, K, F, beam, n, nonlinear, x, v, a, dt, tol, max_iter, k, tk):
+def _step(J_lin, C, K, F, beam, n, x, v, a, dt, tol, max_iter, k, tk):
     """One Newmark step by Newton–Raphson on the new acceleration; returns the new state
     and the number of linear solves.
 
@@ -334,7 +232,7 @@ def _step(J_lin, C, K, F, beam, n, nonlinear, x, v, a, dt, tol, max_iter, k, tk)
     vp = v + (1.0 - GAMMA) * dt * a
     elastic = C @ vp + K @ xp
     r0 = elastic - F
-    if not nonlinear:  # linear: one solve is exact
+    if beam.is_linear:  # linear: one solve is exact
         A = np.linalg.solve(J_lin, -r0)
         return xp + bdt2 * A, vp + gdt * A, A, 1
     s0 = max(np.abs(F).max(), np.abs(elastic).max())

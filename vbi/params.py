@@ -310,6 +310,28 @@ _GROUPS: dict[str, type[Parameters]] = {"Beam": Beam, "HalfCar": HalfCar}
 
 
 # --------------------------------------------------------------------------- cases
+class MovingLoad:
+    """What the moving-load cases share: a run lasts the crossing ``L/V`` (Figs. 4 and 6
+    end when the load leaves the beam) in steps of 1 ms, or ``L/V / 2000`` if shorter (the
+    oscillator at the paper's speed crosses its reference beam in 0.38 s)."""
+
+    vehicle_dofs: ClassVar[int] = 0
+
+    @property
+    def span(self) -> float:
+        return self.L
+
+    @property
+    def speed(self) -> float:
+        return self.V
+
+    def default_t_end(self) -> float:
+        return self.span / self.speed
+
+    def default_dt(self) -> float:
+        return min(1e-3, self.span / self.speed / 2000)
+
+
 @dataclass(frozen=True)
 class Table2Case(Parameters):
     """Table 2: the half-car crossing the prestressed Kelvin-Voigt beam (Figs. 7-12)."""
@@ -321,6 +343,29 @@ class Table2Case(Parameters):
     V: float = param("m/s", "positive", "vehicle speed", limits=(0.01, 340.0))
     Sn0: float = param("m^3", "nonnegative", "road roughness PSD S(n0) at n0 = 0.1 cycle/m",
                        limits=(0.0, 1.0))
+
+    #: the DOFs its vehicle adds to the beam's modes (for the memory estimate of a run)
+    vehicle_dofs: ClassVar[int] = 4
+
+    @property
+    def span(self) -> float:
+        return self.beam.L
+
+    @property
+    def speed(self) -> float:
+        return self.V
+
+    def default_t_end(self) -> float:
+        """3 s, the duration of Fig. 7."""
+        return 3.0
+
+    def default_dt(self) -> float:
+        """1 ms. Measured (class B road and smooth, linear and local, V = 15 m/s): against
+        dt = 1/6 ms the peaks of midspan deflection, body displacement and impact factor
+        change by less than 5e-5 relative, the midspan acceleration peak by 1e-3
+        (``tests/test_solver.py`` checks dt against dt/2). The beam's third mode (23 Hz)
+        has 43 steps per period."""
+        return 1e-3
 
     def check_relations(self) -> None:
         ell, L = self.vehicle.wheelbase, self.beam.L
@@ -335,7 +380,7 @@ class Table2Case(Parameters):
 
 
 @dataclass(frozen=True)
-class MovingForceCase(Parameters):
+class MovingForceCase(MovingLoad, Parameters):
     """A constant downward force crossing the Table 2 beam (analytical and FE checks)."""
 
     case_name: ClassVar[str] = "moving-force"
@@ -344,9 +389,13 @@ class MovingForceCase(Parameters):
     F: float = param("N", "positive", "downward force", limits=(1.0, 1e8))
     V: float = param("m/s", "positive", "speed", limits=(0.01, 340.0))
 
+    @property
+    def span(self) -> float:
+        return self.beam.L
+
 
 @dataclass(frozen=True)
-class MovingMassCase(Parameters):
+class MovingMassCase(MovingLoad, Parameters):
     """Example 1 (Fig. 4): a mass crossing a viscously damped beam, eq. (36)."""
 
     case_name: ClassVar[str] = "moving-mass"
@@ -368,7 +417,7 @@ _ABSOLUTE = ("m1", "m2", "k", "c", "V")
 
 
 @dataclass(frozen=True)
-class MovingOscillatorCase(Parameters):
+class MovingOscillatorCase(MovingLoad, Parameters):
     """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping.
 
     The dimensionless groups (docs/MODEL.md section 7 reading) and a reference beam ``L, EI, rhoA``
@@ -403,10 +452,16 @@ class MovingOscillatorCase(Parameters):
     V: float | None = param("m/s", "positive", "speed (overrides alpha)",
                             limits=(0.01, 340.0), optional=True)
 
+    vehicle_dofs: ClassVar[int] = 1
+
     @property
     def omega1(self) -> float:
         """First circular frequency b1 = pi^2 sqrt(EI / (rhoA L^4)) of the beam, rad/s."""
         return math.pi**2 * math.sqrt(self.EI / (self.rhoA * self.L**4))
+
+    @property
+    def speed(self) -> float:
+        return self.absolute()["V"]
 
     def derived(self) -> dict[str, float]:
         """``m1, m2, k, c, V`` as the dimensionless groups give them on the reference beam."""

@@ -1,41 +1,83 @@
 """The load models, each as ``M(t) Ẍ + C(t) Ẋ + K(t) X + N(q, q̇) = F(t)``.
 
-A :class:`Problem` is one crossing ready to integrate: the Galerkin system of the beam
-(:mod:`vbi.galerkin`, derived in notebook 01) plus the load — a moving force (Frýba), a
-moving mass (Example 1, eq. 36), a two-mass oscillator (Example 2, eqs. 37-43) or the
-paper's half-car (Table 2, eqs. 26-29 coupled through the tyres) — with its contact
-kinematics and forces. ``X = (q_1..q_n, vehicle DOFs)``; ``N`` is the beam's cubic force.
-Matrices are evaluated for an array of times at once (constant speed: the contact points
-are known in advance). Limits: constant speed in +x; off the beam a wheel runs on a rigid
-road. Integrated by :mod:`vbi.newmark`; built from a case by :func:`vbi.solver.build_problem`.
+:class:`Problem` is the protocol the integrator (:func:`vbi.newmark.newmark`) talks to.
+A problem is one crossing ready to integrate: the Galerkin system of the beam
+(:mod:`vbi.galerkin`, derived in notebook 01) plus the load. Two kinds:
+
+* vehicles on tyres -- every vehicle of the library, the paper's half-car (Table 2)
+  included -- give a tyre map (:mod:`vbi.coupling`) and what the tyres read at the steps
+  (:class:`vbi.traffic.VehiclesProblem`); the integrator assembles their matrices;
+* the validation loads here give their matrices for an array of times: a moving force
+  (Frýba), a moving mass (Example 1, eq. 36) and a two-mass oscillator (Example 2, eqs.
+  37-43), whose unsprung mass rides on the beam without a tyre.
+
+``X = (q_1..q_n, vehicle DOFs)``; ``N`` is the beam's cubic force. Limits: the loads here
+move at constant speed in +x; off the beam a load runs on a rigid road. Built from a case
+by :func:`vbi.solver.build_problem`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from .galerkin import GalerkinSystem, coupled_halfcar_matrices
+from .galerkin import GalerkinSystem
 from .params import G
-from .road import RoadProfile
-from .static import static_newton
+
+
+class Problem(Protocol):
+    """What the integrator (:func:`vbi.newmark.newmark`) and the static crossing read."""
+
+    beam: GalerkinSystem
+    t0: float  #: s, start of the run
+    t_end: float  #: s, its end
+    dt: float  #: s, its time step (the last step is shortened to end at t_end)
+    unilateral: bool  #: tyres cannot pull (problems with a tyre map only)
+    tyre_map: object  #: a :class:`vbi.coupling.TyreMap`, or ``None``: matrices given
+
+    @property
+    def n(self) -> int: ...  #: modes
+
+    @property
+    def size(self) -> int: ...  #: unknowns, modes first
+
+    @property
+    def blocks(self) -> tuple[int, ...]: ...  #: where each vehicle's DOFs start, then size
+
+    def initial_state(self, ics: str) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def matrices(self, t: np.ndarray): ...  #: (M, C, K, F) at the times t (no tyre map)
+
+    def grid_inputs(self, t: np.ndarray, dt: float, index): ...  #: tyre map: TyreInputs
+
+    def contact_positions(self, t: np.ndarray) -> np.ndarray: ...
+
+    def on_beam(self, x: np.ndarray) -> np.ndarray: ...
+
+    @property
+    def static_loads(self) -> tuple[float, ...]: ...
 
 
 @dataclass(eq=False)
-class Problem:
-    """A crossing, ready to integrate: matrices as functions of time.
+class LoadProblem:
+    """A crossing with its matrices as functions of time (the validation loads; the
+    common part of every problem of this package).
 
     Subclasses define :meth:`matrices` (for an array of times) and the vehicle outputs.
     ``beam`` is the Galerkin system; the state is ``X = (q_1..q_n, extra DOFs)``.
     """
 
     beam: GalerkinSystem
-    V: float
-    t0: float
-    t_end: float
+    V: float  #: m/s, the load's speed
+    t0: float  #: s, start of the run (t = 0: the front load reaches the beam)
+    t_end: float  #: s, its end
     dof_names: tuple[str, ...] = ()
     unilateral: bool = False
+    #: s, its time step; ``None`` for a problem only asked for matrices or its static
+    #: crossing (:func:`vbi.solver.build_problem` always sets it, from the case's default)
+    dt: float | None = None
 
     @property
     def n(self) -> int:
@@ -45,7 +87,33 @@ class Problem:
     def size(self) -> int:
         return self.n + len(self.dof_names)
 
-    def matrices(self, t: np.ndarray, scale=None):
+    #: no tyres: the matrices of each step are given by :meth:`matrices`
+    tyre_map = None
+    #: no road and no library vehicles (:class:`vbi.traffic.VehiclesProblem` has them)
+    road = None
+    vehicles = ()
+    own_vehicle = False  #: the case's own vehicle (the paper's half-car), not a library run
+
+    @property
+    def front_contact(self) -> int:
+        """The contact whose deflection the summary reports: the last load point."""
+        return len(self.static_loads) - 1
+
+    def travel_positions(self, t: np.ndarray) -> np.ndarray:
+        """Distance of every load point from where it entered the beam, m."""
+        return self.contact_positions(t)
+
+    @property
+    def dof_units(self) -> tuple[str, ...]:
+        """The unit of each vehicle DOF (the loads here have displacements only)."""
+        return ("m",) * len(self.dof_names)
+
+    @property
+    def blocks(self) -> tuple[int, ...]:
+        """The extra DOFs form one block coupled to the beam (:mod:`vbi.backends`)."""
+        return (self.n, self.size) if self.size > self.n else (self.n,)
+
+    def matrices(self, t: np.ndarray):
         """``(M, C, K, F)`` at the times ``t`` (arrays with a leading time axis)."""
         raise NotImplementedError
 
@@ -65,8 +133,7 @@ class Problem:
         on = self.on_beam(x)[:, None]
         return on * self.beam.phi(x), on * self.beam.dphi(x), on * self.beam.ddphi(x)
 
-    # tyre forces for unilateral contact (half-car only)
-    def contact_forces(self, t, X, Xd, Xdd, scale=None) -> np.ndarray:
+    def contact_forces(self, t, X, Xd, Xdd) -> np.ndarray:
         raise NotImplementedError
 
     @property
@@ -81,7 +148,7 @@ def _outer(a, b):
 
 
 @dataclass(eq=False)
-class MovingForceProblem(Problem):
+class MovingForceProblem(LoadProblem):
     """A constant downward force ``F`` at ``x = V t`` (Frýba's problem); or several,
     ``forces[k]`` at ``x = V t − offsets[k]`` (a train of axle loads)."""
 
@@ -97,7 +164,7 @@ class MovingForceProblem(Problem):
     def contact_positions(self, t):
         return self.V * np.asarray(t, dtype=float)[:, None] - self._loads()[1]
 
-    def matrices(self, t, scale=None):
+    def matrices(self, t):
         forces, _ = self._loads()
         x = self.contact_positions(t)
         phi = self.on_beam(x)[..., None] * self.beam.phi(x)  # (T, loads, n)
@@ -107,7 +174,7 @@ class MovingForceProblem(Problem):
         K = np.broadcast_to(self.beam.stiffness, (T, n, n))
         return M, C, K, -np.einsum("k,tki->ti", forces, phi)
 
-    def contact_forces(self, t, X, Xd, Xdd, scale=None):
+    def contact_forces(self, t, X, Xd, Xdd):
         return np.broadcast_to(self._loads()[0], (len(t), len(self._loads()[0]))).copy()
 
     @property
@@ -116,7 +183,7 @@ class MovingForceProblem(Problem):
 
 
 @dataclass(eq=False)
-class MovingMassProblem(Problem):
+class MovingMassProblem(LoadProblem):
     """A mass crossing the beam, eq. (36): the force on the beam is ``m (g + d²w/dt²)`` at
     ``x = V t`` with ``d²w/dt² = w_tt + 2V w_xt + V² w_xx`` (the convective terms can be
     switched off to show what they do). Equations per unit ``ρA`` (``ρA = 1``)."""
@@ -125,7 +192,7 @@ class MovingMassProblem(Problem):
     convective: bool = True
     inertia: bool = True  #: False: the mass's weight only, i.e. a moving force m g
 
-    def matrices(self, t, scale=None):
+    def matrices(self, t):
         phi, dphi, ddphi = self._modes(t)
         m, V = self.mass, self.V
         M = self.beam.mass + (m if self.inertia else 0.0) * _outer(phi, phi)
@@ -136,7 +203,7 @@ class MovingMassProblem(Problem):
             K += m * V**2 * _outer(phi, ddphi)
         return M, C, K, -m * G * phi
 
-    def contact_forces(self, t, X, Xd, Xdd, scale=None):
+    def contact_forces(self, t, X, Xd, Xdd):
         """``m (g + d²w/dt²)`` under the mass (per unit ρA, m²/s²)."""
         phi, dphi, ddphi = self._modes(t)
         if not self.inertia:
@@ -153,7 +220,7 @@ class MovingMassProblem(Problem):
 
 
 @dataclass(eq=False)
-class MovingOscillatorProblem(Problem):
+class MovingOscillatorProblem(LoadProblem):
     """Example 2, eqs. (37)-(43): unsprung ``m1`` riding on the beam (``z1 = w(Vt, t)``),
     sprung ``m2`` on spring ``k`` and damper ``c``; extra DOF ``z2`` (positive up, from the
     unstretched spring). Force on the beam ``m1 (g + z̈1) − k(z2 − z1) − c(ż2 − ż1)``."""
@@ -163,7 +230,7 @@ class MovingOscillatorProblem(Problem):
     k: float = 1.0
     c: float = 0.0
 
-    def matrices(self, t, scale=None):
+    def matrices(self, t):
         phi, dphi, ddphi = self._modes(t)
         n, T = self.n, len(t)
         m1, m2, k, c, V = self.m1, self.m2, self.k, self.c, self.V
@@ -192,7 +259,7 @@ class MovingOscillatorProblem(Problem):
             X[self.n] = -self.m2 * G / self.k  # the spring carries the sprung weight
         return X, Xd
 
-    def contact_forces(self, t, X, Xd, Xdd, scale=None):
+    def contact_forces(self, t, X, Xd, Xdd):
         phi, dphi, ddphi = self._modes(t)
         q, qd, qdd = X[:, :self.n], Xd[:, :self.n], Xdd[:, :self.n]
         z1 = np.einsum("ti,ti->t", phi, q)
@@ -206,147 +273,3 @@ class MovingOscillatorProblem(Problem):
     @property
     def static_loads(self):
         return ((self.m1 + self.m2) * G,)
-
-
-class RoadOnSteps:
-    """The road under tyres moving at ``V`` on the integration grid (steps of ``dt`` from
-    ``t0``, the last one possibly shorter): exact lattice values on the uniform part, the
-    direct evaluation at the off-grid end. Shared by the half-car and library vehicles."""
-
-    def use_time_grid(self, t: np.ndarray, dt: float) -> None:
-        """Tell the problem the integration times, on which the road is evaluated."""
-        self.dt = dt
-        self._grid_end = (len(t) - 1, float(t[-1]))
-
-    def _last_time(self, steps: int) -> float:
-        """End of the grid of ``steps`` steps: the last integration's, else uniform."""
-        grid_steps, t_last = getattr(self, "_grid_end", (None, None))
-        return t_last if grid_steps == steps else self.t0 + steps * self.dt
-
-    def _road_on_grid(self, road: RoadProfile, x0, steps: int, last,
-                      speed: float | None = None) -> tuple:
-        """``(r, s)``, each (steps + 1, len(x0)), of ``road`` at ``x0 + V dt k`` (``V``:
-        ``speed``, default the problem's); the last row at the positions ``last()`` when
-        the last step is shortened."""
-        t_last = self._last_time(steps)
-        uniform = steps + 1 if t_last == self.t0 + steps * self.dt else steps
-        V = self.V if speed is None else speed
-        r, s = road.on_grid(np.asarray(x0, dtype=float), V * self.dt, uniform)
-        r, s = r.T, s.T
-        if uniform == steps:
-            rt, st = road.at_points(last(t_last))
-            r, s = np.vstack([r, rt]), np.vstack([s, st])
-        return r, s
-
-
-@dataclass(eq=False)
-class HalfCarProblem(RoadOnSteps, Problem):
-    """Table 2: the 4-DOF half-car of docs/MODEL.md section 3; rear tyre at ``V t − ℓ``, front at
-    ``V t``; a seeded road under both (approach included)."""
-
-    car: object = None
-    road: RoadProfile | None = None
-    dt: float = 1e-3  #: the step of the grid the road is evaluated on (set by newmark)
-    _road_cache: dict = field(default_factory=dict, init=False, repr=False)
-
-    @property
-    def wheelbase(self) -> float:
-        return self.car.wheelbase
-
-    def contact_positions(self, t):
-        x2 = self.V * np.asarray(t)
-        return np.stack([x2 - self.wheelbase, x2], axis=-1)
-
-    def road_under_tyres(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """Road height and slope under (rear, front), each (len(t), 2); exact on the
-        integration grid (chirp z-transform), direct sum elsewhere."""
-        t = np.asarray(t, dtype=float)
-        if self.road is None or self.road.Sn0 == 0.0:
-            zero = np.zeros((len(t), 2))
-            return zero, zero
-        x = self.contact_positions(t)
-        return self.road.at_points(x)
-
-    def _grid_road(self, steps: int):
-        t_last = self._last_time(steps)
-        key = (self.V, self.t0, self.dt, steps, t_last, id(self.road))
-        if key not in self._road_cache:
-            x0 = self.V * self.t0 + np.array([-self.wheelbase, 0.0])  # rear, front
-            self._road_cache[key] = self._road_on_grid(
-                self.road, x0, steps, lambda t: self.contact_positions([t]))
-        return self._road_cache[key]
-
-    def road_at_steps(self, index: np.ndarray, steps: int):
-        if self.road is None or self.road.Sn0 == 0.0:
-            zero = np.zeros((len(index), 2))
-            return zero, zero
-        r, s = self._grid_road(steps)
-        return r[index], s[index]
-
-    def matrices(self, t, scale=None, road=None):
-        x = self.contact_positions(t)
-        r, s = road if road is not None else self.road_under_tyres(t)
-        scale = (1.0, 1.0) if scale is None else (scale[..., 0], scale[..., 1])
-        cm = coupled_halfcar_matrices(self.beam, self.car, self.V, (x[:, 0], x[:, 1]),
-                                      (r[:, 0], r[:, 1]), (s[:, 0], s[:, 1]), scale)
-        return cm.M, cm.C, cm.K, cm.F
-
-    def modes_under_tyres(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """``φ_i`` and ``φ_i'`` under (rear, front) at the times ``t``, zero off the beam;
-        each (len(t), 2, n). The last times asked for are kept (the integration and the
-        tyre forces of a run ask for the same ones)."""
-        t = np.asarray(t, dtype=float)
-        cached = getattr(self, "_modes_at", None)
-        if cached is not None and cached[0].shape == t.shape and np.array_equal(cached[0], t):
-            return cached[1], cached[2]
-        x = self.contact_positions(t)
-        on = ((x >= 0.0) & (x <= self.beam.beam.L))[..., None]
-        P = np.ascontiguousarray(on * self.beam.phi(x))
-        D = np.ascontiguousarray(on * self.beam.dphi(x))
-        for a in (P, D):
-            a.setflags(write=False)
-        self._modes_at = (t.copy(), P, D)
-        return P, D
-
-    def tyre_kinematics(self, t, X, Xd=None, road=None):
-        """Tyre compression ``δ = w(x_a) + r(x_a) − u_axle`` (m, positive: in contact) and,
-        given ``Xd``, its rate ``δ̇ = ẇ + V w_x + V r' − u̇_axle``; each (len(t), 2)."""
-        r, s = road if road is not None else self.road_under_tyres(t)
-        n, V = self.n, self.V
-        P, D = self.modes_under_tyres(t)
-        axles = X[:, n + 2:n + 4]
-        delta = np.einsum("tai,ti->ta", P, X[:, :n]) + r - axles
-        rate = None
-        if Xd is not None:
-            rate = (np.einsum("tai,ti->ta", P, Xd[:, :n])
-                    + V * np.einsum("tai,ti->ta", D, X[:, :n]) + V * s - Xd[:, n + 2:n + 4])
-        return delta, rate
-
-    def contact_forces(self, t, X, Xd, Xdd, scale=None, road=None):
-        """Tyre forces (rear, front), N, up on the axle = down on the beam."""
-        delta, rate = self.tyre_kinematics(t, X, Xd, road)
-        car = self.car
-        out = np.array([car.k2, car.k4]) * delta + np.array([car.c2, car.c4]) * rate
-        return out * scale if scale is not None else out
-
-    def tyre_compression(self, t, X, road=None) -> np.ndarray:
-        """``δ`` of (rear, front), m (see :meth:`tyre_kinematics`)."""
-        return self.tyre_kinematics(t, X, road=road)[0]
-
-    @property
-    def static_loads(self):
-        return self.car.static_axle_loads
-
-    def initial_state(self, ics):
-        X, Xd = super().initial_state(ics)
-        if ics == "static":
-            # static equilibrium at t0 (V = 0: no convective terms), road heights included
-            t = np.array([self.t0])
-            x = self.contact_positions(t)
-            r, _ = self.road_under_tyres(t)
-            cm = coupled_halfcar_matrices(self.beam, self.car, 0.0, (x[:, 0], x[:, 1]),
-                                          (r[:, 0], r[:, 1]))
-            X = np.linalg.solve(cm.K[0], cm.F[0])
-            if self.beam.K3.any():
-                X = static_newton(self.beam, cm.K[0], cm.F[0], X)
-        return X, Xd

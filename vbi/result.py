@@ -116,7 +116,7 @@ class Result:
         """``w(x_c(t), t)`` under a contact (default: the front one, the first vehicle's
         front tyre for library vehicles) and whether it is on the beam at each time."""
         if contact is None:
-            contact = getattr(self.problem, "front_contact", -1)
+            contact = self.problem.front_contact
         x = self.problem.contact_positions(self.t)[:, contact]
         on = self.problem.on_beam(x)
         phi = on[:, None] * self.beam.phi(np.clip(x, 0, self.beam.beam.L))
@@ -126,9 +126,7 @@ class Result:
     def crossing_complete(self) -> bool:
         """Whether every load point has left the beam by the end of the run."""
         L = self.beam.beam.L
-        p = self.problem
-        at = getattr(p, "travel_positions", p.contact_positions)  # vehicles: both ways
-        return bool(np.all(at(self.t[-1:])[0] >= L * (1 - 1e-9)))
+        return bool(np.all(self.problem.travel_positions(self.t[-1:])[0] >= L * (1 - 1e-9)))
 
     @property
     def impact_factor(self) -> float | None:
@@ -214,9 +212,10 @@ class Result:
         its name, its tyres' static loads and the extremes of their forces over the run
         (N, up on the vehicle), the largest dynamic tyre load ratio ``max F / F_static``,
         and the peak acceleration of its first DOF (its first body's bounce, m/s²).
-        Empty for the paper's half-car and the other load models."""
+        Empty for the paper's half-car (its case's own vehicle: the summary reports it under
+        the paper's names) and the other load models."""
         p = self.problem
-        if not hasattr(p, "vehicles"):
+        if p.own_vehicle:
             return []
         static = np.asarray(p.static_loads)
         out, col = [], 0
@@ -265,8 +264,7 @@ class Result:
     def road(self) -> tuple[str, float, int]:
         """``(road, Sn0, seed)``: the road's class letter, ``"none"`` or ``"custom"``; its
         S(n0) in m^3 (0 for a smooth road); the seed of its phases."""
-        profile = getattr(self.problem, "road", None)
-        return road_label(profile, self.options.seed, self.explicit_road)
+        return road_label(self.problem.road, self.options.seed, self.explicit_road)
 
     def to_csv(self, path) -> None:
         """Write the time histories (midspan w, w_t, w_tt; vehicle DOFs; contact forces) to
@@ -274,14 +272,13 @@ class Result:
         L = self.beam.beam.L
         cols = {"t_s": self.t, "w_mid_m": self.midspan, "w_t_mid_m_s": self.w_t(L / 2),
                 "w_tt_mid_m_s2": self.w_tt(L / 2)}
-        for name in self.problem.dof_names:
-            unit = "rad" if name == "theta" else "m"
+        for name, unit in zip(self.problem.dof_names, self.problem.dof_units, strict=True):
             cols[f"{name}_{unit}"] = self.vehicle(name)
             cols[f"{name}_dot_{unit}_s"] = self.vehicle(name, 1)
             cols[f"{name}_ddot_{unit}_s2"] = self.vehicle(name, 2)
         for a in range(self.contact_force.shape[1]):
             cols[f"contact_force_{a + 1}_N"] = self.contact_force[:, a]
-        road = getattr(self.problem, "road", None)
+        road = self.problem.road
         road = f"S(n0) {road.Sn0:g} m^3, seed {road.seed}" if road is not None else "smooth"
         header = (f"# vbi {self.case.case_name}, model {self.options.model}, ics "
                   f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")

@@ -30,7 +30,6 @@ from .params import (
     to_number,
 )
 from .problems import (
-    HalfCarProblem,
     MovingForceProblem,
     MovingMassProblem,
     MovingOscillatorProblem,
@@ -39,13 +38,13 @@ from .problems import (
 from .result import Result
 from .road import RoadProfile
 from .static import static_crossing
+from .traffic import Traffic
 
 __all__ = [
     "BETA",
     "DEFAULT_MODEL",
     "GAMMA",
     "ConvergenceError",
-    "HalfCarProblem",
     "MovingForceProblem",
     "MovingMassProblem",
     "MovingOscillatorProblem",
@@ -53,8 +52,6 @@ __all__ = [
     "Result",
     "beam_constants",
     "build_problem",
-    "default_dt",
-    "default_t_end",
     "newmark",
     "resolve_options",
     "reversed_cubic_sign",
@@ -100,42 +97,6 @@ def beam_constants(case: Table2Case | MovingForceCase, options: SolverOptions) -
                                    rayleigh_modes=options.rayleigh_modes)
 
 
-def default_t_end(case: Parameters) -> float:
-    """Default duration, s: 3 s for ``table2`` (Fig. 7); the crossing time ``L/V`` for the
-    moving loads (Figs. 4 and 6 end when the load leaves the beam)."""
-    if isinstance(case, Table2Case):
-        return 3.0
-    L, V = _span_speed(case)
-    return L / V
-
-
-def default_dt(case: Parameters) -> float:
-    """Default time step, s.
-
-    ``table2``: 1 ms. Measured (class B road and smooth, linear and local, V = 15 m/s):
-    against dt = 1/6 ms the peaks of midspan deflection, body displacement and impact
-    factor change by less than 5e-5 relative, the midspan acceleration peak by 1e-3
-    (``tests/test_solver.py`` checks dt against dt/2). The beam's third mode (23 Hz) has 43
-    steps per period.
-    Moving loads: 1 ms, or the crossing time L/V / 2000 if shorter (the oscillator at the
-    paper's speed crosses the reference beam in 0.38 s).
-    """
-    if isinstance(case, Table2Case):
-        return 1e-3
-    L, V = _span_speed(case)
-    return min(1e-3, L / V / 2000)
-
-
-def _span_speed(case) -> tuple[float, float]:
-    if isinstance(case, Table2Case | MovingForceCase):
-        return case.beam.L, case.V
-    if isinstance(case, MovingMassCase):
-        return case.L, case.V
-    if isinstance(case, MovingOscillatorCase):
-        return case.L, case.absolute()["V"]
-    raise VbiInputError(f"unsupported case {type(case).__name__}")
-
-
 def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
     """REPRODUCTION AID ONLY: the beam with the sign of its cubic *stiffness* flipped (a
     softening beam, what the paper's figures would need; docs/MODEL.md section 8, point 1). Not a
@@ -146,96 +107,107 @@ def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
     return dataclasses.replace(beam, K3=K3)
 
 
+@dataclasses.dataclass(frozen=True)
+class TimeSpan:
+    """A run's time grid: from ``t0`` (negative with an approach run-in) to ``t_end`` in
+    steps of ``dt``, s; resolved once, by :func:`plan`."""
+
+    t0: float
+    t_end: float
+    dt: float
+
+
 def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
-         t_end: float | None = None) -> tuple[float, float, float]:
-    """``(t0, t_end, dt)`` of a run, checked before any work: the approach, the end time,
-    and the number of steps against ``options.max_steps``."""
+         t_end: float | None = None) -> TimeSpan:
+    """The :class:`TimeSpan` of a run, checked before any work: the approach, the end time
+    (``t_end``, else ``options.t_end``, else the case's default), the step (``options.dt``,
+    else the case's default) and the number of steps against ``options.max_steps``."""
     if not (math.isfinite(approach) and approach >= 0):
         raise ParameterError("approach", approach, "a finite distance >= 0 m")
-    L, V = _span_speed(case)
-    t0 = -approach / V
+    t0 = -approach / case.speed
     t_end = options.t_end if t_end is None else t_end
-    t_end = default_t_end(case) if t_end is None else t_end
-    dt = options.dt or default_dt(case)
-    size = options.n_modes + {Table2Case: 4, MovingOscillatorCase: 1}.get(type(case), 0)
-    count_steps(t0, t_end, dt, options.max_steps, size)
-    return t0, t_end, dt
+    t_end = case.default_t_end() if t_end is None else t_end
+    dt = options.dt or case.default_dt()
+    count_steps(t0, t_end, dt, options.max_steps, options.n_modes + case.vehicle_dofs)
+    return TimeSpan(t0, t_end, dt)
 
 
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
                   convective: bool = True, inertia: bool = True, t_end: float | None = None,
-                  road: RoadProfile | None = None,
-                  reverse_cubic_sign: bool = False, vehicles=None,
-                  spacing: float = 0.0, accel=0.0, directions=None,
-                  seed_offsets=None, speeds=None) -> Problem:
-    """The :class:`Problem` of ``case`` under ``options``.
+                  road: RoadProfile | None = None, reverse_cubic_sign: bool = False,
+                  traffic: Traffic | None = None) -> Problem:
+    """The :class:`~vbi.problems.Problem` of ``case`` under ``options``.
 
-    ``vehicles`` (table2 only): library vehicles (names or :class:`vbi.vehicles.Vehicle`)
-    instead of the case's half-car, front one first; ``spacing`` (m, >= 0) is the gap from
-    one vehicle's last tyre to the next one's first tyre. The first vehicle's front tyre
-    reaches the beam at ``t = 0``. ``directions`` (one ±1 per vehicle; default all +1):
-    −1 drives from ``x = L`` towards ``x = 0``; each direction's vehicles queue behind
-    their own end of the beam, the first of each reaching it at ``t = 0``.
-    ``seed_offsets`` (one integer per vehicle; default 0): vehicle ``k`` reads lane
-    ``offset_k`` of the run's road (0: the road itself; another lane is an independent
-    road of the same seed and class, :class:`vbi.road.RoadProfile`); equal offsets share
-    one road. ``speeds`` (m/s, one per vehicle or one for all; default the case's ``V``):
-    each vehicle's speed at ``t = 0``; a vehicle that would reach the one ahead of it in
-    its lane and direction is refused (no overtaking in this planar model).
-
-    ``approach`` (m, >= 0): the load starts this far before the beam (run-in on the
-    approach road), i.e. the integration starts at ``t0 = −approach/V``.
-    ``reverse_cubic_sign``: see :func:`reversed_cubic_sign` (a labelled reproduction aid).
+    ``traffic`` (table2 only): the vehicles and how each drives
+    (:class:`vbi.traffic.Traffic`, from :func:`traffic_of`), front one first; ``None``: the
+    case's own vehicle (the paper's half-car, whose DOFs keep the paper's names).
+    ``approach`` (m, >= 0): the load starts this far before the beam (a run-in on the
+    approach road), i.e. the integration starts at ``t0 = −approach/V``. ``convective``,
+    ``inertia``: the moving mass's terms (:func:`simulate`). ``reverse_cubic_sign``: see
+    :func:`reversed_cubic_sign` (a labelled reproduction aid).
     """
     options = resolve_options(case, options)
-    n, model = options.n_modes, options.model
-    L, V = _span_speed(case)
-    t0, t_end, _ = plan(case, options, approach=approach, t_end=t_end)
-    if options.road not in (None, "none") and not isinstance(case, Table2Case):
-        raise VbiInputError(f"--road applies to the table2 case only, not '{case.case_name}'")
-    if options.unilateral and not isinstance(case, Table2Case):
-        raise VbiInputError("--unilateral applies to the table2 case only")
-    if vehicles is None and np.any(np.asarray(accel, dtype=object) != 0):
-        raise VbiInputError("accel needs library vehicles (vehicles=[...], --vehicles)")
-    if vehicles is None and (directions is not None or seed_offsets is not None
-                             or speeds is not None):
-        raise VbiInputError("directions, seed offsets and speeds need library vehicles "
-                            "(vehicles=[...], --vehicles)")
-    if vehicles is not None and not isinstance(case, Table2Case):
-        raise VbiInputError(f"--vehicles (library vehicles) apply to the table2 case only, "
-                            f"not '{case.case_name}'")
-    common = {"V": V, "t0": t0, "t_end": t_end}
-    if reverse_cubic_sign and model == "linear":
+    span = plan(case, options, approach=approach, t_end=t_end)
+    table2 = isinstance(case, Table2Case)
+    for name, given in (("--road", options.road not in (None, "none")),
+                        ("--unilateral", options.unilateral),
+                        ("--vehicles (library vehicles)", traffic is not None)):
+        if given and not table2:
+            raise VbiInputError(f"{name} applies to the table2 case only, not "
+                                f"'{case.case_name}'")
+    if reverse_cubic_sign and options.model == "linear":
         raise VbiInputError("reverse_cubic_sign needs a nonlinear model (local or integrated)")
-    if isinstance(case, Table2Case):
-        beam = galerkin_system(model, n, beam_constants(case, options))
-        if reverse_cubic_sign:
-            beam = reversed_cubic_sign(beam)
-        if road is None:
-            road = road_for(case, options)
-        if vehicles is not None:
-            return _vehicles_problem(beam, common, options, road, vehicles, spacing, case,
-                                     accel, directions, seed_offsets, speeds)
-        return HalfCarProblem(beam, **common, dof_names=("u1", "theta", "u2", "u3"),
-                              unilateral=options.unilateral, car=case.vehicle, road=road,
-                              dt=options.dt or default_dt(case))
-    if isinstance(case, MovingForceCase):
-        beam = galerkin_system(model, n, beam_constants(case, options))
-        if reverse_cubic_sign:
-            beam = reversed_cubic_sign(beam)
-        return MovingForceProblem(beam, **common, F=case.F)
-    if isinstance(case, MovingMassCase):
-        beam = galerkin_system(model, n, BeamConstants(L=case.L, rhoA=1.0,
-                                                       EI=case.EI_per_rhoA, c_d=case.Cd))
-        return MovingMassProblem(beam, **common, mass=case.mass_ratio * case.L,
-                                 convective=convective, inertia=inertia)
-    if isinstance(case, MovingOscillatorCase):
-        a = case.absolute()
-        beam = galerkin_system("linear", n, BeamConstants(L=case.L, rhoA=case.rhoA,
-                                                          EI=case.EI, zeta=case.zeta))
-        return MovingOscillatorProblem(beam, **common, dof_names=("z2",), m1=a["m1"],
-                                       m2=a["m2"], k=a["k"], c=a["c"])
-    raise VbiInputError(f"unsupported case {type(case).__name__}")
+    common = {"V": case.speed, "t0": span.t0, "t_end": span.t_end, "dt": span.dt}
+    build = _BUILDERS[case.case_name]
+    return build(case, options, common, road=road, traffic=traffic, convective=convective,
+                 inertia=inertia, reverse_cubic_sign=reverse_cubic_sign)
+
+
+def _beam(case, options, reverse):
+    beam = galerkin_system(options.model, options.n_modes, beam_constants(case, options))
+    return reversed_cubic_sign(beam) if reverse else beam
+
+
+def _table2_problem(case, options, common, *, road, traffic, reverse_cubic_sign, **_):
+    """The vehicles of ``traffic`` (default: the case's own, the paper's half-car under
+    the paper's DOF names) on the Table 2 beam and road."""
+    from .vehicle_problem import VehiclesProblem
+
+    beam = _beam(case, options, reverse_cubic_sign)
+    road = road_for(case, options) if road is None else road
+    traffic = traffic or dataclasses.replace(Traffic.of(case_vehicle(case)), own=True)
+    names = ()
+    if traffic.own:  # the paper's names of its DOFs (u1, theta, u2, u3)
+        own = traffic.vehicles[0]
+        aliases = dict(own.dof_aliases)
+        names = tuple(aliases.get(d, d) for d in own.equations().dofs)
+    return VehiclesProblem(beam, **common, unilateral=options.unilateral, traffic=traffic,
+                           road=road, dof_names=names)
+
+
+def _moving_force_problem(case, options, common, *, reverse_cubic_sign, **_):
+    return MovingForceProblem(_beam(case, options, reverse_cubic_sign), **common, F=case.F)
+
+
+def _moving_mass_problem(case, options, common, *, convective, inertia, **_):
+    beam = galerkin_system(options.model, options.n_modes,
+                           BeamConstants(L=case.L, rhoA=1.0, EI=case.EI_per_rhoA, c_d=case.Cd))
+    return MovingMassProblem(beam, **common, mass=case.mass_ratio * case.L,
+                             convective=convective, inertia=inertia)
+
+
+def _moving_oscillator_problem(case, options, common, **_):
+    a = case.absolute()
+    beam = galerkin_system("linear", options.n_modes,
+                           BeamConstants(L=case.L, rhoA=case.rhoA, EI=case.EI, zeta=case.zeta))
+    return MovingOscillatorProblem(beam, **common, dof_names=("z2",), m1=a["m1"],
+                                   m2=a["m2"], k=a["k"], c=a["c"])
+
+
+#: how each case builds its problem
+_BUILDERS = {"table2": _table2_problem, "moving-force": _moving_force_problem,
+             "moving-mass": _moving_mass_problem,
+             "moving-oscillator": _moving_oscillator_problem}
 
 
 def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
@@ -330,39 +302,57 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     approach = to_number("approach", approach)
     options = resolve_options(case, options)
     start = _time.perf_counter()
+    traffic = traffic_of(case, vehicles, spacing=spacing, accel=accel,
+                         directions=directions, seed_offsets=seed_offsets, speeds=speeds)
     problem = build_problem(case, options, approach=approach, convective=convective,
                             inertia=inertia, road=road_profile,
-                            reverse_cubic_sign=reverse_cubic_sign, vehicles=vehicles,
-                            spacing=spacing, accel=accel, directions=directions,
-                            seed_offsets=seed_offsets, speeds=speeds)
+                            reverse_cubic_sign=reverse_cubic_sign, traffic=traffic)
     return run(problem, case, options, static=static, start=start,
                explicit_road=road_profile is not None)
 
 
-def _vehicles_problem(beam, common, options, road, vehicles, spacing, case, accel=0.0,
-                      directions=None, seed_offsets=None, speeds=None):
-    from .traffic import VehiclesProblem, per_vehicle, per_vehicle_numbers
-    from .vehicles import Vehicle, load_vehicle
+def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, directions=None,
+               seed_offsets=None, speeds=None) -> Traffic | None:
+    """The :class:`~vbi.traffic.Traffic` of a run from ``simulate``'s arguments, parsed
+    once; ``None`` for the case's own vehicle driving as the case says. Without
+    ``vehicles`` the others apply to the case's own vehicle (the paper's half-car). A name
+    of the case's own vehicle (``half-car`` for table2) is that vehicle with the case's
+    numbers (``--set m1=...``); a name ending in ``.toml`` is a description file."""
+    how = {"spacing": spacing, "accel": accel, "directions": directions,
+           "seed_offsets": seed_offsets, "speeds": speeds}
+    plain = (directions is None and seed_offsets is None and speeds is None
+             and isinstance(spacing, int | float) and spacing == 0
+             and isinstance(accel, int | float) and accel == 0)
+    if vehicles is None and plain:
+        return None
+    if not isinstance(case, Table2Case):
+        raise VbiInputError(f"--vehicles (library vehicles) and their options apply to the "
+                            f"table2 case only, not '{case.case_name}'")
+    own = case_vehicle(case)
+    if vehicles is None:
+        return dataclasses.replace(Traffic.of(own, **how), own=True)
+    return Traffic.of(vehicles, **how,
+                      resolve=lambda v: own if v == own.name else vehicle_named(v))
 
-    if isinstance(vehicles, str | Vehicle):
-        vehicles = [vehicles]
-    parts = [v if isinstance(v, Vehicle) else load_vehicle(v) for v in vehicles]
-    spacing = to_number("spacing", spacing)
-    if not (math.isfinite(spacing) and spacing >= 0):
-        raise ParameterError("spacing", spacing, "a finite gap >= 0 m between vehicles")
-    dirs = per_vehicle("directions", directions, len(parts))
-    offsets = per_vehicle("seed_offsets", seed_offsets, len(parts))
-    starts, front = [], {1: 0.0, -1: 0.0}
-    for v, d in zip(parts, dirs, strict=True):  # each direction queues behind its own end
-        starts.append(front[d])
-        front[d] -= v.length + spacing
-    values = per_vehicle_numbers("accel", accel, len(parts))
-    speeds = () if speeds is None else tuple(per_vehicle_numbers("speeds", speeds, len(parts)))
-    return VehiclesProblem(beam, **common, unilateral=options.unilateral,
-                           vehicles=tuple(parts), starts=tuple(starts), road=road,
-                           accelerations=tuple(values), directions=tuple(dirs),
-                           seed_offsets=tuple(offsets), speeds=speeds,
-                           dt=options.dt or default_dt(case))
+
+def case_vehicle(case: Table2Case):
+    """The vehicle of a table2 case: the description its file names (``half-car``) with
+    the case's vehicle parameters (``m1``, ``k2``, ...: the description's aliases)."""
+    from .cases import case_vehicle_name
+    from .vehicles import load_vehicle
+
+    v = load_vehicle(case_vehicle_name(case.case_name))
+    values = {f.name: getattr(case.vehicle, f.name) for f in dataclasses.fields(case.vehicle)}
+    return v if values == v.alias_values() else v.set(**values)
+
+
+def vehicle_named(name):
+    """A library vehicle by name, or a description file by its path (``.toml``)."""
+    from .vehicles import load_vehicle, read_vehicle
+
+    if isinstance(name, str) and name.endswith(".toml"):
+        return read_vehicle(name)
+    return load_vehicle(name)
 
 
 def as_case(case: object) -> Parameters:
@@ -383,13 +373,13 @@ def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: b
     """Integrate a ready :class:`Problem` (e.g. a limit case built by hand on the beam of
     ``case``) and collect the :class:`Result`."""
     start = _time.perf_counter() if start is None else start
-    dt = options.dt or default_dt(case)
+    dt = problem.dt
     _warn_if_coarse(problem, dt)
     try:
         with np.errstate(all="ignore"):  # non-finite values are caught below, not warned
-            t, X, Xd, Xdd, iters, flags = newmark(problem, dt, options)
-            if hasattr(problem, "road_at_steps"):  # tyres on a road
-                road_vals = problem.road_at_steps(np.arange(len(t)), len(t) - 1)
+            t, X, Xd, Xdd, iters, flags = newmark(problem, options)
+            if problem.tyre_map is not None:  # tyres on a road
+                road_vals = problem.road_at_steps(t, dt, np.arange(len(t)))
                 forces = problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road_vals)
             else:
                 forces = problem.contact_forces(t, X, Xd, Xdd)

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import backends
 from .errors import ConvergenceError
 from .galerkin import GalerkinSystem
 
@@ -83,19 +84,15 @@ def _newton_block(beam, F, q, tol, max_iter, offset, positions):
 
 
 def _nonlinear_static(beam, F, q, positions):
-    """:func:`static_newton_batch`, or the same Newton compiled position by position
-    (``static_crossing_q`` of the compiled backend, :func:`vbi.newmark.compiled_backend`);
-    a failure is reported by the batch solver, which names the load position."""
-    from .newmark import compiled_backend
-
-    fast = compiled_backend()
-    if fast is None:
+    """:func:`static_newton_batch`, or the same Newton compiled position by position (the
+    C kernel's ``static_crossing``, :mod:`vbi.backends`); a failure is reported by the
+    batch solver, which names the load position."""
+    lib = backends.backend()
+    if lib is None:
         return static_newton_batch(beam, F, q, positions=positions)
     out = np.ascontiguousarray(q, dtype=float).copy()
     with np.errstate(all="ignore"):
-        failed = fast.static_crossing_q(np.ascontiguousarray(beam.stiffness, dtype=float),
-                                        np.ascontiguousarray(beam.K3, dtype=float),
-                                        np.ascontiguousarray(F, dtype=float), out, 1e-12, 50)
+        failed = backends.static_crossing(lib, beam.stiffness, beam.K3, F, out)
     if failed >= 0:
         return static_newton_batch(beam, F, q, positions=positions)  # raises, naming x
     return out

@@ -145,18 +145,12 @@ def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
     (each vehicle's rear tyre starts behind its direction's entry by the lengths and gaps
     of the queue ahead of it and its own length, and drives at its speed: ``speeds``, m/s,
     default the case's V) plus one period of mode 1."""
-    from .traffic import per_vehicle, per_vehicle_numbers
-    from .vehicles import Vehicle, load_vehicle
+    from .solver import traffic_of
 
-    parts = [v if isinstance(v, Vehicle) else load_vehicle(v) for v in vehicles]
-    dirs = per_vehicle("directions", directions, len(parts))
-    speeds = per_vehicle_numbers("speeds", case.V if speeds is None else speeds, len(parts))
-    queue, last = {1: 0.0, -1: 0.0}, 0.0
-    for v, d, V in zip(parts, dirs, speeds, strict=True):
-        rear = queue[d] + v.length  # behind the entry at t = 0
-        queue[d] = rear + spacing
-        last = max(last, (case.beam.L + rear) / float(V))
-    return last + 2.0 * math.pi / case.beam.omega(1)
+    traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else list(vehicles),
+                         spacing=spacing, directions=directions,
+                         speeds=speeds)
+    return traffic.clear_time(case.beam.L, case.V) + 2.0 * math.pi / case.beam.omega(1)
 
 
 def vehicle_impact(vehicles, speeds, case=None, spacing: float = 0.0, **opts) -> np.ndarray:

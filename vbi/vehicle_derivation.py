@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 
@@ -94,10 +94,58 @@ def _ident(name: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in name)
 
 
+#: the numbers of each part of a description, in the order the derivation's parameters
+#: are numbered (:func:`numbers`)
+_FIELDS = {"bodies": ("mass", "pitch_inertia"),
+           "groups": ("position", "mass", "pitch_inertia", "stiffness", "damping"),
+           "tyres": ("position", "stiffness", "damping"),
+           "hitches": ("front_position", "rear_position")}
+
+
+def numbers(v: Vehicle) -> list[float]:
+    """Every number of a description, in a fixed order: bodies, groups (each followed by
+    its tyres), hitches."""
+    out = []
+    for b in v.bodies:
+        out += [getattr(b, f) for f in _FIELDS["bodies"]]
+    for g in v.groups:
+        out += [getattr(g, f) for f in _FIELDS["groups"]]
+        for t in g.tyres:
+            out += [getattr(t, f) for f in _FIELDS["tyres"]]
+    for h in v.hitches:
+        out += [getattr(h, f) for f in _FIELDS["hitches"]]
+    return out
+
+
+def _with_numbers(v: Vehicle, values) -> Vehicle:
+    """``v`` with its numbers (in the order of :func:`numbers`) replaced by ``values``
+    (numbers or SymPy symbols)."""
+    it = iter(values)
+
+    def part(x, kind, **extra):
+        return replace(x, **{f: next(it) for f in _FIELDS[kind]}, **extra)
+
+    bodies = tuple(part(b, "bodies") for b in v.bodies)
+    groups = []
+    for g in v.groups:
+        head = {f: next(it) for f in _FIELDS["groups"]}
+        groups.append(replace(g, **head, tyres=tuple(part(t, "tyres") for t in g.tyres)))
+    hitches = tuple(part(h, "hitches") for h in v.hitches)
+    return replace(v, name="", description="", source="", bodies=bodies,
+                   groups=tuple(groups), hitches=hitches, aliases=(), dof_aliases=())
+
+
+def structure(v: Vehicle) -> Vehicle:
+    """What the form of the equations depends on: the parts, their names and which of
+    their numbers are zero (a zero pitch inertia is no pitch DOF, a zero damper no
+    damping term); every other number is a parameter of the derivation."""
+    return _with_numbers(v, [float(x != 0.0) for x in numbers(v)])
+
+
 def fingerprint(v: Vehicle) -> str:
-    """SHA-256 (16 hex digits) of a description's every field (``repr`` prints floats
-    exactly): the key of its generated equations."""
-    return hashlib.sha256(repr(v).encode()).hexdigest()[:16]
+    """SHA-256 (16 hex digits) of a description's :func:`structure`: the key of its
+    generated equations."""
+    return hashlib.sha256(repr(structure(v)).encode()).hexdigest()[:16]
 
 
 def source_hash() -> str:
@@ -108,66 +156,77 @@ def source_hash() -> str:
 
 @cache
 def derive(v: Vehicle) -> VehicleEquations:
-    """The numbers of ``M, C, K, f_g`` and the tyre map of ``v``: for a library vehicle,
-    from ``vbi/_generated_vehicles.py`` (written by ``python -m vbi.codegen`` from this
-    derivation, no SymPy in the process) while it matches this module; otherwise from
-    :func:`derive_symbolic` (set ``VBI_DERIVE=1`` to always derive)."""
-    if os.environ.get("VBI_DERIVE") != "1":
-        generated = _generated(fingerprint(v))
-        if generated is not None:
-            return generated
-    return derive_numbers(v)
-
-
-def _generated(key: str) -> VehicleEquations | None:
-    try:
-        from . import _generated_vehicles as gen
-    except ImportError:
-        return None
-    if gen.SOURCE_HASH != source_hash() or key not in gen.VEHICLES:
-        return None
-    d = gen.VEHICLES[key]
-    out = VehicleEquations(tuple(d["dofs"]), *(np.array(d[k], dtype=float) for k in
-                                                ("M", "C", "K", "f_g", "B", "k_tyre",
-                                                 "c_tyre")))
+    """The numbers of ``M, C, K, f_g`` and the tyre map of ``v``: the equations of its
+    structure, derived once with every number a symbol (:func:`derive_parametric`),
+    evaluated at its numbers. For the structures of the library they come from
+    ``vbi/_generated_vehicles.py`` (written by ``python -m vbi.codegen``, no SymPy in the
+    process) while that file matches this module; otherwise they are derived in the
+    process, once per structure (set ``VBI_DERIVE=1`` to always derive)."""
+    dofs, fn = _equations(structure(v))
+    values = numbers(v)
+    M, C, K, f_g, B = (np.array(a, dtype=float).reshape(np.shape(a)) for a in fn(*values))
+    k, c = (np.array([getattr(t, f) for t in v.tyres]) for f in ("stiffness", "damping"))
+    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B, k, c)
     for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
         a.setflags(write=False)
     return out
 
 
-def render_generated() -> str:
-    """The text of ``vbi/_generated_vehicles.py``: the derived matrices of every library
-    vehicle, keyed by :func:`fingerprint`, with :func:`source_hash`."""
-    lines = ['"""Generated by ``python -m vbi.codegen`` from vbi/vehicles.py and '
-             'data/vehicles: do not edit.', "",
-             "The matrices of each library vehicle as vbi.vehicles.derive_numbers gives them "
-             "(SymPy,", "Lagrange's equations), keyed by vbi.vehicles.fingerprint of its "
-             'description."""', "", "# ruff: noqa", f'SOURCE_HASH = "{source_hash()}"',
-             "VEHICLES = {"]
-    for name in list_vehicles():
-        v = load_vehicle(name)
-        eq = derive_numbers(v)
-        lines.append(f"    {fingerprint(v)!r}: {{  # {name}")
-        lines.append(f"        'dofs': {list(eq.dofs)!r},")
-        for k in ("M", "C", "K", "f_g", "B", "k_tyre", "c_tyre"):
-            lines.append(f"        {k!r}: {np.asarray(getattr(eq, k)).tolist()!r},")
-        lines.append("    },")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
-
-
 def derive_numbers(v: Vehicle) -> VehicleEquations:
-    """The numbers of ``M, C, K, f_g`` and the tyre map of ``v`` from
-    :func:`derive_symbolic` (each equation is linear in ``q̈, q̇, q`` and the tyre inputs,
-    with a constant gravity part)."""
+    """:func:`derive` with the equations derived in this process (the reference path),
+    with the SymPy derivation attached (``symbolic``)."""
+    dofs, fn = _derived_function(structure(v))
+    M, C, K, f_g, B = (np.array(a, dtype=float) for a in fn(*numbers(v)))
+    tyres = v.tyres
+    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B,
+                           np.array([ty.stiffness for ty in tyres]),
+                           np.array([ty.damping for ty in tyres]), derive_symbolic(v))
+    for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
+        a.setflags(write=False)
+    return out
+
+
+@cache
+def _equations(shape: Vehicle):
+    """``(dofs, function of the numbers)`` of a structure: generated, or derived."""
+    if os.environ.get("VBI_DERIVE") != "1":
+        try:
+            from . import _generated_vehicles as gen
+        except ImportError:
+            gen = None
+        key = hashlib.sha256(repr(shape).encode()).hexdigest()[:16]
+        if gen is not None and gen.SOURCE_HASH == source_hash() and key in gen.VEHICLES:
+            dofs, fn = gen.VEHICLES[key]
+            return tuple(dofs), fn
+    return _derived_function(shape)
+
+
+@cache
+def _derived_function(shape: Vehicle):
     import sympy as sp
 
-    s = derive_symbolic(v)
+    dofs, params, exprs = derive_parametric(shape)
+    return dofs, sp.lambdify(params, exprs, modules="numpy")
+
+
+def derive_parametric(shape: Vehicle):
+    """``(dofs, parameters, [M, C, K, f_g, B])``: the matrices of a structure
+    (:func:`structure`) as SymPy expressions of its nonzero numbers ``p0, p1, ...``
+    (in the order of :func:`numbers`; a zero stays zero)."""
+    import sympy as sp
+
+    flags = numbers(shape)
+    params = sp.symbols(f"p0:{len(flags)}", real=True)
+    symbols = [p if f else 0.0 for p, f in zip(params, flags, strict=True)]
+    # masses, inertias, stiffnesses and dampers are positive: `> 0` tests stay decidable
+    positive = {p: sp.Symbol(p.name, positive=True) for p in params}
+    kinds = [kind for kind in _order(shape)]
+    symbols = [positive[s] if s != 0.0 and k != "position" else s
+               for s, k in zip(symbols, kinds, strict=True)]
+    s = derive_symbolic(_with_numbers(shape, symbols))
     t = sp.Symbol("t")
     n = len(s.q)
-    acc = [sp.Symbol(f"_a{i}") for i in range(n)]
-    vel = [sp.Symbol(f"_v{i}") for i in range(n)]
-    pos = [sp.Symbol(f"_x{i}") for i in range(n)]
+    acc, vel, pos = (sp.symbols(f"_{c}0:{n}") for c in "avx")
     rep = {}
     for i, qi in enumerate(s.q):
         rep[qi.diff(t, 2)] = acc[i]
@@ -177,19 +236,58 @@ def derive_numbers(v: Vehicle) -> VehicleEquations:
                       if str(f.func).startswith("d_")}, key=lambda f: int(str(f.func)[2:]))
     d_rep = {f.diff(t): sp.Symbol(f"_dd{k}") for k, f in enumerate(d_funcs)}
     d_plain = {f: sp.Symbol(f"_d{k}") for k, f in enumerate(d_funcs)}
-    flat = [e.subs(rep).subs(d_rep).subs(plain).subs(d_plain) for e in s.equations]
+    flat = [sp.expand(e.subs(rep).subs(d_rep).subs(plain).subs(d_plain)) for e in s.equations]
 
-    def coeffs(symbols):
-        return np.array([[float(sp.expand(e).coeff(x)) for x in symbols] for e in flat])
+    def coeffs(syms):
+        return sp.Matrix([[e.coeff(x) for x in syms] for e in flat])
 
-    M, C, K = coeffs(acc), coeffs(vel), coeffs(pos)
     zero = {x: 0 for x in (*acc, *vel, *pos, *d_rep.values(), *d_plain.values())}
-    f_g = -np.array([float(e.subs(zero)) for e in flat])
-    B = np.array([[float(sp.expand(ya).subs(plain).coeff(x)) for x in pos] for ya in s.y])
-    tyres = v.tyres
-    out = VehicleEquations(tuple(str(qi.func) for qi in s.q), M, C, K, f_g, B,
-                           np.array([ty.stiffness for ty in tyres]),
-                           np.array([ty.damping for ty in tyres]), s)
-    for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
-        a.setflags(write=False)
-    return out
+    f_g = -sp.Matrix([e.subs(zero) for e in flat])
+    B = sp.Matrix([[sp.expand(ya).subs(plain).coeff(x) for x in pos] for ya in s.y])
+    back = {v: k for k, v in positive.items()}
+    exprs = [m.subs(back) for m in (coeffs(acc), coeffs(vel), coeffs(pos), f_g, B)]
+    return tuple(str(qi.func) for qi in s.q), params, exprs
+
+
+def _order(v: Vehicle) -> list[str]:
+    """The field name of each number of :func:`numbers`."""
+    out = []
+    for _ in v.bodies:
+        out += _FIELDS["bodies"]
+    for g in v.groups:
+        out += _FIELDS["groups"]
+        out += _FIELDS["tyres"] * len(g.tyres)
+    out += _FIELDS["hitches"] * len(v.hitches)
+    return [("position" if "position" in f else f) for f in out]
+
+
+def render_generated() -> str:
+    """The text of ``vbi/_generated_vehicles.py``: the equations of every library
+    vehicle's structure as functions of its numbers (SymPy's lambdify), keyed by
+    :func:`fingerprint`, with :func:`source_hash`."""
+    import inspect
+
+    import sympy as sp
+
+    lines = ['"""Generated by ``python -m vbi.codegen`` from vbi/vehicle_derivation.py and '
+             'data/vehicles:', "do not edit.", "",
+             "The matrices M, C, K, f_g and B of each library vehicle's structure as "
+             "functions of its", "numbers (vbi.vehicle_derivation.numbers), printed by "
+             "SymPy's lambdify, keyed by", 'vbi.vehicle_derivation.fingerprint."""', "",
+             "# ruff: noqa", "from numpy import array", "",
+             f'SOURCE_HASH = "{source_hash()}"', ""]
+    table = []
+    seen = set()
+    for name in list_vehicles():
+        v = load_vehicle(name)
+        key = fingerprint(v)
+        if key in seen:
+            continue
+        seen.add(key)
+        dofs, params, exprs = derive_parametric(structure(v))
+        fn = sp.lambdify(params, exprs, modules="numpy")
+        text = inspect.getsource(fn).replace("def _lambdifygenerated(", f"def _{key}(", 1)
+        lines += [f"# {name}", text.rstrip(), "", ""]
+        table.append(f"    {key!r}: ({list(dofs)!r}, _{key}),  # {name}")
+    lines += ["VEHICLES = {", *table, "}"]
+    return "\n".join(lines) + "\n"

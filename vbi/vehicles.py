@@ -35,14 +35,13 @@ from pathlib import Path
 import numpy as np
 
 from .errors import VbiInputError
+from .files import data_dir
 
 #: where the library's descriptions live (a built wheel carries a copy in vbi/_data)
 _FOLDER = "vehicles"
 
 
 def vehicles_dir() -> Path:
-    from .cases import data_dir
-
     return data_dir() / _FOLDER
 
 
@@ -91,6 +90,30 @@ class Vehicle:
     bodies: tuple[Body, ...]
     groups: tuple[Group, ...]
     hitches: tuple[Hitch, ...] = ()
+    #: other names of its numbers, ``(name, path)``: ``path`` as :func:`with_value` takes
+    #: it, with a leading ``-`` where the name counts the other way (the paper's ``e1``,
+    #: behind the centre of mass, is ``-rear axle.position``)
+    aliases: tuple[tuple[str, str], ...] = ()
+    #: other names of its DOFs, ``(derived name, alias)``: the paper's ``u1`` is ``z_body``
+    dof_aliases: tuple[tuple[str, str], ...] = ()
+
+    def set(self, **values) -> Vehicle:
+        """A validated copy with numbers changed by their :attr:`aliases`
+        (``half_car.set(m1=2e4)``); an unknown name is an input error."""
+        paths = dict(self.aliases)
+        out = self
+        for name, value in values.items():
+            if name not in paths:
+                raise VbiInputError(f"vehicle '{self.name}' has no number named '{name}' "
+                                    f"(its names: {', '.join(paths) or 'none'})")
+            path = paths[name]
+            sign = -1.0 if path.startswith("-") else 1.0
+            out = with_value(out, path.lstrip("-"), sign * _number(self.name, name, value))
+        return out
+
+    def alias_values(self) -> dict[str, float]:
+        """The numbers of the description under their :attr:`aliases`."""
+        return {name: _field(self, path) for name, path in self.aliases}
 
     # ------------------------------------------------------------------ geometry
     def body_positions(self) -> dict[str, float]:
@@ -196,8 +219,8 @@ def _table(where: str, raw, allowed: set[str], required: set[str]) -> dict:
 def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
     """A :class:`Vehicle` from the parsed contents of a description file; every error is
     one line naming the place and the value."""
-    top = _table(where, data, {"name", "description", "source", "body", "group", "hitch"},
-                 {"name", "group"})
+    top = _table(where, data, {"name", "description", "source", "body", "group", "hitch",
+                               "aliases"}, {"name", "group"})
     bodies = []
     for i, raw in enumerate(top.get("body", [])):
         w = f"{where}: body {i + 1}"
@@ -237,11 +260,36 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
         hitches.append(Hitch(str(h["front"]), str(h["rear"]),
                              _number(w, "front_position", h["front_position"]),
                              _number(w, "rear_position", h["rear_position"])))
+    aliases = _table(f"{where}: aliases", top.get("aliases", {}), {"parameters", "dofs"},
+                     set())
+    params = _table(f"{where}: aliases.parameters", aliases.get("parameters", {}),
+                    set(aliases.get("parameters", {})), set())
+    dofs = _table(f"{where}: aliases.dofs", aliases.get("dofs", {}),
+                  set(aliases.get("dofs", {})), set())
     vehicle = Vehicle(str(top["name"]), str(top.get("description", "")),
                       str(top.get("source", "")), tuple(bodies), tuple(groups),
-                      tuple(hitches))
+                      tuple(hitches), tuple((str(k), str(p)) for k, p in params.items()),
+                      tuple((str(k), str(a)) for k, a in dofs.items()))
     validate(vehicle, where)
+    for name, path in vehicle.aliases:
+        _field(vehicle, path, f"{where}: alias '{name}'")
     return vehicle
+
+
+def _field(v: Vehicle, path: str, where: str | None = None) -> float:
+    """The number at ``path`` (a :attr:`Vehicle.aliases` path, ``-`` for the other way)."""
+    sign = -1.0 if path.startswith("-") else 1.0
+    parts = path.lstrip("-").split(".")
+    obj = {b.name: b for b in (*v.bodies, *v.groups)}.get(parts[0])
+    if obj is not None and len(parts) == 3 and parts[1].startswith("tyre") and \
+            parts[1][4:].isdigit() and 1 <= int(parts[1][4:]) <= len(getattr(obj, "tyres", ())):
+        obj = obj.tyres[int(parts[1][4:]) - 1]
+        parts = [parts[0], parts[2]]
+    value = getattr(obj, parts[-1], None) if obj is not None and len(parts) == 2 else None
+    if not isinstance(value, float):
+        raise VbiInputError(f"{where or v.name}: '{path}' names no number of the "
+                            f"description (part.field, e.g. 'body.mass')")
+    return sign * value
 
 
 def validate(v: Vehicle, where: str = "vehicle") -> None:
@@ -393,6 +441,26 @@ def read_vehicle(path) -> Vehicle:
     except tomllib.TOMLDecodeError as exc:
         raise VbiInputError(f"vehicle file {path}: not valid TOML ({exc})") from None
     return from_dict(data, where=path.name)
+
+
+def alias_entries(name: str) -> list[tuple[str, float, str, str]]:
+    """``(alias, value, unit, source)`` of each aliased number of library vehicle
+    ``name``, as its file writes them (the table2 case's vehicle parameters)."""
+    v = load_vehicle(name)
+    data = tomllib.loads((vehicles_dir() / f"{name}.toml").read_text())
+    out = []
+    for alias, path in v.aliases:
+        parts = path.lstrip("-").split(".")
+        raw = next((p for kind in ("body", "group") for p in data.get(kind, [])
+                    if p.get("name") == parts[0]), {})
+        if len(parts) == 3:
+            tyres = raw["tyre"] if isinstance(raw["tyre"], list) else [raw["tyre"]]
+            raw = tyres[int(parts[1][4:]) - 1]
+        raw = raw.get(parts[-1], {})
+        raw = raw if isinstance(raw, dict) else {}
+        out.append((alias, _field(v, path), str(raw.get("unit", "")),
+                    str(raw.get("source", ""))))
+    return out
 
 
 def list_vehicles() -> list[str]:
