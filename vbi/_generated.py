@@ -6,9 +6,12 @@ the contact symbols, V and VEHICLE_PARAMETERS). vbi.codegen checks SOURCE_HASH
 against vbi/symbolic.py before using this module."""
 
 # ruff: noqa
-from numpy import cos, pi, sin, sqrt
+from numpy import cos, equal, pi, sin, sqrt
 
-from vbi.codegen import kdelta
+
+def kdelta(a, b):
+    """Kronecker delta over index grids (as vbi.codegen.kdelta)."""
+    return equal(a, b).astype(float)
 
 SYMPY_VERSION = "1.14.0"
 SOURCE_HASH = "76585b618a7aba526bfe09069d07bd66e32f80f15fc4f10eb910b9c55fe427ab"

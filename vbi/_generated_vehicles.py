@@ -8,7 +8,7 @@ vbi.vehicle_derivation.fingerprint."""
 # ruff: noqa
 from numpy import array
 
-SOURCE_HASH = "4752cbcd948d08546a43b438d2d6c4116619489c305fe0004f26586fe3479018"
+SOURCE_HASH = "028c0f215b9af5c5206e5f45b4ce3915b51978025ff894ebdebd80efcb222056"
 
 # half-car
 def _ea29b146e384dd4b(p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11, p12, p13, p14, p15, p16, p17):

@@ -1,9 +1,14 @@
-"""Where the package's data files are: ``data/`` of the repository (cases, vehicles,
-roughness classes), or the copy a built wheel carries in ``vbi/_data``."""
+"""What every layer of the package shares: gravity, and where the data files are
+(``data/`` of the repository -- cases, vehicles, roughness classes -- or the copy a built
+wheel carries in ``vbi/_data``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
+
+#: Gravitational acceleration used throughout, m/s^2. The paper does not state its value;
+#: 9.81 is the usual engineering value (the standard 9.80665 differs by 0.03 %).
+G = 9.81
 
 
 def data_dir() -> Path:

@@ -20,10 +20,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
 from .errors import ParameterError, VbiInputError
-
-#: Gravitational acceleration used throughout, m/s^2. The paper does not state its value;
-#: 9.81 is the usual engineering value (the standard 9.80665 differs by 0.03 %).
-G = 9.81
+from .files import G
 
 # --------------------------------------------------------------------------- rules
 # A rule is (test, words for the error message).

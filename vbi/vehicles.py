@@ -29,13 +29,14 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .errors import VbiInputError
 from .files import data_dir
+from .vehicle_derivation import VehicleEquations, derive
 
 #: where the library's descriptions live (a built wheel carries a copy in vbi/_data)
 _FOLDER = "vehicles"
@@ -151,9 +152,7 @@ class Vehicle:
 
     # ------------------------------------------------------------------ equations
     def equations(self) -> VehicleEquations:
-        """The matrices of this vehicle, from :func:`derive`."""
-        from .vehicle_derivation import derive
-
+        """The matrices of this vehicle, from :func:`vbi.vehicle_derivation.derive`."""
         return derive(self)
 
     def static_tyre_forces(self) -> np.ndarray:
@@ -168,22 +167,6 @@ class Vehicle:
         eq = self.equations()
         w2 = np.linalg.eigvals(np.linalg.solve(eq.M, eq.K)).real
         return np.sort(np.sqrt(np.maximum(w2, 0.0))) / (2.0 * math.pi)
-
-
-@dataclass(frozen=True)
-class VehicleEquations:
-    """``M q̈ + C q̇ + K q = f_g + Bᵀ (k d + c ḋ)`` (tyres included in ``C`` and ``K``),
-    numbers in SI units."""
-
-    dofs: tuple[str, ...]  #: names of the independent DOFs q
-    M: np.ndarray
-    C: np.ndarray
-    K: np.ndarray
-    f_g: np.ndarray  #: gravity, N (or N m)
-    B: np.ndarray  #: tyre map (tyres x DOFs): y = B q
-    k_tyre: np.ndarray  #: N/m per tyre
-    c_tyre: np.ndarray  #: N s/m per tyre
-    symbolic: object = field(repr=False, compare=False, default=None)
 
 
 # ---------------------------------------------------------------------- reading
@@ -466,17 +449,3 @@ def alias_entries(name: str) -> list[tuple[str, float, str, str]]:
 def list_vehicles() -> list[str]:
     """Names of the library's vehicles (the files of ``data/vehicles``)."""
     return sorted(p.stem for p in vehicles_dir().glob("*.toml"))
-
-
-# the derivation lives in vbi/vehicle_derivation.py (which imports this module); its names
-# are part of this module's API, imported on first use
-_DERIVATION = ("SymbolicVehicle", "_generated", "derive", "derive_numbers", "derive_symbolic",
-               "fingerprint", "render_generated", "source_hash")
-
-
-def __getattr__(name):
-    if name in _DERIVATION:
-        from . import vehicle_derivation
-
-        return getattr(vehicle_derivation, name)
-    raise AttributeError(f"module 'vbi.vehicles' has no attribute {name!r}")
