@@ -47,8 +47,8 @@ def symbolic_section() -> list[str]:
     import sympy as sp
 
     from vbi import load_case
-    from vbi import symbolic as S
-    from vbi.galerkin import BeamConstants, clear_caches, galerkin_system
+    from vbi.model import symbolic as S
+    from vbi.model.galerkin import BeamConstants, clear_caches, galerkin_system
 
     beam = BeamConstants.from_beam(load_case("table2").beam)
     from sympy.core.cache import clear_cache
@@ -65,7 +65,7 @@ def symbolic_section() -> list[str]:
             clear_cache()  # SymPy's own cache too: a truly cold derivation
             cold = _timed(lambda m=model, n=n: galerkin_system(m, n, beam))
             del os.environ["VBI_DERIVE"]
-            clear_caches()  # vbi/_generated.py (what every run uses)
+            clear_caches()  # vbi/model/_generated.py (what every run uses)
             generated = _timed(lambda m=model, n=n: galerkin_system(m, n, beam))
             arrays = _timed(lambda m=model, n=n: galerkin_system(m, n, other))
             cached = _timed(lambda m=model, n=n: galerkin_system(m, n, beam), repeat=5)
@@ -104,17 +104,18 @@ def crossing_section() -> list[str]:
     from scipy.integrate import solve_ivp
 
     from vbi import SolverOptions, load_case
-    from vbi.newmark import newmark
-    from vbi.solver import build_problem, default_dt
+    from vbi.solve.newmark import newmark
+    from vbi.solve.solver import build_problem
 
     case = load_case("table2")
     options = SolverOptions(model="local", n_modes=3, road="none")
     problem = build_problem(case, options)
-    dt = default_dt(case)
+    dt = problem.dt
     L = case.beam.L
+    fine = build_problem(case, options.replace(dt=dt / 16))
 
     def run(step):
-        return newmark(problem, step, options)
+        return newmark(problem if step == dt else fine, options)
 
     run(dt)  # warm: derivation and lambdify happen once per process
     ours = _timed(lambda: run(dt), repeat=5)
@@ -146,7 +147,7 @@ def crossing_section() -> list[str]:
             f"{err_ours:.2e} | {ours:.4f} | {len(t) - 1} steps, "
             f"{ours / (len(t) - 1) * 1e6:.1f} us/step, Newton max {iters.max()} mean "
             f"{iters.mean():.2f} | 1 | 1 |"]
-    numpy_loop = _timed(lambda: newmark(problem, dt, options, engine="numpy"))
+    numpy_loop = _timed(lambda: newmark(problem, options, engine="numpy"))
     rows.append(f"| Newmark-Newton (NumPy reference loop) | same | same | {numpy_loop:.3f} | "
                 f"same | {numpy_loop / ours:.0f}x slower | |")
     y0 = np.zeros(2 * N)
@@ -172,7 +173,7 @@ def crossing_section() -> list[str]:
 
 def sweep_section() -> list[str]:
     """The Fig. 12 sweep: 81 speeds x (linear, local), class B road seed 0, n = 3, default
-    dt, each run until the vehicle has left the beam plus a period (vbi.studies), static
+    dt, each run until the vehicle has left the beam plus a period (vbi.studies.paper), static
     crossing and impact factor included; serial and on a 2-process pool. Peak resident
     memory of this process (ru_maxrss) after the sweeps."""
     import resource
@@ -180,7 +181,7 @@ def sweep_section() -> list[str]:
 
     import numpy as np
 
-    from vbi.studies import impact_sweep
+    from vbi.studies.paper import impact_sweep
 
     speeds = np.arange(5.0, 85.01, 1.0)
     impact_sweep("V", speeds[:2], progress=False)  # warm: derivation, compiled loop
@@ -193,17 +194,17 @@ def sweep_section() -> list[str]:
     # solve_ivp (Radau at the tolerance that matched our accuracy in the crossing section,
     # smooth road as there) on every 10th speed of the sweep, local model, against ours
     from vbi import SolverOptions, load_case
-    from vbi.newmark import newmark
-    from vbi.solver import build_problem
-    from vbi.studies import until_clear
+    from vbi.solve.newmark import newmark
+    from vbi.solve.solver import build_problem
+    from vbi.studies.paper import until_clear
 
     ours = ivp = 0.0
     for V in speeds[::10]:
         case = load_case("table2", V=float(V))
         options = SolverOptions(model="local", road="none", t_end=until_clear(case))
         problem = build_problem(case, options)
-        ours += _timed(lambda p=problem, o=options: newmark(p, 1e-3, o))
-        t = newmark(problem, 1e-3, options)[0]
+        ours += _timed(lambda p=problem, o=options: newmark(p, o))
+        t = newmark(problem, options)[0]
         ivp += _timed(lambda p=problem, t=t: _ivp(p, t, "Radau", 1e-3))
     return ["| how | runs | wall time (s) | crossings per second |", "|---|---|---|---|",
             f"| serial | {runs} | {serial:.2f} | {runs / serial:.0f} |",
@@ -218,9 +219,9 @@ def sweep_section() -> list[str]:
 def fresh_section() -> list[str]:
     """What a user waits for: ``vbi simulate table2 --json`` in a new process (median of 5),
     with the generated module against ``VBI_DERIVE=1`` (the derivation redone in every
-    process, as before vbi/_generated.py); the floor is ``python -c "import numpy,
-    numba"``. Then, in this process, one class-B table2 crossing, and the road on its grid
-    by our Bluestein transform against scipy.signal.CZT."""
+    process, as before vbi/model/_generated.py); the floor is ``python -c "import numpy"``.
+    Then, in this process, one class-B table2 crossing, and the road on its grid by our
+    Bluestein transform against scipy.signal.CZT."""
     import statistics
     import subprocess
     import sys
@@ -237,27 +238,24 @@ def fresh_section() -> list[str]:
         return statistics.median(times)
 
     cmd = [sys.executable, "-m", "vbi", "simulate", "table2", "--json"]
-    wall(cmd, repeat=1)  # the first call ever: the C kernel is built, numba compiles
-    wall(cmd, {"VBI_KERNEL": "numba"}, repeat=1)
+    wall(cmd, repeat=1)  # the first call ever: the C kernel is built
     generated = wall(cmd)
-    on_numba = wall(cmd, {"VBI_KERNEL": "numba"})
-    derived = wall(cmd, {"VBI_DERIVE": "1", "VBI_KERNEL": "numba"})
+    on_numpy = wall(cmd, {"VBI_KERNEL": "numpy"})
+    derived = wall(cmd, {"VBI_DERIVE": "1"})
     floor = wall([sys.executable, "-c", "import numpy"])
-    floor_numba = wall([sys.executable, "-c", "import numpy, numba"])
     rows = ["| a new process | wall (s) |", "|---|---|",
             f"| `vbi simulate table2 --json` (generated module, C kernel) | {generated:.3f} |",
-            f"| the same on numba's loop (`VBI_KERNEL=numba`) | {on_numba:.3f} |",
-            f"| numba and the derivation in the process (`VBI_DERIVE=1`: before issue 16) | "
-            f"{derived:.3f} |",
+            f"| the same on the NumPy reference loop (`VBI_KERNEL=numpy`: no compiler) | "
+            f"{on_numpy:.3f} |",
+            f"| the derivation in the process (`VBI_DERIVE=1`) | {derived:.3f} |",
             f"| `python -c 'import numpy'` (floor) | {floor:.3f} |",
-            f"| `python -c 'import numpy, numba'` | {floor_numba:.3f} |",
-            "", f"Ratio: {derived / generated:.1f}x faster than before issue 16, "
-            f"{on_numba / generated:.1f}x faster than on numba."]
+            "", f"Ratio: {generated / floor:.2f}x the floor; {derived / generated:.1f}x faster "
+            f"than deriving in the process."]
     from scipy.signal import CZT
 
     from vbi import load_case
-    from vbi.road import RoadProfile, _czt
-    from vbi.solver import simulate
+    from vbi.model.road import RoadProfile, _czt
+    from vbi.solve.solver import simulate
 
     case = load_case("table2")
     simulate(case)
@@ -280,64 +278,60 @@ def fresh_section() -> list[str]:
 def _clear_run_caches():
     """Forget the roads on their grids and the static crossings (a crossing then pays for
     both, as the first run on a new road and speed does)."""
-    from vbi import road, static
+    from vbi.model import road
+    from vbi.solve import static
 
     road._GRIDS.clear()
     static._STATIC.clear()
 
 
 def _crossing(case, options, engine, cold):
-    """One crossing as :func:`vbi.solver.simulate` runs it (problem, integration on
+    """One crossing as :func:`vbi.solve.solver.simulate` runs it (problem, integration on
     ``engine``, tyre forces, static crossing), caches cleared first when ``cold``."""
     import numpy as np
 
-    from vbi.newmark import newmark
-    from vbi.solver import build_problem, default_dt
-    from vbi.static import static_crossing
+    from vbi.solve.newmark import newmark
+    from vbi.solve.solver import build_problem
+    from vbi.solve.static import static_crossing
 
     if cold:
         _clear_run_caches()
     problem = build_problem(case, options)
-    t, X, Xd, Xdd, _, flags = newmark(problem, options.dt or default_dt(case), options,
-                                      engine=engine)
-    road = problem.road_at_steps(np.arange(len(t)), len(t) - 1)
+    t, X, Xd, Xdd, _, flags = newmark(problem, options, engine=engine)
+    road = problem.road_at_steps(t, problem.dt, np.arange(len(t)))
     problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road)
     return static_crossing(problem, t)
 
 
 def targets_section() -> list[str]:
-    """Issue 16's targets, each against a baseline in this process: a table2 crossing
-    (class B, 3 s, dt 1 ms, n = 3, local) on the compiled half-car loop vs the same on the
-    block loop with matrices assembled by NumPy beforehand (``engine="blocks"``, the path
-    before issue 16), cold (road and static crossing computed) and warm; the integration
-    per step; a unilateral crossing vs a bilateral one (class C, V = 20 m/s, linear) and
-    vs the NumPy loop that ran unilateral contact before."""
+    """Issue 16's per-crossing targets, each against a baseline in this process: a table2
+    crossing (class B, 3 s, dt 1 ms, n = 3, local) on the C loop vs the NumPy reference
+    loop, cold (road and static crossing computed) and warm; the integration per step; a
+    unilateral crossing vs a bilateral one (class C, V = 20 m/s, linear)."""
     from vbi import SolverOptions, load_case
-    from vbi.newmark import newmark
-    from vbi.solver import build_problem, default_dt
+    from vbi.solve.newmark import newmark
+    from vbi.solve.solver import build_problem
 
     case = load_case("table2")
     options = SolverOptions(model="local", road="B")
     rows = ["| what | ours (ms) | baseline (ms) | ratio |", "|---|---|---|---|"]
     for cold in (True, False):
-        for engine in ("compiled", "blocks"):
-            _crossing(case, options, engine, cold)  # warm the compiled code
+        _crossing(case, options, "compiled", cold)  # warm the compiled code
         ours = _timed(lambda c=cold: _crossing(case, options, "compiled", c), repeat=7)
-        base = _timed(lambda c=cold: _crossing(case, options, "blocks", c), repeat=7)
+        base = _timed(lambda c=cold: _crossing(case, options, "numpy", c), repeat=2)
         what = ("cold: road and static crossing computed" if cold else
                 "warm: road and static crossing cached")
         rows.append(f"| table2 crossing, class B, {what} | {ours * 1e3:.1f} | "
-                    f"{base * 1e3:.1f} (NumPy assembly, block loop) | {base / ours:.1f}x |")
+                    f"{base * 1e3:.1f} (NumPy reference loop) | {base / ours:.1f}x |")
     smooth = SolverOptions(model="local", road="none")
     problem = build_problem(case, smooth)
-    dt = default_dt(case)
-    newmark(problem, dt, smooth)
-    steps = int(round(3.0 / dt))
-    ours = _timed(lambda: newmark(problem, dt, smooth), repeat=7)
-    base = _timed(lambda: newmark(problem, dt, smooth, engine="blocks"), repeat=7)
+    newmark(problem, smooth)
+    steps = int(round(3.0 / problem.dt))
+    ours = _timed(lambda: newmark(problem, smooth), repeat=7)
+    base = _timed(lambda: newmark(problem, smooth, engine="numpy"), repeat=2)
     rows.append(f"| integration alone, n = 3 local, smooth road ({steps} steps) | "
-                f"{ours * 1e3:.2f} ({ours / steps * 1e6:.2f} us/step) | {base * 1e3:.2f} "
-                f"({base / steps * 1e6:.2f} us/step) | {base / ours:.1f}x |")
+                f"{ours * 1e3:.2f} ({ours / steps * 1e6:.2f} us/step) | {base * 1e3:.1f} "
+                f"({base / steps * 1e6:.1f} us/step, NumPy) | {base / ours:.0f}x |")
     c20 = load_case("table2", V=20.0)
     bil = SolverOptions(model="linear", road="C", seed=3)
     uni = bil.replace(unilateral=True)
@@ -345,14 +339,10 @@ def targets_section() -> list[str]:
         _crossing(c20, o, "compiled", False)
     t_bil = _timed(lambda: _crossing(c20, bil, "compiled", False), repeat=7)
     t_uni = _timed(lambda: _crossing(c20, uni, "compiled", False), repeat=7)
-    t_np = _timed(lambda: _crossing(c20, uni, "numpy", False), repeat=2)
-    p = build_problem(c20, uni)
-    off = int((newmark(p, dt, uni)[5] == 0).sum())
+    off = int((newmark(build_problem(c20, uni), uni)[5] == 0).sum())
     rows.append(f"| unilateral crossing (class C, 20 m/s, a tyre off the road at {off} "
                 f"steps) | {t_uni * 1e3:.1f} | bilateral {t_bil * 1e3:.1f} | "
                 f"{t_uni / t_bil:.2f}x the bilateral |")
-    rows.append(f"| the same unilateral crossing | {t_uni * 1e3:.1f} | NumPy loop "
-                f"{t_np * 1e3:.0f} | {t_np / t_uni:.0f}x |")
     return rows
 
 
@@ -366,7 +356,7 @@ def montecarlo_section() -> list[str]:
 
     import numpy as np
 
-    from vbi.studies import impact_sweep
+    from vbi.studies.paper import impact_sweep
 
     speeds = np.arange(5.0, 85.01, 1.0)
     roads = int(os.environ.get("VBI_BENCH_ROADS", "1000"))
@@ -394,23 +384,29 @@ def montecarlo_section() -> list[str]:
             f"{np.quantile(ip[15], 0.95):.4f}."]
 
 
+def _warm(fn, repeat):
+    fn()
+    return _timed(fn, repeat=repeat)
+
+
 def vehicles_section() -> list[str]:
-    """Issue 17: what a run of library vehicles costs a user, warm (road and static crossing
+    """Issue 23: every vehicle on the one compiled loop, warm (road and static crossing
     cached, as in a sweep or the app after its first draw): each library vehicle alone on
-    the Table 2 beam (class B, local, until clear), a pair meeting, a convoy of ten trucks;
-    baseline in the same process: the paper's half-car on its compiled path, same run."""
+    the Table 2 beam (class B, local, static ICs, until clear), bilateral and unilateral, a
+    pair meeting and a convoy of ten trucks; per simulated second against the paper's
+    half-car in the same process."""
     from vbi import load_case
-    from vbi.solver import simulate
-    from vbi.studies import vehicles_until_clear
+    from vbi.solve.solver import simulate
+    from vbi.studies.paper import vehicles_until_clear
     from vbi.vehicles import list_vehicles
 
     case = load_case("table2")
-    opts = {"model": "local", "road": "B"}
+    opts = {"model": "local", "road": "B", "ics": "static"}
     t_half = vehicles_until_clear(case, ["half-car"])
-    simulate(case, t_end=t_half, **opts)
-    base = _timed(lambda: simulate(case, t_end=t_half, **opts), repeat=7)
-    rows = ["| run (library vehicles, block loop, NumPy assembly) | DOFs | steps | ours (ms) | "
-            "ratio to the paper's half-car on its compiled path |", "|---|---|---|---|---|"]
+    base = _warm(lambda: simulate(case, t_end=t_half, **opts), 7)
+    rows = ["| run | DOFs | steps | bilateral (ms) | unilateral (ms) | unilateral / "
+            "bilateral | per simulated second, to the paper's half-car |",
+            "|---|---|---|---|---|---|---|"]
     runs = [([name], [1], 0.0) for name in list_vehicles()]
     runs += [(["tractor-semitrailer", "half-car"], [1, -1], 0.0),
              (["tractor-semitrailer"] * 10, [1] * 10, 5.0)]
@@ -418,19 +414,51 @@ def vehicles_section() -> list[str]:
         t_end = vehicles_until_clear(case, names, gap, dirs)
         kw = {"vehicles": names, "directions": dirs, "spacing": gap, "t_end": t_end, **opts}
         r = simulate(case, **kw)
-        ours = _timed(lambda k=kw: simulate(case, **k), repeat=3 if len(names) > 2 else 7)
+        repeat = 3 if len(names) > 2 else 7
+        bil = _warm(lambda k=kw: simulate(case, **k), repeat)
+        uni = _warm(lambda k=kw: simulate(case, unilateral=True, **k), repeat)
         label = (f"{len(names)} x {names[0]}, gap {gap:g} m" if len(names) > 2 else
                  " meeting ".join(names) if -1 in dirs else names[0])
-        rows.append(f"| {label} | {r.X.shape[1]} | {len(r.t) - 1} | {ours * 1e3:.1f} | "
-                    f"{ours / base * t_half / t_end:.1f}x per simulated second |")
-    rows += ["", f"Baseline: the paper's half-car, {t_half:.2f} s simulated, "
+        rows.append(f"| {label} | {r.X.shape[1]} | {len(r.t) - 1} | {bil * 1e3:.1f} | "
+                    f"{uni * 1e3:.1f} | {uni / bil:.2f} | {bil / base * t_half / t_end:.2f}x |")
+    rows += ["", f"Baseline: the paper's half-car (table2), {t_half:.2f} s simulated, "
              f"{base * 1e3:.1f} ms."]
     return rows
 
 
+def trucks_section() -> list[str]:
+    """Issue 23: 1,000 class-C crossings of the tractor-semitrailer with unilateral tyres
+    (one speed, 1,000 roads, local, static ICs, until clear) on a 2-process pool; baseline:
+    10 of them serially in this process, scaled."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from vbi import SolverOptions, load_case
+    from vbi.studies.paper import vehicles_until_clear
+    from vbi.studies.sweep import sweep
+
+    case = load_case("table2", V=20.0)
+    names = ["tractor-semitrailer"]
+    options = SolverOptions(model="local", road="C", ics="static", unilateral=True,
+                            t_end=vehicles_until_clear(case, names))
+    roads = int(os.environ.get("VBI_BENCH_ROADS", "1000"))
+    kw = {"vehicles": names, "progress": False}
+    sweep(case, {"V": [20.0]}, options, seeds=range(2), **kw)
+    serial = _timed(lambda: sweep(case, {"V": [20.0]}, options, seeds=range(10), **kw))
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        sweep(case, {"V": [20.0]}, options, seeds=range(2), executor=pool, **kw)
+        start = time.perf_counter()
+        rows = sweep(case, {"V": [20.0]}, options, seeds=range(roads), executor=pool, **kw)
+        pooled = time.perf_counter() - start
+    lost = sum(r["contact_lost"] for r in rows)
+    return [f"{roads} crossings on 2 processes: {pooled:.1f} s ({roads / pooled:.0f} per "
+            f"second); 10 serially in this process: {serial:.2f} s (scaled: "
+            f"{serial * roads / 10:.0f} s). A tyre left the road in {lost} of them."]
+
+
 SECTIONS = {"symbolic": symbolic_section, "fresh": fresh_section, "crossing": crossing_section,
             "sweep": sweep_section, "targets": targets_section,
-            "montecarlo": montecarlo_section, "vehicles": vehicles_section}
+            "montecarlo": montecarlo_section, "vehicles": vehicles_section,
+            "trucks": trucks_section}
 
 
 def main() -> None:

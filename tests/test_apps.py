@@ -5,8 +5,9 @@ import pytest
 
 pytest.importorskip("ipywidgets")
 
-from vbi import apps, load_case  # noqa: E402
-from vbi.solver import simulate  # noqa: E402
+from vbi import load_case  # noqa: E402
+from vbi.solve.solver import simulate  # noqa: E402
+from vbi.teach import apps  # noqa: E402
 
 
 def _png(app):
@@ -45,7 +46,7 @@ def test_oscillator_limits_bracket_the_oscillator():
     """The rigid limit (moving mass) and the moving force are the two ends: a very stiff
     suspension approaches the moving mass, and the moving force has no inertia."""
     case = load_case("moving-oscillator")
-    from vbi.options import SolverOptions
+    from vbi.model.options import SolverOptions
 
     limits = apps.oscillator_limits(case, SolverOptions(model="linear"))
     stiff = simulate(case.replace(kappa=40.0, zeta_v=0.0), ics="static", static=False)
@@ -86,7 +87,7 @@ def test_roughness_app_redraws():
 def test_impact_app_controls_the_studys_own_parameters():
     """η, the speed and the damping model are controls of the span study (notebook 06); the
     summary after a change is what impact_sweep gives for the new values."""
-    from vbi.studies import impact_sweep
+    from vbi.studies.paper import impact_sweep
 
     spans = [12.0, 18.0]
     app = apps.impact_app("L", spans, "span L (m)", extra=("eta", "V", "damping"))
@@ -239,7 +240,7 @@ def test_monte_carlo_app_reads_the_table_and_moves_the_allowance():
 def test_vehicle_app_runs_every_choice_and_says_what_it_computed():
     """Every choice redraws; its line is the run's own impact factor (a pair meeting from
     both ends included), or where a braking vehicle stopped."""
-    from vbi.studies import vehicles_until_clear
+    from vbi.studies.paper import vehicles_until_clear
 
     app = apps.vehicle_app()
     assert "IP = " in app.summary and ", gap 10 m," in app.summary  # a pair: the gap counts

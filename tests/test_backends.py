@@ -1,4 +1,4 @@
-"""The C kernel (vbi/backends.py): built once per machine from vbi/kernel.c and the one
+"""The C kernel (vbi/solve/backends.py): built once per machine from vbi/solve/kernel.c and the one
 table of its fields, safe under concurrent first use, a fallback to the NumPy reference
 loop without a compiler, and what keeps a new process free of SymPy."""
 
@@ -9,12 +9,12 @@ import sys
 
 import pytest
 
-from vbi import backends
+from vbi.solve import backends
 
 pytestmark = pytest.mark.skipif(backends._compiler() is None, reason="no C compiler here")
 
-PROBE = ("import json, sys, vbi.solver as s\n"
-         "from vbi import backends\n"
+PROBE = ("import json, sys, vbi.solve.solver as s\n"
+         "from vbi.solve import backends\n"
          "r = s.simulate('table2', t_end=0.3)\n"
          "print(json.dumps([backends.load() is not None, r.summary()['w_mid_peak'],\n"
          "                  'numba' in sys.modules, 'sympy' in sys.modules]))\n")

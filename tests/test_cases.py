@@ -149,7 +149,7 @@ def test_overrides_return_new_validated_objects_without_touching_the_original():
 
 
 def test_parameter_names_are_unique_and_carry_units():
-    for name, cls in vbi.cases.CASE_TYPES.items():
+    for name, cls in vbi.model.cases.CASE_TYPES.items():
         leaves = cls.leaf_fields()  # raises on a duplicated name
         assert all(f.metadata["unit"] for f in leaves.values()), name
         assert set(cls.required_names()) == {e.name for e in vbi.case_entries(name)}

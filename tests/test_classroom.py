@@ -10,7 +10,7 @@ import re
 
 import pytest
 
-from vbi import exercises as ex
+from vbi.teach import exercises as ex
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -152,7 +152,7 @@ def test_the_schematic_draws_every_symbol_with_the_documented_signs():
     import matplotlib
 
     matplotlib.use("Agg")
-    from vbi.schematic import draw_system
+    from vbi.teach.schematic import draw_system
 
     s = draw_system()
     text = " ".join(s.labels)
@@ -194,7 +194,7 @@ def _solution_texts(cells):
 @pytest.fixture(scope="module")
 def student(tmp_path_factory):
     pytest.importorskip("nbgrader")
-    from vbi.classroom import student_edition
+    from vbi.teach.classroom import student_edition
 
     out = tmp_path_factory.mktemp("student")
     student_edition(ROOT / "notebooks", out)
@@ -236,14 +236,14 @@ def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student, 
 
 
 def test_the_instructor_guide_quotes_the_packages_answers():
-    """docs/instructor.md's exercise section is what `python -m vbi.exercises` generates
+    """docs/instructor.md's exercise section is what `python -m vbi.teach.exercises` generates
     now: the answers it quotes cannot drift from what `check` accepts."""
-    from vbi.exercises.__main__ import BEGIN, END, markdown
+    from vbi.teach.exercises.__main__ import BEGIN, END, markdown
 
     text = (ROOT / "docs" / "instructor.md").read_text()
     committed = text.split(BEGIN, 1)[1].split(END, 1)[0].strip()
     assert committed == markdown().strip(), \
-        "run: python -m vbi.exercises --write docs/instructor.md"
+        "run: python -m vbi.teach.exercises --write docs/instructor.md"
 
 
 def test_vbi_student_writes_the_edition_and_refuses_a_missing_folder(tmp_path, capsys):

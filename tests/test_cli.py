@@ -96,7 +96,7 @@ def test_reproduce_executes_copies_and_writes_figures(tmp_path):
     nbdir = tmp_path / "notebooks"
     nbdir.mkdir()
     source = json.dumps(_notebook([
-        "import matplotlib.pyplot as plt\nfrom vbi import figures\n"
+        "import matplotlib.pyplot as plt\nfrom vbi.teach import figures\n"
         "fig, ax = plt.subplots()\nax.plot([0, 1], [0, 1])\n"
         "print(figures.reproducing(), figures.save(fig, 'line').name)",
     ]))
@@ -133,8 +133,8 @@ def test_sweep_prints_one_json_row_per_run_and_writes_csv(tmp_path):
 
 def test_sweep_until_clear_gives_the_monte_carlo_table_of_the_notebook():
     """`vbi sweep ... --seeds K --until-clear` is notebook 11's table: the same impact
-    factors as vbi.studies.monte_carlo, run for run."""
-    from vbi.studies import monte_carlo
+    factors as vbi.studies.paper.monte_carlo, run for run."""
+    from vbi.studies.paper import monte_carlo
 
     out = run("sweep", "table2", "--param", "V", "--values", "20,50", "--road", "C",
               "--ics", "static", "--seeds", "2", "--until-clear", "--json")

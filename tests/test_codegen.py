@@ -1,4 +1,4 @@
-"""The derivation once per machine: vbi/_generated.py is what SymPy prints now, its
+"""The derivation once per machine: vbi/model/_generated.py is what SymPy prints now, its
 functions equal the ones derived in the process, and a run needs no SymPy."""
 
 import subprocess
@@ -9,21 +9,21 @@ import numpy as np
 import pytest
 import sympy
 
-from vbi import codegen
 from vbi.errors import VbiWarning
-from vbi.options import MODELS
+from vbi.model import codegen
+from vbi.model.options import MODELS
 
 
 def test_the_generated_module_is_for_the_current_derivation_source():
-    """Editing vbi/symbolic.py without regenerating is caught here (any SymPy version)."""
-    from vbi import _generated
+    """Editing vbi/model/symbolic.py without regenerating is caught here (any SymPy version)."""
+    from vbi.model import _generated
 
     assert _generated.SOURCE_HASH == codegen.source_hash(), \
-        "vbi/symbolic.py changed: regenerate with python -m vbi.codegen"
+        "vbi/model/symbolic.py changed: regenerate with python -m vbi.model.codegen"
 
 
 def test_regenerating_reproduces_the_committed_file_exactly():
-    from vbi import _generated
+    from vbi.model import _generated
 
     if _generated.SYMPY_VERSION != sympy.__version__:
         pytest.skip(f"written by SymPy {_generated.SYMPY_VERSION}, this is "
@@ -35,7 +35,7 @@ def test_regenerating_reproduces_the_committed_file_exactly():
 
 @pytest.fixture(scope="module")
 def both():
-    from vbi import _generated
+    from vbi.model import _generated
 
     return _generated, codegen.derive_functions()
 
@@ -78,7 +78,7 @@ def test_generated_modes_and_halfcar_blocks_equal_the_derived_ones(both):
 
 
 def test_a_crossing_in_a_fresh_process_imports_no_sympy():
-    code = ("import sys, vbi.solver as s, vbi; s.simulate(vbi.load_case('table2'), "
+    code = ("import sys, vbi.solve.solver as s, vbi; s.simulate(vbi.load_case('table2'), "
             "t_end=0.2); print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=300)
@@ -87,7 +87,7 @@ def test_a_crossing_in_a_fresh_process_imports_no_sympy():
 
 
 def test_a_stale_generated_module_is_not_used(monkeypatch):
-    """If vbi/symbolic.py no longer matches, the process derives instead, and says so."""
+    """If vbi/model/symbolic.py no longer matches, the process derives instead, and says so."""
     monkeypatch.setattr(codegen, "source_hash", lambda: "not the recorded hash")
     codegen.functions.cache_clear()
     try:
@@ -95,7 +95,7 @@ def test_a_stale_generated_module_is_not_used(monkeypatch):
             warnings.simplefilter("always")
             f = codegen.functions()
         assert f.origin == "derived in this process"
-        assert any(issubclass(w.category, VbiWarning) and "python -m vbi.codegen"
+        assert any(issubclass(w.category, VbiWarning) and "python -m vbi.model.codegen"
                    in str(w.message) for w in seen)
     finally:
         codegen.functions.cache_clear()

@@ -16,14 +16,14 @@ import pytest
 from test_solver import FreeBeam  # the unloaded beam of the energy tests
 
 from vbi import SolverOptions, VbiInputError, load_case
-from vbi import galerkin as gal
 from vbi.errors import ParameterError
-from vbi.galerkin import BeamConstants, galerkin_system
-from vbi.newmark import newmark
-from vbi.options import parse_values
-from vbi.solver import build_problem, simulate
-from vbi.studies import impact_sweep, modal_damping_ratios, until_clear
-from vbi.sweep import sweep
+from vbi.model import galerkin as gal
+from vbi.model.galerkin import BeamConstants, galerkin_system
+from vbi.model.options import parse_values
+from vbi.solve.newmark import newmark
+from vbi.solve.solver import build_problem, simulate
+from vbi.studies.paper import impact_sweep, modal_damping_ratios, until_clear
+from vbi.studies.sweep import sweep
 
 TABLE2 = load_case("table2")
 #: the Table 2 beam with a stronger prestress, so that ω_i differs clearly from ω_i0

@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 
 from vbi import VbiInputError, load_case
-from vbi.galerkin import galerkin_system
-from vbi.problems import MovingForceProblem
-from vbi.solver import simulate
-from vbi.static import static_crossing
+from vbi.model.galerkin import galerkin_system
+from vbi.solve.problems import MovingForceProblem
+from vbi.solve.solver import simulate
+from vbi.solve.static import static_crossing
 
 try:
-    from vbi import fe
+    from vbi.studies import fe
 
     fe.opensees()
 except VbiInputError as exc:  # pragma: no cover - depends on the machine

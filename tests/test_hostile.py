@@ -24,8 +24,8 @@ import vbi
 from vbi import ParameterError, SolverOptions, VbiInputError, load_case
 from vbi.cli import main
 from vbi.errors import NumericalError, VbiWarning, WorkLimitError
-from vbi.solver import simulate
-from vbi.sweep import sweep
+from vbi.solve.solver import simulate
+from vbi.studies.sweep import sweep
 
 # ------------------------------------------------------------ the command-line table
 #: (arguments, expected exit code, text the single stderr line must contain)
@@ -157,7 +157,7 @@ def test_the_table_covers_at_least_sixty_lines():
 def test_a_numerical_failure_exits_1_in_one_line(capsys, monkeypatch):
     """A Newton failure is not bad input: exit code 1, one line saying where and what to
     change (the real failure, forced by a one-iteration cap on a very heavy load)."""
-    import vbi.solver as solver
+    import vbi.solve.solver as solver
 
     real = solver.simulate
 

@@ -1,6 +1,6 @@
 """Prose that cannot drift: every number the notebooks' Markdown states with a unit, a
 percent sign, or as a "factor"/"times", must be covered by the printed output (a
-:func:`vbi.claims.claim` line, or a table) of a code cell beside it.
+:func:`vbi.teach.claims.claim` line, or a table) of a code cell beside it.
 
 Covered means: some number printed in the two code cells before or the two after the
 Markdown cell rounds to the stated number at the precision it is written with (signs

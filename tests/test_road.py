@@ -6,8 +6,8 @@ import pytest
 from scipy.signal import welch
 
 from vbi import ParameterError, SolverOptions, load_case
-from vbi.road import N0, RoadProfile, psd
-from vbi.solver import build_problem
+from vbi.model.road import N0, RoadProfile, psd
+from vbi.solve.solver import build_problem
 
 
 def test_same_seed_same_road_other_seed_other_road():
@@ -109,7 +109,7 @@ def test_bad_road_inputs():
 
 
 def test_fast_transform_length_is_the_least_5_smooth_number_not_below_n():
-    from vbi.road import _fast_length
+    from vbi.model.road import _fast_length
 
     def smooth(m):
         for p in (2, 3, 5):
@@ -128,7 +128,7 @@ def test_grid_cache_returns_the_same_road_never_an_alias_and_stays_bounded(monke
     as a fresh evaluation, a copy the caller may change, other seeds or grids not mixed
     up, and the cache never above its byte bound. (Spacings off the millimetre lattice:
     those grids are transformed and cached one by one.)"""
-    from vbi import road as R
+    from vbi.model import road as R
 
     monkeypatch.setattr(R, "_GRIDS", R.OrderedDict())
     a = RoadProfile(256e-6, seed=3)
@@ -155,7 +155,7 @@ def test_crossings_on_the_millimetre_lattice_share_one_exact_evaluation(monkeypa
     road (in fixed blocks): within rounding of the direct sum of harmonics, equal to the
     grid transformed on its own, a copy the caller may change, and the same numbers
     whatever was asked before."""
-    from vbi import road as R
+    from vbi.model import road as R
 
     monkeypatch.setattr(R, "_GRIDS", R.OrderedDict())
     road = RoadProfile(1024e-6, seed=5)

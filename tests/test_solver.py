@@ -11,11 +11,11 @@ import pytest
 
 from vbi import G, SolverOptions, VbiInputError, load_case
 from vbi.errors import ConvergenceError, VbiWarning
-from vbi.galerkin import BeamConstants, galerkin_system
-from vbi.newmark import BETA, GAMMA, newmark
-from vbi.problems import LoadProblem, MovingForceProblem
-from vbi.solver import simulate
-from vbi.static import static_crossing
+from vbi.model.galerkin import BeamConstants, galerkin_system
+from vbi.solve.newmark import BETA, GAMMA, newmark
+from vbi.solve.problems import LoadProblem, MovingForceProblem
+from vbi.solve.solver import simulate
+from vbi.solve.static import static_crossing
 
 TABLE2 = load_case("table2")
 
@@ -382,7 +382,7 @@ def test_simulate_oscillator_fields_and_csv(tmp_path):
 
 # --------------------------------------------------------- compiled vs reference loop
 def _engine_available(engine):
-    from vbi.backends import backend
+    from vbi.solve.backends import backend
 
     try:
         return backend(engine) is not None
@@ -404,7 +404,7 @@ COMPILED = [pytest.param("c", marks=pytest.mark.skipif(not _engine_available("c"
 def test_compiled_loop_equals_the_numpy_reference(case, model, road, unilateral, engine):
     """The C loop (with tyres, it assembles the matrices and decides the tyres' active set
     inside the loop) against the NumPy reference, step by step."""
-    from vbi.solver import build_problem
+    from vbi.solve.solver import build_problem
 
     c = load_case(case)
     options = SolverOptions(model=model, road=road, seed=3, unilateral=unilateral)
@@ -427,7 +427,7 @@ def test_compiled_halfcar_loop_equals_the_reference_with_approach_and_a_short_la
         engine):
     """A run-in on the approach (tyres off the beam: mode values zero) and a ``t_end`` that
     is not a whole number of steps (the last, shorter step has its own Newmark matrix)."""
-    from vbi.solver import build_problem
+    from vbi.solve.solver import build_problem
 
     c = load_case("table2")
     options = SolverOptions(model="local", road="C", seed=1, t_end=1.2345, unilateral=True)
@@ -448,7 +448,7 @@ def test_a_convoy_with_lifting_tyres_on_the_c_loop_equals_the_numpy_reference(en
     """Several vehicles (blocks of the step's linear system), a walking beam, both
     directions and unilateral tyres on a rough road: the C loop's assembly, block
     elimination and active set against the reference's."""
-    from vbi.solver import build_problem, traffic_of
+    from vbi.solve.solver import build_problem, traffic_of
 
     c = load_case("table2", V=20.0)
     options = SolverOptions(model="integrated", road="E", seed=2, unilateral=True,
@@ -469,10 +469,10 @@ def test_a_convoy_with_lifting_tyres_on_the_c_loop_equals_the_numpy_reference(en
 def test_the_tyre_map_of_the_half_car_description_gives_the_papers_coupled_matrices():
     """The paper's half-car runs on its description (data/vehicles/half-car.toml) through
     the tyre map; its coupled matrices equal those of the paper's equations 26-29 coupled
-    by vbi.galerkin.coupled_halfcar_matrices (SymPy's blocks) to 1e-12, at tyres on and
+    by vbi.model.galerkin.coupled_halfcar_matrices (SymPy's blocks) to 1e-12, at tyres on and
     off the beam, on a rough road, with either tyre in the air."""
-    from vbi.galerkin import coupled_halfcar_matrices
-    from vbi.solver import build_problem
+    from vbi.model.galerkin import coupled_halfcar_matrices
+    from vbi.solve.solver import build_problem
 
     c = load_case("table2")
     options = SolverOptions(model="local", n_modes=4)
@@ -495,8 +495,8 @@ def test_the_tyre_map_of_the_half_car_description_gives_the_papers_coupled_matri
 @pytest.mark.parametrize("engine", COMPILED)
 def test_compiled_static_crossing_equals_the_batch_newton(engine):
     """The position-by-position compiled Newton solves the same static problem."""
-    from vbi import backends
-    from vbi.static import static_newton_batch
+    from vbi.solve import backends
+    from vbi.solve.static import static_newton_batch
 
     lib = backends.backend(engine)
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from vbi import VbiInputError, load_case
-from vbi.solver import simulate
-from vbi.studies import impact_sweep, modal_damping_ratios, until_clear, write_csv
-from vbi.sweep import grid, sweep
+from vbi.solve.solver import simulate
+from vbi.studies.paper import impact_sweep, modal_damping_ratios, until_clear, write_csv
+from vbi.studies.sweep import grid, sweep
 
 
 @pytest.mark.parametrize("overrides", [{"V": 85.0}, {"V": 5.0}, {"L": 12.0, "eta": 0.05},
@@ -89,7 +89,7 @@ def test_sweep_on_a_dask_cluster_equals_the_serial_sweep():
 
 
 def test_sweep_accepts_named_options_and_refuses_two_end_times():
-    from vbi.options import parse_values
+    from vbi.model.options import parse_values
 
     assert parse_values("model", "linear, local") == ["linear", "local"]
     with pytest.raises(VbiInputError, match="not both"):
@@ -107,7 +107,7 @@ def test_until_clear_covers_the_crossing_and_one_period():
     """The rear axle (or the force) leaves the beam at (L + l)/V; one period of mode 1 more."""
     import math
 
-    from vbi.studies import until_clear
+    from vbi.studies.paper import until_clear
 
     car = load_case("table2", V=20.0)
     T1 = 2 * math.pi / car.beam.omega(1)
@@ -145,7 +145,7 @@ def test_monte_carlo_rows_are_the_seeded_single_road_runs():
     """Each entry of the Monte Carlo table is the impact factor of one seeded road, the
     same number a single run with that seed gives; exceedance and the running quantile
     are what their definitions say."""
-    from vbi.studies import exceedance, monte_carlo, running_quantile
+    from vbi.studies.paper import exceedance, monte_carlo, running_quantile
 
     table = monte_carlo([20.0, 50.0], 3, settings=(("C", "static"),), models=("local",))
     ip = table[("C", "static")]["local"]

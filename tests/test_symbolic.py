@@ -10,8 +10,8 @@ import sympy as sp
 from scipy.integrate import quad
 
 from vbi import load_case
-from vbi import symbolic as S
-from vbi.galerkin import BeamConstants, coupled_halfcar_matrices, galerkin_system
+from vbi.model import symbolic as S
+from vbi.model.galerkin import BeamConstants, coupled_halfcar_matrices, galerkin_system
 
 # A beam with "random" parameters, so that no coefficient can be right by accident of
 # unit values; another with the Table 2 numbers.

@@ -1,4 +1,4 @@
-"""Traffic of library vehicles (vbi/traffic.py, docs/MODEL.md section 3.4): vehicles in
+"""Traffic of library vehicles (vbi/solve/traffic.py, docs/MODEL.md section 3.4): vehicles in
 the other direction and on their own lanes' roads. A simply supported beam is symmetric
 about midspan, so a vehicle driving from x = L is the mirror image of the same vehicle
 driving from x = 0 over the same road (mode k changes sign when k is even); two equal
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from vbi import SolverOptions, VbiInputError, load_case
-from vbi.solver import simulate
-from vbi.studies import vehicles_until_clear
+from vbi.solve.solver import simulate
+from vbi.studies.paper import vehicles_until_clear
 
 CASE = load_case("table2")
 
@@ -82,7 +82,7 @@ def test_a_seed_offset_is_that_vehicles_own_lane_an_independent_road():
     """Vehicle k reads lane offset_k of the run's road: alone, it is the run on that
     explicit road; a lane is no other seed's road (a sweep over seeds with lanes samples
     independent roads), and in a convoy only the vehicle given the lane reads it."""
-    from vbi.road import RoadProfile
+    from vbi.model.road import RoadProfile
 
     t_end = vehicles_until_clear(CASE, ["quarter-car"])
     a = simulate(CASE, vehicles=["quarter-car"], road="B", seed=2, seed_offsets=[5],
@@ -128,7 +128,7 @@ def test_bad_directions_and_offsets_are_one_line(kwargs, message):
 
 def test_directions_are_numbers_however_they_are_written():
     """'+1' and '1' are one direction (the CLI passes strings); arrays are lists."""
-    from vbi.traffic import per_vehicle
+    from vbi.solve.traffic import per_vehicle
 
     assert per_vehicle("directions", ["1", "+1", "-1"], 3) == [1, 1, -1]
     assert per_vehicle("directions", np.array([1, -1]), 2) == [1, -1]
@@ -186,9 +186,9 @@ def test_a_large_convoy_reads_its_tyres_in_smaller_blocks_with_the_same_numbers(
     """A block of steps holds at most _BLOCK_NUMBERS numbers per array (the tyres' inputs
     for the C loop, the assembled matrices for the NumPy loop); the block size changes how
     many steps are prepared together, not any step's numbers."""
-    from vbi import backends, newmark
-    from vbi.solver import build_problem, traffic_of
-    from vbi.vehicle_problem import VehiclesProblem
+    from vbi.solve import backends, newmark
+    from vbi.solve.solver import build_problem, traffic_of
+    from vbi.solve.vehicle_problem import VehiclesProblem
 
     if engine == "c" and backends.load() is None:
         pytest.skip("no C compiler here")

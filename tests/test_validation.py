@@ -5,9 +5,9 @@ import math
 import pytest
 
 from vbi import ParameterError, SolverOptions, VbiInputError, load_case
-from vbi.cases import CASE_TYPES, parse_assignments
-from vbi.options import parse_values
-from vbi.params import Table2Case
+from vbi.model.cases import CASE_TYPES, parse_assignments
+from vbi.model.options import parse_values
+from vbi.model.params import Table2Case
 
 
 def _leaves(rule):

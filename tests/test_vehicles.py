@@ -1,4 +1,4 @@
-"""Vehicles from descriptions (vbi/vehicles.py, docs/MODEL.md section 3.4): the equations
+"""Vehicles from descriptions (vbi/vehicles/, docs/MODEL.md section 3.4): the equations
 SymPy derives from energies reproduce the paper's half-car exactly, carry the weight as
 hand statics say, oscillate at the closed-form frequencies and conserve energy, and a bad
 description is one clear line."""
@@ -41,8 +41,8 @@ def articulated(hitch_at=-1.0, trailer_axle=-5.0):
 
 
 def test_the_half_car_derived_from_its_description_is_the_papers_half_car():
-    from vbi.galerkin import halfcar_values
-    from vbi.symbolic import VEHICLE_PARAMETERS, halfcar_equations
+    from vbi.model.galerkin import halfcar_values
+    from vbi.model.symbolic import VEHICLE_PARAMETERS, halfcar_equations
 
     eq = load_vehicle("half-car").equations()
     car = load_case("table2").vehicle
@@ -238,12 +238,12 @@ def test_the_paper_case_on_its_description_is_the_crossing_of_the_papers_equatio
                                                                                  road, ics):
     """Two formulations of one crossing: the paper's half-car as it runs (its description,
     coupled through the tyre map, matrices assembled in the compiled loop) and the paper's
-    equations 26-29 coupled by SymPy's blocks (vbi.galerkin.coupled_halfcar_matrices),
+    equations 26-29 coupled by SymPy's blocks (vbi.model.galerkin.coupled_halfcar_matrices),
     integrated by the same Newmark loop with the matrices given: every state, tyre force
     and the impact factor agree to 1e-12."""
-    from vbi.galerkin import coupled_halfcar_matrices
-    from vbi.problems import LoadProblem
-    from vbi.solver import run, simulate
+    from vbi.model.galerkin import coupled_halfcar_matrices
+    from vbi.solve.problems import LoadProblem
+    from vbi.solve.solver import run, simulate
 
     a = simulate("table2", model=model, road=road, ics=ics, approach=3.0)
     p, car = a.problem, a.case.vehicle
@@ -284,8 +284,8 @@ def test_the_cases_vehicle_parameters_change_the_vehicle_that_runs(capsys):
     the half-car of the paper case and of ``--vehicles half-car`` alike, and a sweep over
     m1 gives one row per value of a changed vehicle."""
     from vbi.cli import main
-    from vbi.solver import simulate
-    from vbi.sweep import sweep
+    from vbi.solve.solver import simulate
+    from vbi.studies.sweep import sweep
 
     heavy = load_case("table2", m1=3e4, e1=1.5)
     a = simulate(heavy, model="linear", t_end=1.0)
@@ -308,7 +308,7 @@ def test_the_cases_vehicle_parameters_change_the_vehicle_that_runs(capsys):
 
 def test_a_library_vehicles_pitch_columns_are_in_radians(tmp_path):
     """Units come from the description's DOF kinds, not from a column's name."""
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     r = simulate("table2", vehicles="tractor-semitrailer", t_end=0.3)
     path = tmp_path / "truck.csv"
@@ -325,7 +325,7 @@ def test_a_library_vehicles_pitch_columns_are_in_radians(tmp_path):
 
 def test_a_description_file_is_accepted_wherever_a_library_name_is(tmp_path, capsys):
     from vbi.cli import main
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     path = tmp_path / "my-car.toml"
     from vbi.vehicles import vehicles_dir
@@ -356,7 +356,7 @@ def test_a_second_vehicle_still_on_the_approach_changes_nothing_on_the_beam():
     """Until the second vehicle's first tyre reaches the beam, the beam and the first
     vehicle move exactly as with the first vehicle alone (the second bounces on the rigid
     approach, coupled to nothing)."""
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     one = simulate("table2", model="local", road="B", vehicles=["half-car"], t_end=3.5)
     two = simulate("table2", model="local", road="B", vehicles=["half-car", "quarter-car"],
@@ -372,7 +372,7 @@ def test_a_second_vehicle_still_on_the_approach_changes_nothing_on_the_beam():
 
 
 def test_a_convoy_static_crossing_moves_every_tyre_load():
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     r = simulate("table2", model="linear", road="none", vehicles=["half-car", "half-car"],
                  spacing=10.0, t_end=4.0)
@@ -384,7 +384,7 @@ def test_a_convoy_static_crossing_moves_every_tyre_load():
 
 
 def test_bad_vehicle_lists_are_one_line():
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     with pytest.raises(VbiInputError, match="unknown vehicle 'tank'"):
         simulate("table2", vehicles=["half-car", "tank"])
@@ -420,7 +420,7 @@ def test_vbi_simulate_with_library_vehicles(capsys):
 
 # ------------------------------------------------------------ changing speed
 def test_zero_acceleration_is_the_constant_speed_run_exactly():
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     a = simulate("table2", model="local", road="B", vehicles=["half-car", "quarter-car"],
                  spacing=5.0)
@@ -433,7 +433,7 @@ def test_a_braking_vehicle_follows_its_kinematics_and_comes_to_rest_on_the_beam(
     """x = V t + a t²/2 until t = V/|a|, then standing (no reversal); standing, the beam
     settles to the static deflection under the vehicle at its stop (the static axle loads
     of a two-axle vehicle do not depend on the beam's deflection)."""
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     V, a = 15.0, -7.0
     r = simulate("table2", model="local", road="none", vehicles="half-car", accel=a,
@@ -456,7 +456,7 @@ def test_a_braking_vehicle_follows_its_kinematics_and_comes_to_rest_on_the_beam(
 
 
 def test_an_accelerating_vehicle_on_a_rough_road_reads_the_interpolated_road():
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     r = simulate("table2", model="linear", road="C", vehicles="quarter-car", accel=2.0,
                  t_end=2.0)
@@ -476,7 +476,7 @@ def test_an_accelerating_vehicle_on_a_rough_road_reads_the_interpolated_road():
     ({"accel": 12.0}, "outside \\[-9.81, 9.81\\]"),  # the case's own vehicle
 ])
 def test_bad_kinematics_are_one_line(kwargs, message):
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     with pytest.raises(VbiInputError, match=message):
         simulate("table2", **kwargs)
@@ -485,7 +485,7 @@ def test_bad_kinematics_are_one_line(kwargs, message):
 def test_per_vehicle_summaries_of_a_convoy():
     """One entry per vehicle, its own tyres; a vehicle at rest on a smooth road at the end
     of a long run carries its static loads."""
-    from vbi.solver import simulate
+    from vbi.solve.solver import simulate
 
     r = simulate("table2", model="linear", road="none", ics="static",
                  vehicles=["quarter-car", "half-car"], spacing=15.0, t_end=3.0)
@@ -504,13 +504,13 @@ def test_per_vehicle_summaries_of_a_convoy():
 
 @pytest.mark.parametrize("name", LIBRARY)
 def test_the_generated_equations_are_the_derivation(name):
-    """vbi/_generated_vehicles.py (no SymPy in a run) holds what the derivation gives now,
+    """vbi/vehicles/_generated.py (no SymPy in a run) holds what the derivation gives now,
     for the library's numbers and for others of the same structure."""
-    from vbi import _generated_vehicles as gen
+    from vbi.vehicles import _generated as gen
     from vbi.vehicles import derive, derive_numbers, fingerprint, with_value
 
     v = load_vehicle(name)
-    assert fingerprint(v) in gen.VEHICLES, "regenerate: python -m vbi.codegen"
+    assert fingerprint(v) in gen.VEHICLES, "regenerate: python -m vbi.model.codegen"
     body = v.bodies[0].name if v.bodies else None
     other = with_value(v, f"{body}.mass", 1.7 * v.bodies[0].mass) if body else \
         with_value(v, f"{v.groups[0].name}.mass", 2.0 * v.groups[0].mass)
@@ -525,7 +525,7 @@ def test_a_new_structure_is_derived_and_a_changed_number_plugged_in():
     """A description whose structure the library lacks (a damped tyre on the quarter car)
     is derived in the process; the same structure with other numbers gives the matrices
     of those numbers (here: the suspension stiffness, exactly where it enters K)."""
-    from vbi import _generated_vehicles as gen
+    from vbi.vehicles import _generated as gen
     from vbi.vehicles import fingerprint
 
     data = {"name": "quarter-car-damped", "body": [{"name": "body", "mass": 250.0}],
@@ -546,7 +546,7 @@ def test_a_run_of_library_vehicles_in_a_new_process_needs_no_sympy():
     import subprocess
     import sys
 
-    code = ("import sys; from vbi.solver import simulate; "
+    code = ("import sys; from vbi.solve.solver import simulate; "
             "simulate('table2', vehicles=['quarter-car', 'half-car'], spacing=10, t_end=1.0); "
             "print('sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -579,8 +579,8 @@ def test_with_value_changes_exactly_one_number_and_validates():
 
 
 def test_a_sweep_over_a_vehicle_number_equals_single_runs_of_the_changed_vehicle():
-    from vbi.solver import simulate
-    from vbi.sweep import sweep
+    from vbi.solve.solver import simulate
+    from vbi.studies.sweep import sweep
     from vbi.vehicles import with_value
 
     values = [1.0e4, 4.0e4]
@@ -604,9 +604,9 @@ def test_two_moving_forces_far_apart_on_a_linear_beam_are_the_sum_of_the_single_
     """A linear beam is linear in its loads: two forces 30 m apart give, at every instant,
     the sum of the responses to each force alone (the second one's run shifted by its
     offset); the static crossing of the pair is the sum too."""
-    from vbi.newmark import newmark
-    from vbi.problems import MovingForceProblem
-    from vbi.solver import build_problem
+    from vbi.solve.newmark import newmark
+    from vbi.solve.problems import MovingForceProblem
+    from vbi.solve.solver import build_problem
 
     case = load_case("moving-force")
     options = SolverOptions(model="linear", t_end=4.0)
@@ -618,7 +618,7 @@ def test_two_moving_forces_far_apart_on_a_linear_beam_are_the_sum_of_the_single_
     X2, X0, X1 = (newmark(p, options)[1] for p in (pair, first, second))
     np.testing.assert_allclose(X2, X0 + X1, rtol=0, atol=1e-12 * np.abs(X2).max())
     assert np.abs(X1).max() > 0.1 * np.abs(X0).max()  # the second force does act
-    from vbi.static import static_crossing
+    from vbi.solve.static import static_crossing
 
     t = newmark(pair, options)[0]
     np.testing.assert_allclose(static_crossing(pair, t)["w_mid"],

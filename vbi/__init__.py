@@ -4,15 +4,18 @@ beams under moving loads*, Appl. Math. Model., doi:10.1016/j.apm.2017.03.064.
 
 Importing :mod:`vbi` is cheap and has no side effects: it loads no plotting backend,
 touches no network and does not import SymPy (derivations import it when they run).
-The model is stated in docs/MODEL.md; the derivation notebook walks through it.
+The model is stated in docs/MODEL.md; the derivation notebook walks through it. The
+entry points: :func:`vbi.load_case`, :func:`vbi.simulate`, :func:`vbi.sweep`; the package
+is organised by job in layers (``vehicles`` < ``model`` < ``solve`` < ``studies`` <
+``teach`` < the command line; tests/test_layout.py holds the order).
 """
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .cases import case_entries, list_cases, load_case, roughness_classes
-from .errors import ParameterError, VbiInputError
-from .options import MODELS, SolverOptions
-from .params import (
+from vbi.errors import ParameterError, VbiInputError
+from vbi.model.cases import case_entries, list_cases, load_case, roughness_classes
+from vbi.model.options import MODELS, SolverOptions
+from vbi.model.params import (
     Beam,
     G,
     HalfCar,
@@ -27,8 +30,11 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
-_LAZY = {"galerkin_system": "vbi.galerkin", "BeamConstants": "vbi.galerkin",
-         "GalerkinSystem": "vbi.galerkin", "coupled_halfcar_matrices": "vbi.galerkin"}
+#: the entry points and numerical names, imported on first use
+_LAZY = {"simulate": "vbi.solve.solver", "sweep": "vbi.studies.sweep",
+         "galerkin_system": "vbi.model.galerkin", "BeamConstants": "vbi.model.galerkin",
+         "GalerkinSystem": "vbi.model.galerkin",
+         "coupled_halfcar_matrices": "vbi.model.galerkin"}
 
 
 def __getattr__(name):
@@ -60,4 +66,6 @@ __all__ = [
     "list_cases",
     "load_case",
     "roughness_classes",
+    "simulate",
+    "sweep",
 ]

@@ -1,5 +1,5 @@
 """``python -m vbi``: the command line (see :mod:`vbi.cli`)."""
 
-from .cli import main
+from vbi.cli import main
 
 raise SystemExit(main())

@@ -20,9 +20,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from .cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
-from .errors import NumericalError, VbiInputError
-from .options import (
+from vbi.errors import NumericalError, VbiInputError
+from vbi.model.cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
+from vbi.model.options import (
     DAMPING_MODELS,
     INITIAL_CONDITIONS,
     MAX_STEPS,
@@ -32,7 +32,7 @@ from .options import (
     road_names,
     to_integer,
 )
-from .params import to_number
+from vbi.model.params import to_number
 
 EXIT_OK, EXIT_NUMERICAL, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 130, 141
 
@@ -138,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "road seeds S, S+1, ..., S+K-1, S the --seed (default: the --seed alone)")
     p.add_argument("--until-clear", action="store_true", help="end each run when the rear "
                    "axle has left the beam plus one period of mode 1 (the impact-factor "
-                   "studies of the notebooks, vbi.studies.until_clear); not with --t-end")
+                   "studies of the notebooks, vbi.studies.paper.until_clear); not with --t-end")
     p.add_argument("--max-runs", default=None, metavar="N", help="refuse a sweep of more "
                    "than N runs (default: 100,000)")
     p.add_argument("--csv", metavar="FILE", help="write the rows to FILE as they finish (- "
@@ -240,7 +240,7 @@ def _cmd_cases(args) -> int:
 
 
 def _cmd_vehicles(args) -> int:
-    from .vehicles import list_vehicles, load_vehicle, read_vehicle
+    from vbi.vehicles.description import list_vehicles, load_vehicle, read_vehicle
 
     if args.name is None:
         names = list_vehicles()
@@ -268,7 +268,7 @@ def _cmd_vehicles(args) -> int:
 
 def _traffic(args) -> dict:
     """spacing, accel, directions, seed offsets and speeds of ``--vehicles`` runs, as
-    given (parsed once, per vehicle, by vbi.traffic)."""
+    given (parsed once, per vehicle, by vbi.solve.traffic)."""
     def listed(raw):
         return None if raw is None else [x.strip() for x in str(raw).split(",")]
 
@@ -280,7 +280,7 @@ def _traffic(args) -> dict:
 
 
 def _cmd_simulate(args) -> int:
-    from .solver import simulate
+    from vbi.solve.solver import simulate
 
     if args.csv == "-" and args.json:
         raise VbiInputError("--csv - and --json both want standard output; write the CSV to "
@@ -331,7 +331,7 @@ def _vehicle_list(text: str | None) -> list[str] | None:
 def _cmd_sweep(args) -> int:
     import csv
 
-    from .sweep import MAX_RUNS, SweepInterrupted, sweep
+    from vbi.studies.sweep import MAX_RUNS, SweepInterrupted, sweep
 
     if not args.param:
         raise VbiInputError("sweep needs at least one --param NAME with its --values")
@@ -381,13 +381,13 @@ def _cmd_sweep(args) -> int:
         if case.case_name not in ("table2", "moving-force"):
             raise VbiInputError(f"--until-clear is for table2 and moving-force (a load that "
                                 f"leaves the beam), not {case.case_name}")
-        from .studies import until_clear as rule
+        from vbi.studies.paper import until_clear as rule
     try:
         more = {}
         if args.vehicles is not None:
             more = {"vehicles": _vehicle_list(args.vehicles), **_traffic(args)}
             if rule is not None:
-                from .studies import vehicles_until_clear
+                from vbi.studies.paper import vehicles_until_clear
 
                 def rule(c, names=more["vehicles"], gap=more["spacing"],
                          dirs=more["directions"], speeds=more["speeds"]):
@@ -407,7 +407,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .reproduce import reproduce  # imports nbclient: only when asked
+    from vbi.reproduce import reproduce  # imports nbclient: only when asked
 
     try:
         timeout = int(args.timeout)
@@ -420,7 +420,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_student(args) -> int:
-    from .classroom import student_edition
+    from vbi.teach.classroom import student_edition
 
     written = student_edition(args.notebooks, args.out)
     print(f"vbi student: {len(written)} notebook(s) in {args.out}/ (solutions replaced by "

@@ -51,7 +51,7 @@ class NumericalError(RuntimeError):
 
 class ConvergenceError(NumericalError):
     """Newton–Raphson did not converge within the iteration cap (a time step of
-    :func:`vbi.newmark.newmark`, or a static solve of :mod:`vbi.static`)."""
+    :func:`vbi.solve.newmark.newmark`, or a static solve of :mod:`vbi.solve.static`)."""
 
 
 class VbiWarning(UserWarning):

@@ -2,7 +2,7 @@
 
 Notebooks are executed as copies under ``build/`` (the committed notebooks, whose stored
 outputs are nbval's reference, are never rewritten). Each notebook saves its figures
-through :func:`vbi.figures.save`, which writes to the folder named by the environment
+through :func:`vbi.teach.figures.save`, which writes to the folder named by the environment
 variable ``VBI_FIGURES_DIR``; this module sets it to ``figures/``. ``VBI_REPRODUCE=1``
 tells a notebook to run its full-resolution grids rather than the quicker CI ones.
 """
@@ -23,7 +23,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
 
-    from .errors import VbiInputError
+    from vbi.errors import VbiInputError
 
     notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
     if not notebooks.is_dir():

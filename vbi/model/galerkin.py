@@ -1,0 +1,452 @@
+"""NumPy arrays of the Galerkin system, generated from the SymPy derivation.
+
+Scope: turns the closed forms of :mod:`vbi.model.symbolic` (symbolic mode indices) into arrays
+for ``n`` modes, and the generated half-car coupling blocks into matrices for given contact
+positions. The closed forms come as NumPy functions from :mod:`vbi.model.codegen` (generated
+once per machine into ``vbi/model/_generated.py``; SymPy is not imported to run), the arrays are
+cached in memory. No coefficient is typed here.
+
+Conventions (docs/MODEL.md sections 1-2): displacements positive upward; modes
+``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, ``i = 1..n``, mass-normalised so the modal mass
+matrix is the identity; modal equation of mode ``i``::
+
+    q̈_i + Σ_j C_ij q̇_j + Σ_j K_ij q_j + Σ_jkl K_ijkl q_j q_k q_l
+        + Σ_jkl C_ijkl q_j q_k q̇_l = Σ_a −F_a φ_i(x_a)
+
+with ``K_ijkl`` symmetric in ``j, k, l`` and ``C_ijkl`` symmetric in ``j, k`` (``l``
+indexes the velocity). Array index 0 is mode 1.
+
+Damping (:class:`BeamConstants`): Kelvin-Voigt is projected from the PDE; the ``modal``
+and ``rayleigh`` models (modal assumptions) are built here too, with the other arrays.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from vbi.errors import ParameterError, VbiInputError
+from vbi.model.options import MAX_MODES, MODELS, check_choice, check_damping
+from vbi.model.params import Beam, G, HalfCar, check_rule, to_number
+
+
+@dataclass(frozen=True)
+class BeamConstants:
+    """The numbers a beam equation needs (SI units).
+
+    Parameters
+    ----------
+    L : float
+        Span, m (> 0).
+    rhoA : float
+        Mass per length, kg/m (> 0). For an equation already divided by ``ρA`` (Example 1)
+        use ``rhoA = 1`` and ``EI = EI/ρA``.
+    EI : float
+        Bending stiffness, N m^2 (> 0).
+    EA : float
+        Axial stiffness, N (>= 0; only the nonlinear models use it).
+    eta : float
+        Kelvin-Voigt constant, s (>= 0).
+    P : float
+        Axial compression, N (< P_cr = π² EI / L²; negative is tension).
+    c_d : float
+        External viscous damping per unit ρA, 1/s (>= 0): modal coefficient ``c_d``.
+    zeta : float
+        Modal damping ratio of every mode, in [0, 1): modal coefficient ``2 ζ ω_i``, with
+        ``ω_i`` the prestressed frequency. Not a PDE term: a modal assumption (Example 2),
+        added to the Kelvin-Voigt and ``c_d`` damping. Only with ``damping =
+        "kelvin-voigt"`` (the other models set the modal ratio themselves).
+    damping : {"kelvin-voigt", "modal", "rayleigh"}
+        Internal damping model. ``"kelvin-voigt"`` (default, the paper's): the PDE terms
+        ``η EI w_xxxxt`` and ``η EA (...)_t`` of docs/MODEL.md section 2, projected: modal
+        coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``, no prestress), i.e. the
+        ratio ``η ω_i0² / (2 ω_i)``, growing like ``i²`` and, at fixed ``η``, like
+        ``1/L²``; plus the cubic damping ``C_ijkl`` of the nonlinear models (``2 η K_ijkl``
+        for ``local``). ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i = sqrt(K_ii)`` the
+        prestressed frequency, the ratio ζ in every mode. ``"rayleigh"``: ``C = a M + b K``
+        (``M = I``, ``K`` the linear stiffness with prestress), ``a = 2ζ ω_i ω_j / (ω_i +
+        ω_j)``, ``b = 2ζ / (ω_i + ω_j)``: the ratio ``a/(2ω) + bω/2`` is exactly ζ at the
+        ``rayleigh_modes`` ``(i, j)``, below it between them, above it outside. The fit
+        uses the closed-form frequencies :meth:`omega`, so it does not depend on the modes
+        kept (fewer than ``j`` modes is allowed: the same damping in the modes kept).
+        ``"modal"`` and ``"rayleigh"`` are modal assumptions, not PDE terms: ``eta`` is
+        not used, and the cubic (nonlinear Kelvin-Voigt) damping ``C_ijkl`` is zero; the
+        cubic stiffness is unchanged and ``c_d`` (a PDE term) is still added.
+    damping_ratio : float or None
+        ζ of ``"modal"`` and ``"rayleigh"``, in [0, 1) (required by them); ``None`` for
+        ``"kelvin-voigt"`` (refused with it).
+    rayleigh_modes : (int, int) or None
+        The two fitted modes of ``"rayleigh"`` (distinct, >= 1, stored sorted; ``None``
+        means ``(1, 2)``); ``None`` for the other models.
+    """
+
+    L: float
+    rhoA: float
+    EI: float
+    EA: float = 0.0
+    eta: float = 0.0
+    P: float = 0.0
+    c_d: float = 0.0
+    zeta: float = 0.0
+    damping: str = "kelvin-voigt"
+    damping_ratio: float | None = None
+    rayleigh_modes: tuple[int, int] | None = None
+
+    def __post_init__(self):
+        rules = {"L": "positive", "rhoA": "positive", "EI": "positive", "EA": "nonnegative",
+                 "eta": "nonnegative", "c_d": "nonnegative", "zeta": "unit_interval"}
+        for name in ("L", "rhoA", "EI", "EA", "eta", "P", "c_d", "zeta"):
+            value = to_number(name, getattr(self, name))
+            if name in rules:
+                check_rule(name, value, rules[name])
+            object.__setattr__(self, name, value)
+        P_cr = math.pi**2 * self.EI / self.L**2
+        if self.P >= P_cr:
+            raise ParameterError("P", self.P, f"below the Euler buckling load P_cr = "
+                                 f"{P_cr:.6g} N", "the beam has buckled")
+        damping, ratio, modes = check_damping(self.damping, self.damping_ratio,
+                                              self.rayleigh_modes)
+        if damping != "kelvin-voigt" and self.zeta:
+            raise ParameterError("zeta", self.zeta, f"0 with damping = '{damping}'",
+                                 "the modal ratio is then damping_ratio; two ratios would "
+                                 "add up")
+        object.__setattr__(self, "damping_ratio", ratio)
+        object.__setattr__(self, "rayleigh_modes", modes)
+
+    def omega(self, i) -> np.ndarray:
+        """Circular frequency of mode(s) ``i`` with prestress, rad/s:
+        ``sqrt((EI λ⁴ − P λ²) / ρA)``, ``λ = iπ/L`` (the diagonal of the linear modal
+        stiffness, for any ``i``, kept or not)."""
+        lam = np.asarray(i, dtype=float) * math.pi / self.L
+        return np.sqrt((self.EI * lam**4 - self.P * lam**2) / self.rhoA)
+
+    def modal_damping(self, stiffness: np.ndarray) -> np.ndarray:
+        """The ``"modal"`` or ``"rayleigh"`` damping matrix for the linear modal
+        ``stiffness`` (n, n), 1/s; zeros for ``"kelvin-voigt"`` (whose damping is
+        projected from the PDE)."""
+        n = stiffness.shape[0]
+        if self.damping == "modal":
+            return np.diag(2.0 * self.damping_ratio * np.sqrt(np.diag(stiffness)))
+        if self.damping == "rayleigh":
+            a, b = self.rayleigh_coefficients()
+            return a * np.eye(n) + b * stiffness
+        return np.zeros((n, n))
+
+    def rayleigh_coefficients(self) -> tuple[float, float]:
+        """``(a, b)`` of Rayleigh damping ``C = a M + b K``, 1/s and s (``damping =
+        "rayleigh"`` only): the ratio ζ at both ``rayleigh_modes``."""
+        if self.damping != "rayleigh":
+            raise VbiInputError(f"damping = '{self.damping}' has no Rayleigh coefficients")
+        wi, wj = (float(self.omega(m)) for m in self.rayleigh_modes)
+        return (2.0 * self.damping_ratio * wi * wj / (wi + wj),
+                2.0 * self.damping_ratio / (wi + wj))
+
+    @classmethod
+    def from_beam(cls, beam: Beam, *, c_d: float = 0.0, zeta: float = 0.0,
+                  damping: str = "kelvin-voigt", damping_ratio: float | None = None,
+                  rayleigh_modes: tuple[int, int] | None = None) -> BeamConstants:
+        """From a :class:`~vbi.model.params.Beam` (Table 2 names) and a damping model."""
+        return cls(L=beam.L, rhoA=beam.rhoA, EI=beam.EI, EA=beam.EA, eta=beam.eta, P=beam.P,
+                   c_d=c_d, zeta=zeta, damping=damping, damping_ratio=damping_ratio,
+                   rayleigh_modes=rayleigh_modes)
+
+    def symbol_values(self) -> tuple[float, ...]:
+        """Values in the order of :data:`vbi.model.symbolic.PARAMETERS`
+        ``(L, rhoA, EI, EA, eta, P, c_d)``. ``eta`` is 0 unless the damping model is
+        Kelvin-Voigt (the other models do not use it)."""
+        eta = self.eta if self.damping == "kelvin-voigt" else 0.0
+        return (self.L, self.rhoA, self.EI, self.EA, eta, self.P, self.c_d)
+
+
+def _lambdified(model: str):
+    """The closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
+    from vbi.model.codegen import PARTS, functions
+
+    f = functions()
+    return {part: getattr(f, f"{model}_{part}") for part in PARTS}
+
+
+def _mode_functions():
+    """φ_i(x), φ_i'(x), φ_i''(x) as functions of (i, x, L, rhoA)."""
+    from vbi.model.codegen import functions
+
+    f = functions()
+    return f.mode_d0, f.mode_d1, f.mode_d2
+
+
+def _grid(n: int, dims: int):
+    idx = np.arange(1, n + 1, dtype=float)
+    return np.meshgrid(*([idx] * dims), indexing="ij")
+
+
+def _full(value, shape):
+    return np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
+
+
+@dataclass(frozen=True, eq=False)
+class GalerkinSystem:
+    """Modal matrices and cubic tensors of one beam model with ``n_modes`` sine modes.
+
+    Attributes
+    ----------
+    mass, damping, stiffness : ndarray, shape (n, n)
+        Linear modal matrices (mass is the identity; damping is that of the beam's damping
+        model -- Kelvin-Voigt ``η ω_i0²``, or modal ``2 ζ ω_i``, or Rayleigh ``a + b ω_i²``,
+        see :class:`BeamConstants` -- plus external ``c_d`` and the extra modal ``2ζω_i`` of
+        ``BeamConstants.zeta``; stiffness ``ω_i²`` with prestress).
+    K3 : ndarray, shape (n, n, n, n)
+        Cubic stiffness, coefficient of ``q_j q_k q_l`` in row ``i``; zero for ``linear``.
+    C3 : ndarray, shape (n, n, n, n)
+        Cubic damping, coefficient of ``q_j q_k q̇_l`` in row ``i``; zero for ``linear``
+        and for the modal and Rayleigh damping models.
+    """
+
+    model: str
+    n_modes: int
+    beam: BeamConstants
+    mass: np.ndarray = field(repr=False)
+    damping: np.ndarray = field(repr=False)
+    stiffness: np.ndarray = field(repr=False)
+    K3: np.ndarray = field(repr=False)
+    C3: np.ndarray = field(repr=False)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Circular frequencies with prestress, rad/s, shape (n,)."""
+        return np.sqrt(np.diag(self.stiffness))
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Linear modal damping ratios ``C_ii / (2 ω_i)``, dimensionless, shape (n,)."""
+        return np.diag(self.damping) / (2.0 * self.omega)
+
+    @property
+    def is_linear(self) -> bool:
+        return not np.any(self.K3) and not np.any(self.C3)
+
+    # ---------------------------------------------------------------- mode shapes
+    def _modes(self, x, order: int) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        i = np.arange(1, self.n_modes + 1, dtype=float)
+        f = _mode_functions()[order]
+        return _full(f(i, x[..., None], self.beam.L, self.beam.rhoA), (*x.shape, self.n_modes))
+
+    def phi(self, x) -> np.ndarray:
+        """φ_i(x), shape ``x.shape + (n,)``, 1/sqrt(kg)."""
+        return self._modes(x, 0)
+
+    def dphi(self, x) -> np.ndarray:
+        """φ_i'(x), shape ``x.shape + (n,)``."""
+        return self._modes(x, 1)
+
+    def ddphi(self, x) -> np.ndarray:
+        """φ_i''(x), shape ``x.shape + (n,)``."""
+        return self._modes(x, 2)
+
+    def modal_load(self, x_c: float, force: float = 1.0) -> np.ndarray:
+        """Generalised force of a **downward** point force ``force`` (N) at ``x_c``:
+        ``−force φ_i(x_c)``, zero off the beam; shape (n,)."""
+        if not 0.0 <= x_c <= self.beam.L:
+            return np.zeros(self.n_modes)
+        return -force * self.phi(x_c)
+
+    # ---------------------------------------------------------------- cubic terms
+    def cubic_force(self, q, qd) -> np.ndarray:
+        """``Σ K_ijkl q_j q_k q_l + Σ C_ijkl q_j q_k q̇_l``, shape (n,)."""
+        return (np.einsum("ijkl,j,k,l->i", self.K3, q, q, q)
+                + np.einsum("ijkl,j,k,l->i", self.C3, q, q, qd))
+
+    def cubic_jacobians(self, q, qd) -> tuple[np.ndarray, np.ndarray]:
+        """Consistent tangents ``(∂N/∂q, ∂N/∂q̇)`` of :meth:`cubic_force`, each (n, n)."""
+        dq = 3.0 * np.einsum("ijkl,k,l->ij", self.K3, q, q)
+        dq += 2.0 * np.einsum("ijkl,k,l->ij", self.C3, q, qd)  # C symmetric in j, k
+        dqd = np.einsum("ijkl,j,k->il", self.C3, q, q)
+        return dq, dqd
+
+    def cubic_terms(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(N, ∂N/∂q, ∂N/∂q̇)`` together, by reshaped matrix products (the solver's hot
+        path; the same numbers as :meth:`cubic_force` and :meth:`cubic_jacobians`)."""
+        n = self.n_modes
+        Kr, Cr, Ct = self._flat
+        T2 = ((Kr @ q).reshape(n * n, n) @ q).reshape(n, n)  # Σ_kl K_ijkl q_k q_l
+        U2 = ((Cr @ qd).reshape(n * n, n) @ q).reshape(n, n)  # Σ_kl C_ijkl q_k q̇_l
+        dqd = ((Ct @ q).reshape(n * n, n) @ q).reshape(n, n)  # Σ_jk C_ijkl q_j q_k
+        return T2 @ q + U2 @ q, 3.0 * T2 + 2.0 * U2, dqd
+
+    @property
+    def _flat(self):
+        """K3 and C3 reshaped for :meth:`cubic_terms` (computed once)."""
+        flat = self.__dict__.get("_flat_cache")
+        if flat is None:
+            n = self.n_modes
+            flat = (self.K3.reshape(n**3, n), self.C3.reshape(n**3, n),
+                    np.ascontiguousarray(self.C3.transpose(0, 3, 1, 2)).reshape(n**3, n))
+            object.__setattr__(self, "_flat_cache", flat)
+        return flat
+
+    def quartic_energy(self, q) -> float:
+        """Stretching energy ``U = ¼ Σ K_ijkl q_i q_j q_k q_l`` (J), valid because
+        ``Σ K q q q q = 4U`` for both nonlinear models (docs/MODEL.md section 2)."""
+        return 0.25 * float(np.einsum("ijkl,i,j,k,l->", self.K3, q, q, q, q))
+
+
+def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
+                    c_d: float = 0.0, zeta: float = 0.0) -> GalerkinSystem:
+    """Arrays of the Galerkin system of ``model`` with ``n_modes`` modes.
+
+    Parameters
+    ----------
+    model : {"linear", "local", "integrated"}
+        Beam model of docs/MODEL.md section 2.
+    n_modes : int
+        Number of sine modes, 1..50.
+    beam : BeamConstants or Beam
+        The beam, with its damping model; a :class:`~vbi.model.params.Beam` is converted with
+        ``c_d`` and ``zeta`` and Kelvin-Voigt damping (for another damping model give
+        ``BeamConstants.from_beam(beam, damping=..., damping_ratio=...)``).
+    c_d, zeta : float
+        External viscous damping (1/s) and modal damping ratio, used with a ``Beam``.
+
+    Returns
+    -------
+    GalerkinSystem
+        Cached: the same arguments return the same (read-only) object.
+    """
+    check_choice("model", model, MODELS)
+    if isinstance(n_modes, bool) or not isinstance(n_modes, int | np.integer) \
+            or not 1 <= n_modes <= MAX_MODES:
+        raise ParameterError("n_modes", n_modes, f"an integer from 1 to {MAX_MODES}")
+    if isinstance(beam, Beam):
+        beam = BeamConstants.from_beam(beam, c_d=c_d, zeta=zeta)
+    return _build(model, int(n_modes), beam)
+
+
+@lru_cache(maxsize=256)
+def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
+    f = _lambdified(model)
+    p = beam.symbol_values()
+    I2, J2 = _grid(n, 2)
+    I4, J4, K4, L4 = _grid(n, 4)
+    mass = _full(f["mass"](I2, J2, *p), (n, n))
+    stiffness = _full(f["stiffness"](I2, J2, *p), (n, n))
+    # from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0 then)
+    damping = _full(f["damping"](I2, J2, *p), (n, n))
+    if beam.damping != "kelvin-voigt":
+        damping += beam.modal_damping(stiffness)
+    if beam.zeta:
+        damping += np.diag(2.0 * beam.zeta * np.sqrt(np.diag(stiffness)))
+    K3 = _full(f["K3"](I4, J4, K4, L4, *p), (n,) * 4)
+    C3 = _full(f["C3"](I4, J4, K4, L4, *p), (n,) * 4)
+    for a in (mass, damping, stiffness, K3, C3):
+        a.setflags(write=False)
+    return GalerkinSystem(model, n, beam, mass, damping, stiffness, K3, C3)
+
+
+def clear_caches() -> None:
+    """Forget every derivation and array (for benchmarks of the cold path)."""
+    from vbi.model import codegen
+    from vbi.model import symbolic as S
+
+    _build.cache_clear()
+    codegen.functions.cache_clear()
+    for fn in (S.derive, S.halfcar_equations, S.coupled_halfcar_blocks):
+        fn.cache_clear()
+
+
+def _halfcar_kernel():
+    """One function returning every element of every coupling block of
+    :func:`vbi.model.symbolic.coupled_halfcar_blocks`, and the layout of the blocks."""
+    from vbi.model.codegen import functions
+
+    f = functions()
+    return f.HALFCAR_LAYOUT, f.halfcar_blocks
+
+
+def halfcar_values(car: HalfCar) -> tuple[float, ...]:
+    """Vehicle parameters in the order of :data:`vbi.model.symbolic.VEHICLE_PARAMETERS`."""
+    return (car.m1, car.I1, car.e1, car.e2, car.m2, car.m3, car.k1, car.k2, car.k3,
+            car.k4, car.c1, car.c2, car.c3, car.c4, G)
+
+
+@dataclass(frozen=True)
+class CoupledMatrices:
+    """``M Ẍ + C Ẋ + K X + N = F`` with ``X = (q_1..q_n, u1, θ, u2, u3)``; ``N`` is the
+    beam's cubic force (:meth:`GalerkinSystem.cubic_force`), not included. Arrays carry
+    any leading axes of the inputs (e.g. one per time step): ``M`` is (..., n+4, n+4),
+    ``F`` is (..., n+4)."""
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    F: np.ndarray
+
+
+def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
+                             x_contacts, road=(0.0, 0.0), road_slope=(0.0, 0.0),
+                             tyre_scale=(1.0, 1.0)) -> CoupledMatrices:
+    """Assemble the coupled matrices from the generated blocks.
+
+    Parameters
+    ----------
+    system : GalerkinSystem
+        The beam (its linear modal matrices are included; the cubic terms are not).
+    car : HalfCar
+    V : float
+        Speed, m/s (enters through the total rate ``ẇ + V w_x`` seen by a tyre).
+    x_contacts : (x1, x2)
+        Rear and front tyre positions, m; floats or arrays of one shape (e.g. per time step).
+        A tyre outside ``[0, L]`` is on the rigid approach: its mode values are zero.
+    road, road_slope : (r1, r2), (r1', r2')
+        Road height (m) and slope dr/dx under each tyre; same shapes as ``x_contacts``.
+    tyre_scale : (s1, s2)
+        Factor on each tyre's stiffness and damping; 0 is a wheel in the air (unilateral
+        contact), 1 the full tyre.
+    """
+    n = system.n_modes
+    x1, x2 = (np.asarray(xa, dtype=float) for xa in x_contacts)
+    shape = np.broadcast(x1, x2).shape
+    L = system.beam.L
+    phi, dphi = [], []
+    for xa in (x1, x2):
+        on = ((xa >= 0.0) & (xa <= L)).astype(float)[..., None]
+        phi.append(on * system.phi(xa))
+        dphi.append(on * system.dphi(xa))
+    layout, kernel = _halfcar_kernel()
+    vals = list(halfcar_values(car))
+    s1, s2 = (np.asarray(s, dtype=float)[..., None, None] for s in tyre_scale)
+    vals[7], vals[11] = car.k2 * s1, car.c2 * s1  # k2, c2
+    vals[9], vals[13] = car.k4 * s2, car.c4 * s2  # k4, c4
+    r = [np.asarray(v, dtype=float)[..., None, None] for v in (*road, *road_slope)]
+    out = kernel(phi[0][..., :, None], phi[1][..., :, None], phi[0][..., None, :],
+                 phi[1][..., None, :], dphi[0][..., None, :], dphi[1][..., None, :],
+                 *r, V, *vals)
+    # every element broadcast to (*shape, n, n) and stacked once: E[e] is element e of the
+    # kernel's flat output (blocks in layout order, each block row-major)
+    full = np.empty((*shape, n, n))
+    E = np.stack(np.broadcast_arrays(*(np.asarray(e, dtype=float) for e in out), full)[:-1])
+    at, pos = {}, 0
+    for name, (rows, cols) in layout:
+        at[name] = slice(pos, pos + rows * cols)
+        pos += rows * cols
+    N = n + 4
+    M = np.zeros((*shape, N, N))
+    C = np.zeros_like(M)
+    K = np.zeros_like(M)
+    F = np.zeros((*shape, N))
+    M[..., :n, :n] = system.mass
+    C[..., :n, :n] = system.damping + E[at["C_bb"]][0]
+    K[..., :n, :n] = system.stiffness + E[at["K_bb"]][0]
+    F[..., :n] = E[at["F_b"]][0][..., :, 0]
+    # beam rows, vehicle columns: element m is a column over the modes
+    C[..., :n, n:] = np.moveaxis(E[at["C_bv"]][..., :, 0], 0, -1)
+    K[..., :n, n:] = np.moveaxis(E[at["K_bv"]][..., :, 0], 0, -1)
+    # vehicle rows, beam columns: element m is a row over the modes
+    C[..., n:, :n] = np.moveaxis(E[at["C_vb"]][..., 0, :], 0, -2)
+    K[..., n:, :n] = np.moveaxis(E[at["K_vb"]][..., 0, :], 0, -2)
+    F[..., n:] = np.moveaxis(E[at["F_v"]][..., 0, 0], 0, -1)
+    for name, target in (("M_vv", M), ("C_vv", C), ("K_vv", K)):
+        target[..., n:, n:] = np.moveaxis(E[at[name]][..., 0, 0], 0, -1).reshape(*shape, 4, 4)
+    return CoupledMatrices(M, C, K, F)

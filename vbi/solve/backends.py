@@ -1,0 +1,231 @@
+"""Where the step loop runs: the C kernel, or the NumPy reference (docs/MODEL.md section 5).
+
+One table, :data:`RUN_FIELDS`, describes every number and array of a run: it is printed as
+the C ``struct run`` that ``vbi/solve/kernel.c`` reads and becomes the :mod:`ctypes` structure
+this module fills, so the argument list is written once. Newmark's constants
+(:data:`GAMMA`, :data:`BETA`) are printed into the C source from here too.
+
+* The library is built on first use into ``$VBI_CACHE_DIR`` (default: ``__pycache__`` next
+  to this file if writable, else ``~/.cache/vbi``), named by the SHA-256 of its full source
+  and the compiler command, written under a temporary name and renamed into place, so
+  concurrent processes never load a half-written file. Compiler flags keep IEEE
+  arithmetic: ``-O2 -ffp-contract=off`` (no fused multiply-adds, no fast-math).
+* Without a working C compiler (``$CC``, else ``cc``) the NumPy reference loop of
+  :mod:`vbi.solve.newmark` runs instead, with one notice per process: the same numbers, several
+  times slower. ``VBI_KERNEL=numpy`` asks for it without the notice.
+
+Why C and not numba: numba costs every new process about 0.6 s before its first compiled
+call; a shared library built once loads through :mod:`ctypes` in a millisecond.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shlex
+import shutil
+import subprocess
+import tempfile
+import warnings
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+
+from vbi.errors import VbiInputError, VbiWarning
+
+GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (docs/MODEL.md section 5)
+#: the residual the kernel returns for a singular linear system
+SINGULAR = -2.0
+#: the loops :func:`vbi.solve.newmark.newmark` can run on: ``"compiled"`` the C kernel where it
+#: can be built (else the NumPy loop, with a notice), ``"c"`` the C kernel or an error,
+#: ``"numpy"`` the reference loop
+ENGINES = ("compiled", "c", "numpy")
+HERE = Path(__file__).resolve().parent
+SOURCE = HERE / "kernel.c"
+FLAGS = ("-O2", "-ffp-contract=off", "-std=c99", "-fPIC", "-shared")
+
+#: every field of ``struct run``: (name, C type). ``M0, C0, K0`` the beam's modal matrices
+#: (n x n); ``Mv, Cv, Kv, fg`` the vehicles' own matrices without their tyres and gravity;
+#: ``Bptr, Bcol, Bval`` the tyre map ``B`` row by row (its nonzeros); ``kt, ct`` the tyres'
+#: stiffness and damping; ``P, D`` (count, tyres, n) mode values and slopes under the
+#: tyres, ``R, S, U, V`` (count, tyres) road height, slope, the tyre's velocity along x
+#: and its speed; ``J, C, K, F`` the matrices of each step of a problem without tyres;
+#: ``h`` the step ending at each k; ``X, Xd, Xdd, iters, flags`` the histories written.
+RUN_FIELDS = (
+    ("N", "int"), ("n", "int"), ("nblocks", "int"), ("blocks", "const int *"),
+    ("tyres", "int"), ("coupled", "int"), ("nonlinear", "int"), ("unilateral", "int"),
+    ("start", "int"), ("count", "int"), ("max_iter", "int"), ("tol", "double"),
+    ("M0", "const double *"), ("C0", "const double *"), ("K0", "const double *"),
+    ("Mv", "const double *"), ("Cv", "const double *"), ("Kv", "const double *"),
+    ("fg", "const double *"), ("Bptr", "const int *"), ("Bcol", "const int *"),
+    ("Bval", "const double *"), ("kt", "const double *"), ("ct", "const double *"),
+    ("P", "const double *"), ("D", "const double *"), ("R", "const double *"),
+    ("S", "const double *"), ("U", "const double *"), ("V", "const double *"),
+    ("J", "const double *"), ("C", "const double *"), ("K", "const double *"),
+    ("F", "const double *"), ("K3", "const double *"), ("C3", "const double *"),
+    ("h", "const double *"), ("X", "double *"), ("Xd", "double *"), ("Xdd", "double *"),
+    ("iters", "int64_t *"), ("flags", "double *"),
+)
+_CTYPES = {"int": ctypes.c_int, "double": ctypes.c_double,
+           "const int *": ctypes.POINTER(ctypes.c_int),
+           "const double *": ctypes.POINTER(ctypes.c_double),
+           "double *": ctypes.POINTER(ctypes.c_double),
+           "int64_t *": ctypes.POINTER(ctypes.c_int64)}
+_NUMPY = {"int": np.intc, "double": np.float64, "int64_t": np.int64}
+
+
+class RunArgs(ctypes.Structure):
+    """``struct run`` of ``vbi/solve/kernel.c`` (from :data:`RUN_FIELDS`)."""
+
+    _fields_ = [(name, _CTYPES[kind]) for name, kind in RUN_FIELDS]
+
+
+def header() -> str:
+    """The C definitions ``vbi/solve/kernel.c`` reads: the constants and ``struct run``."""
+    fields = "\n".join(f"    {kind}{'' if kind.endswith('*') else ' '}{name};"
+                       for name, kind in RUN_FIELDS)
+    return (f"#include <stdint.h>\n#define BETA {BETA!r}\n#define GAMMA {GAMMA!r}\n"
+            f"#define SINGULAR_RES ({SINGULAR!r})\nstruct run {{\n{fields}\n}};\n")
+
+
+def source() -> str:
+    """The C source compiled: :func:`header`, then ``vbi/solve/kernel.c``."""
+    return header() + SOURCE.read_text()
+
+
+def fill(**values) -> tuple[RunArgs, list]:
+    """A :class:`RunArgs` from NumPy arrays and numbers (missing pointers are NULL); the
+    list keeps the arrays (C-contiguous copies where needed) alive while C runs."""
+    args, keep = RunArgs(), []
+    for name, kind in RUN_FIELDS:
+        if name not in values or values[name] is None:
+            continue
+        value = values[name]
+        if kind.endswith("*"):
+            base = kind.replace("const ", "").rstrip(" *")
+            array = np.ascontiguousarray(value, dtype=_NUMPY[base])
+            if not kind.startswith("const") and array is not value:
+                raise ValueError(f"{name}: the kernel writes it in place; pass a "
+                                 f"C-contiguous {base} array")
+            keep.append(array)
+            value = array.ctypes.data_as(_CTYPES[kind])
+        setattr(args, name, value)
+    unknown = set(values) - {name for name, _ in RUN_FIELDS}
+    if unknown:
+        raise ValueError(f"unknown kernel fields: {sorted(unknown)}")
+    return args, keep
+
+
+def _compiler() -> list[str] | None:
+    cc = shlex.split(os.environ.get("CC", "") or "cc")
+    return cc if cc and shutil.which(cc[0]) else None
+
+
+def _cache_dir() -> Path:
+    env = os.environ.get("VBI_CACHE_DIR")
+    if env:
+        return Path(env)
+    local = HERE / "__pycache__"
+    try:
+        local.mkdir(exist_ok=True)
+        if os.access(local, os.W_OK):
+            return local
+    except OSError:
+        pass
+    return Path.home() / ".cache" / "vbi"
+
+
+def library_path() -> Path | None:
+    """Where the library for this source and compiler lives (built or not); ``None``
+    without a compiler."""
+    cc = _compiler()
+    if cc is None:
+        return None
+    digest = hashlib.sha256("\0".join([source(), *cc, *FLAGS]).encode()).hexdigest()[:16]
+    return _cache_dir() / f"vbi_kernel-{digest}.so"
+
+
+def _build(path: Path, cc: list[str]) -> bool:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+        src = Path(tmp) / "vbi_kernel.c"
+        src.write_text(source())
+        out = Path(tmp) / path.name
+        try:
+            done = subprocess.run([*cc, *FLAGS, "-o", str(out), str(src), "-lm"],
+                                  capture_output=True, timeout=120)
+        except (OSError, subprocess.TimeoutExpired):
+            return False
+        if done.returncode != 0 or not out.exists():
+            return False
+        os.replace(out, path)  # atomic: another process sees the old file or the new one
+    return True
+
+
+@cache
+def load():
+    """The kernel as a :class:`ctypes.CDLL` with typed functions, or ``None`` when it
+    cannot be built here or ``VBI_KERNEL=numpy`` asks for the reference loop."""
+    if os.environ.get("VBI_KERNEL", "auto") == "numpy":
+        return None
+    path = library_path()
+    if path is None:
+        return None
+    try:
+        if not path.exists() and not _build(path, _compiler()):
+            return None
+        lib = ctypes.CDLL(str(path))
+    except OSError:
+        return None
+    lib.run.restype = ctypes.c_int
+    lib.run.argtypes = [ctypes.POINTER(RunArgs), ctypes.POINTER(ctypes.c_double)]
+    lib.static_crossing.restype = ctypes.c_int
+    lib.static_crossing.argtypes = [ctypes.POINTER(RunArgs)]
+    return lib
+
+
+_NOTICE = ("no C compiler for the C kernel: the NumPy reference loop integrates instead "
+           "(the same numbers, several times slower); install a C compiler (cc, or set "
+           "$CC) for the compiled loop")
+_NOTICED = False
+
+
+def backend(engine: str = "compiled"):
+    """The C library for ``engine`` (see :data:`ENGINES`), or ``None`` for the NumPy
+    reference loop (one notice per process when ``"compiled"`` finds no compiler)."""
+    global _NOTICED
+    choice = os.environ.get("VBI_KERNEL", "auto")
+    if choice not in ("auto", "numpy"):
+        raise VbiInputError(f"VBI_KERNEL = {choice!r}: 'auto' (the C kernel where it can "
+                            f"be built) or 'numpy' (the reference loop), or unset")
+    if engine not in ENGINES:
+        raise VbiInputError(f"engine = {engine!r}: one of {', '.join(map(repr, ENGINES))}")
+    if engine == "numpy":
+        return None
+    lib = load()
+    if lib is None and engine == "c":
+        raise VbiInputError("engine = 'c': the C kernel cannot be built here (no C "
+                            "compiler as $CC or cc, or VBI_KERNEL=numpy is set)")
+    if lib is None and not _NOTICED and choice != "numpy":
+        warnings.warn(_NOTICE, VbiWarning, stacklevel=3)
+        _NOTICED = True
+    return lib
+
+
+def run(lib, **values) -> tuple[int, float]:
+    """Run the kernel's loop on the given fields; ``(-1, 0)`` or ``(failing step,
+    residual)`` (``SINGULAR`` for a singular linear system)."""
+    args, _keep = fill(**values)
+    res = ctypes.c_double(0.0)
+    k = lib.run(ctypes.byref(args), ctypes.byref(res))
+    return k, res.value
+
+
+def static_crossing(lib, K, K3, F, q, tol=1e-12, max_iter=50) -> int:
+    """``K q + Σ K3_ijkl q_j q_k q_l = F[t]`` at every load position, in place in ``q``
+    (linear solutions on entry); -1, or the first position that failed."""
+    args, _keep = fill(n=q.shape[1], count=q.shape[0], K0=K, K3=K3, F=F, X=q, tol=tol,
+                       max_iter=max_iter)
+    return lib.static_crossing(ctypes.byref(args))

@@ -1,0 +1,435 @@
+"""The façade: one call from a case to a :class:`~vbi.solve.result.Result`.
+
+:func:`simulate` resolves the options (default model, time step and duration of each
+case), builds the :class:`~vbi.solve.problems.Problem` of the case (:func:`build_problem`: the
+Galerkin beam of notebook 01, the load model, the road), integrates it with
+:func:`vbi.solve.newmark.newmark` and adds the static crossing of :mod:`vbi.solve.static` (for the
+impact factor). Everything a user imported from ``vbi.solve.solver`` before the package was
+split is still importable from here. Limits: those of the modules it calls.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+import warnings
+
+import numpy as np
+
+from vbi.errors import ConvergenceError, NumericalError, ParameterError, VbiInputError, VbiWarning
+from vbi.model.galerkin import BeamConstants, GalerkinSystem, galerkin_system
+from vbi.model.options import SolverOptions
+from vbi.model.params import (
+    MovingForceCase,
+    MovingMassCase,
+    MovingOscillatorCase,
+    Parameters,
+    Table2Case,
+    to_number,
+)
+from vbi.model.road import RoadProfile
+from vbi.solve.newmark import BETA, GAMMA, count_steps, newmark
+from vbi.solve.problems import (
+    MovingForceProblem,
+    MovingMassProblem,
+    MovingOscillatorProblem,
+    Problem,
+)
+from vbi.solve.result import Result
+from vbi.solve.static import static_crossing
+from vbi.solve.traffic import Traffic
+
+__all__ = [
+    "BETA",
+    "DEFAULT_MODEL",
+    "GAMMA",
+    "ConvergenceError",
+    "MovingForceProblem",
+    "MovingMassProblem",
+    "MovingOscillatorProblem",
+    "Problem",
+    "Result",
+    "beam_constants",
+    "build_problem",
+    "newmark",
+    "resolve_options",
+    "reversed_cubic_sign",
+    "road_for",
+    "run",
+    "simulate",
+    "static_crossing",
+]
+
+
+#: The beam model of each case when none is asked for (see SolverOptions.model).
+DEFAULT_MODEL = {"table2": "local", "moving-force": "local", "moving-mass": "linear",
+                 "moving-oscillator": "linear"}
+
+
+def resolve_options(case: Parameters, options: SolverOptions) -> SolverOptions:
+    """Fill in the case's default model and check that the model and the damping model
+    fit the case (the validation cases ``moving-mass`` and ``moving-oscillator`` keep their
+    own damping: ``damping`` must stay ``"kelvin-voigt"``)."""
+    if options.damping != "kelvin-voigt" and isinstance(case, MovingMassCase |
+                                                        MovingOscillatorCase):
+        own = ("its external viscous damping Cd (--set Cd=...)"
+               if isinstance(case, MovingMassCase) else
+               "its modal damping ratio zeta (--set zeta=...)")
+        raise VbiInputError(f"damping = '{options.damping}' applies to the table2 and "
+                            f"moving-force cases only: the {case.case_name} case is a "
+                            f"validation case with its own beam damping, {own}; leave "
+                            f"damping at 'kelvin-voigt'")
+    if options.model is None:
+        return options.replace(model=DEFAULT_MODEL[case.case_name])
+    if options.model != "linear" and isinstance(case, MovingMassCase | MovingOscillatorCase):
+        raise VbiInputError(f"the {case.case_name} case is a linear validation case (the "
+                            f"paper gives its beam no axial stiffness EA); use --model "
+                            f"linear, not '{options.model}'")
+    return options
+
+
+def beam_constants(case: Table2Case | MovingForceCase, options: SolverOptions) -> BeamConstants:
+    """The beam of a ``table2`` or ``moving-force`` run with the damping model of
+    ``options`` (``damping``, ``damping_ratio``, ``rayleigh_modes``)."""
+    return BeamConstants.from_beam(case.beam, damping=options.damping,
+                                   damping_ratio=options.damping_ratio,
+                                   rayleigh_modes=options.rayleigh_modes)
+
+
+def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
+    """REPRODUCTION AID ONLY: the beam with the sign of its cubic *stiffness* flipped (a
+    softening beam, what the paper's figures would need; docs/MODEL.md section 8, point 1). Not a
+    physical model: the derived coefficients come from a positive quartic energy. The
+    cubic Kelvin-Voigt damping keeps its sign (flipping it too would inject energy)."""
+    K3 = -beam.K3
+    K3.setflags(write=False)
+    return dataclasses.replace(beam, K3=K3)
+
+
+@dataclasses.dataclass(frozen=True)
+class TimeSpan:
+    """A run's time grid: from ``t0`` (negative with an approach run-in) to ``t_end`` in
+    steps of ``dt``, s; resolved once, by :func:`plan`."""
+
+    t0: float
+    t_end: float
+    dt: float
+
+
+def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
+         t_end: float | None = None) -> TimeSpan:
+    """The :class:`TimeSpan` of a run, checked before any work: the approach, the end time
+    (``t_end``, else ``options.t_end``, else the case's default), the step (``options.dt``,
+    else the case's default) and the number of steps against ``options.max_steps``."""
+    if not (math.isfinite(approach) and approach >= 0):
+        raise ParameterError("approach", approach, "a finite distance >= 0 m")
+    t0 = -approach / case.speed
+    t_end = options.t_end if t_end is None else t_end
+    t_end = case.default_t_end() if t_end is None else t_end
+    dt = options.dt or case.default_dt()
+    count_steps(t0, t_end, dt, options.max_steps, options.n_modes + case.vehicle_dofs)
+    return TimeSpan(t0, t_end, dt)
+
+
+def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
+                  convective: bool = True, inertia: bool = True, t_end: float | None = None,
+                  road: RoadProfile | None = None, reverse_cubic_sign: bool = False,
+                  traffic: Traffic | None = None) -> Problem:
+    """The :class:`~vbi.solve.problems.Problem` of ``case`` under ``options``.
+
+    ``traffic`` (table2 only): the vehicles and how each drives
+    (:class:`vbi.solve.traffic.Traffic`, from :func:`traffic_of`), front one first; ``None``: the
+    case's own vehicle (the paper's half-car, whose DOFs keep the paper's names).
+    ``approach`` (m, >= 0): the load starts this far before the beam (a run-in on the
+    approach road), i.e. the integration starts at ``t0 = −approach/V``. ``convective``,
+    ``inertia``: the moving mass's terms (:func:`simulate`). ``reverse_cubic_sign``: see
+    :func:`reversed_cubic_sign` (a labelled reproduction aid).
+    """
+    options = resolve_options(case, options)
+    span = plan(case, options, approach=approach, t_end=t_end)
+    table2 = isinstance(case, Table2Case)
+    for name, given in (("--road", options.road not in (None, "none")),
+                        ("--unilateral", options.unilateral),
+                        ("--vehicles (library vehicles)", traffic is not None)):
+        if given and not table2:
+            raise VbiInputError(f"{name} applies to the table2 case only, not "
+                                f"'{case.case_name}'")
+    if reverse_cubic_sign and options.model == "linear":
+        raise VbiInputError("reverse_cubic_sign needs a nonlinear model (local or integrated)")
+    common = {"V": case.speed, "t0": span.t0, "t_end": span.t_end, "dt": span.dt}
+    build = _BUILDERS[case.case_name]
+    return build(case, options, common, road=road, traffic=traffic, convective=convective,
+                 inertia=inertia, reverse_cubic_sign=reverse_cubic_sign)
+
+
+def _beam(case, options, reverse):
+    beam = galerkin_system(options.model, options.n_modes, beam_constants(case, options))
+    return reversed_cubic_sign(beam) if reverse else beam
+
+
+def _table2_problem(case, options, common, *, road, traffic, reverse_cubic_sign, **_):
+    """The vehicles of ``traffic`` (default: the case's own, the paper's half-car under
+    the paper's DOF names) on the Table 2 beam and road."""
+    from vbi.solve.vehicle_problem import VehiclesProblem
+
+    beam = _beam(case, options, reverse_cubic_sign)
+    road = road_for(case, options) if road is None else road
+    traffic = traffic or dataclasses.replace(Traffic.of(case_vehicle(case)), own=True)
+    names = ()
+    if traffic.own:  # the paper's names of its DOFs (u1, theta, u2, u3)
+        own = traffic.vehicles[0]
+        aliases = dict(own.dof_aliases)
+        names = tuple(aliases.get(d, d) for d in own.equations().dofs)
+    return VehiclesProblem(beam, **common, unilateral=options.unilateral, traffic=traffic,
+                           road=road, dof_names=names)
+
+
+def _moving_force_problem(case, options, common, *, reverse_cubic_sign, **_):
+    return MovingForceProblem(_beam(case, options, reverse_cubic_sign), **common, F=case.F)
+
+
+def _moving_mass_problem(case, options, common, *, convective, inertia, **_):
+    beam = galerkin_system(options.model, options.n_modes,
+                           BeamConstants(L=case.L, rhoA=1.0, EI=case.EI_per_rhoA, c_d=case.Cd))
+    return MovingMassProblem(beam, **common, mass=case.mass_ratio * case.L,
+                             convective=convective, inertia=inertia)
+
+
+def _moving_oscillator_problem(case, options, common, **_):
+    a = case.absolute()
+    beam = galerkin_system("linear", options.n_modes,
+                           BeamConstants(L=case.L, rhoA=case.rhoA, EI=case.EI, zeta=case.zeta))
+    return MovingOscillatorProblem(beam, **common, dof_names=("z2",), m1=a["m1"],
+                                   m2=a["m2"], k=a["k"], c=a["c"])
+
+
+#: how each case builds its problem
+_BUILDERS = {"table2": _table2_problem, "moving-force": _moving_force_problem,
+             "moving-mass": _moving_mass_problem,
+             "moving-oscillator": _moving_oscillator_problem}
+
+
+def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
+    """The road of a table2 run; ``None`` for a smooth road.
+
+    One rule: the road is the case's ``Sn0`` (Table 2: class B, as the paper) unless
+    ``options.road`` names a class of Table 1 or ``"none"`` (smooth). A class and an
+    ``Sn0`` changed from the case's own value are two answers to one question: an error.
+    """
+    check_road(case, options)
+    if options.road == "none":
+        return None
+    if options.road is None:
+        return RoadProfile(case.Sn0, options.seed) if case.Sn0 > 0 else None
+    return RoadProfile.from_class(options.road, options.seed)
+
+
+def check_road(case: Parameters, options: SolverOptions) -> None:
+    """Refuse a road class given together with a changed ``Sn0`` (see :func:`road_for`)."""
+    if options.road is None or not isinstance(case, Table2Case):
+        return
+    from vbi.model.cases import load_case
+
+    default = load_case(case.case_name).Sn0
+    if case.Sn0 != default:
+        raise VbiInputError(
+            f"both a road class (road = '{options.road}') and Sn0 = {case.Sn0:g} m^3 were "
+            f"given; give one: a class of Table 1 or 'none' (--road), or any S(n0) "
+            f"(--set Sn0=...), which then defines the road")
+
+
+def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
+             approach: float = 0.0, convective: bool = True, inertia: bool = True,
+             road_profile: RoadProfile | None = None, static: bool = True,
+             reverse_cubic_sign: bool = False, vehicles=None, spacing: float = 0.0,
+             accel=0.0, directions=None, seed_offsets=None, speeds=None,
+             **option_overrides) -> Result:
+    """Simulate one crossing.
+
+    Parameters
+    ----------
+    case : Parameters or str
+        A case object (:func:`vbi.load_case`) or a case name.
+    options : SolverOptions, optional
+        Model, initial conditions, modes, time step, road...; keyword arguments override
+        single options (``simulate("table2", model="linear", n_modes=5)``).
+    approach : float
+        Run-in distance on the approach road before the beam, m (``table2``: the vehicle
+        then enters the beam in its own bouncing state).
+    convective : bool
+        Moving mass only: keep ``2V w_xt + V² w_xx`` in the mass's acceleration.
+    inertia : bool
+        Moving mass only: ``False`` drops the mass's inertia (a moving force ``m g``).
+    road_profile : RoadProfile, optional
+        An explicit road (overrides ``options.road``/``seed``), e.g. ``RoadProfile(S_n0)``.
+    static : bool
+        Also compute the static crossing (for the impact factor).
+    vehicles : str, Vehicle or list of them, optional
+        ``table2`` only: vehicles of the library (``vbi vehicles``) instead of the case's
+        half-car, front one first (docs/MODEL.md section 3.4).
+    spacing : float
+        Gap from one vehicle's last tyre to the next one's first tyre, m.
+    accel : float or list of float
+        With ``vehicles``: acceleration of every vehicle (or of each), m/s²; negative
+        brakes, to a stop if the run is long enough.
+    directions : list of int, optional
+        With ``vehicles``: +1 (from ``x = 0``, the default) or −1 (from ``x = L``) each.
+    seed_offsets : list of int, optional
+        With ``vehicles``: vehicle ``k`` reads lane ``seed_offsets[k]`` of the road (0: the
+        run's road; k > 0: an independent road of the same seed and class).
+    speeds : float or list of float, optional
+        With ``vehicles``: each vehicle's speed at ``t = 0``, m/s (default: the case's V).
+    reverse_cubic_sign : bool
+        REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the derived cubic
+        terms to see what the paper's "softening" curves would need. Never a default.
+
+    Returns
+    -------
+    Result
+    """
+    case = as_case(case)
+    options = SolverOptions.coerce(options)
+    if option_overrides:
+        options = options.replace(**option_overrides)
+    for name, flag in (("convective", convective), ("inertia", inertia), ("static", static),
+                       ("reverse_cubic_sign", reverse_cubic_sign)):
+        if not isinstance(flag, bool):
+            raise ParameterError(name, flag, "True or False")
+    if road_profile is not None and not isinstance(road_profile, RoadProfile):
+        raise VbiInputError(f"road_profile must be a vbi.model.road.RoadProfile or None, not "
+                            f"{type(road_profile).__name__}")
+    approach = to_number("approach", approach)
+    options = resolve_options(case, options)
+    start = _time.perf_counter()
+    traffic = traffic_of(case, vehicles, spacing=spacing, accel=accel,
+                         directions=directions, seed_offsets=seed_offsets, speeds=speeds)
+    problem = build_problem(case, options, approach=approach, convective=convective,
+                            inertia=inertia, road=road_profile,
+                            reverse_cubic_sign=reverse_cubic_sign, traffic=traffic)
+    return run(problem, case, options, static=static, start=start,
+               explicit_road=road_profile is not None)
+
+
+def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, directions=None,
+               seed_offsets=None, speeds=None) -> Traffic | None:
+    """The :class:`~vbi.solve.traffic.Traffic` of a run from ``simulate``'s arguments, parsed
+    once; ``None`` for the case's own vehicle driving as the case says. Without
+    ``vehicles`` the others apply to the case's own vehicle (the paper's half-car). A name
+    of the case's own vehicle (``half-car`` for table2) is that vehicle with the case's
+    numbers (``--set m1=...``); a name ending in ``.toml`` is a description file."""
+    how = {"spacing": spacing, "accel": accel, "directions": directions,
+           "seed_offsets": seed_offsets, "speeds": speeds}
+    plain = (directions is None and seed_offsets is None and speeds is None
+             and isinstance(spacing, int | float) and spacing == 0
+             and isinstance(accel, int | float) and accel == 0)
+    if vehicles is None and plain:
+        return None
+    if not isinstance(case, Table2Case):
+        raise VbiInputError(f"--vehicles (library vehicles) and their options apply to the "
+                            f"table2 case only, not '{case.case_name}'")
+    own = case_vehicle(case)
+    if vehicles is None:
+        return dataclasses.replace(Traffic.of(own, **how), own=True)
+    return Traffic.of(vehicles, **how,
+                      resolve=lambda v: own if v == own.name else vehicle_named(v))
+
+
+def case_vehicle(case: Table2Case):
+    """The vehicle of a table2 case: the description its file names (``half-car``) with
+    the case's vehicle parameters (``m1``, ``k2``, ...: the description's aliases)."""
+    from vbi.model.cases import case_vehicle_name
+    from vbi.vehicles.description import load_vehicle
+
+    v = load_vehicle(case_vehicle_name(case.case_name))
+    values = {f.name: getattr(case.vehicle, f.name) for f in dataclasses.fields(case.vehicle)}
+    return v if values == v.alias_values() else v.set(**values)
+
+
+def vehicle_named(name):
+    """A library vehicle by name, or a description file by its path (``.toml``)."""
+    from vbi.vehicles.description import load_vehicle, read_vehicle
+
+    if isinstance(name, str) and name.endswith(".toml"):
+        return read_vehicle(name)
+    return load_vehicle(name)
+
+
+def as_case(case: object) -> Parameters:
+    """A case object from a case name or a case object; anything else is an input error."""
+    from vbi.model.cases import load_case
+
+    if isinstance(case, str):
+        return load_case(case)
+    if isinstance(case, Parameters) and case.case_name:
+        return case
+    raise VbiInputError(f"case must be a case name (table2, moving-force, moving-mass, "
+                        f"moving-oscillator) or a case from vbi.load_case, not "
+                        f"{type(case).__name__}")
+
+
+def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: bool = True,
+        start: float | None = None, explicit_road: bool = False) -> Result:
+    """Integrate a ready :class:`Problem` (e.g. a limit case built by hand on the beam of
+    ``case``) and collect the :class:`Result`."""
+    start = _time.perf_counter() if start is None else start
+    dt = problem.dt
+    _warn_if_coarse(problem, dt)
+    try:
+        with np.errstate(all="ignore"):  # non-finite values are caught below, not warned
+            t, X, Xd, Xdd, iters, flags = newmark(problem, options)
+            if problem.tyre_map is not None:  # tyres on a road
+                road_vals = problem.road_at_steps(t, dt, np.arange(len(t)))
+                forces = problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road_vals)
+            else:
+                forces = problem.contact_forces(t, X, Xd, Xdd)
+            static_result = static_crossing(problem, t) if static else None
+    except np.linalg.LinAlgError as exc:
+        raise NumericalError(f"a linear system of the time integration is singular ({exc}): "
+                             f"the parameters make the beam or the vehicle lose all "
+                             f"stiffness or mass") from None
+    except (FloatingPointError, OverflowError, ZeroDivisionError) as exc:
+        raise NumericalError(f"the arithmetic overflowed ({exc}); the parameters are "
+                             f"outside what the model can represent") from None
+    _check_finite(t, X, Xd, Xdd, forces, static_result, dt)
+    result = Result(case, options, problem, t, X, Xd, Xdd, forces, iters, 0.0,
+                    contact_active=flags, static=static_result, explicit_road=explicit_road)
+    result.wall_s = _time.perf_counter() - start
+    return result
+
+
+#: steps per period of the first mode (and per crossing) below which a run warns
+MIN_STEPS_PER_PERIOD = 20
+
+
+def _warn_if_coarse(problem: Problem, dt: float) -> None:
+    """One warning when ``dt`` does not resolve the beam's first mode or the crossing."""
+    omega1 = float(problem.beam.omega[0])
+    if omega1 > 0 and dt > 2 * math.pi / omega1 / MIN_STEPS_PER_PERIOD:
+        period = 2 * math.pi / omega1
+        warnings.warn(f"dt = {dt:g} s does not resolve the beam's first mode (period "
+                      f"{period:.4g} s, {period / dt:.3g} steps per period); results may be "
+                      f"far from converged: take dt <= {period / MIN_STEPS_PER_PERIOD:.3g} s",
+                      VbiWarning, stacklevel=4)
+        return
+    crossing = problem.beam.beam.L / problem.V
+    if dt > crossing / MIN_STEPS_PER_PERIOD:
+        warnings.warn(f"dt = {dt:g} s does not resolve the crossing (the load is on the "
+                      f"beam for {crossing:.4g} s, {crossing / dt:.3g} steps); take "
+                      f"dt <= {crossing / MIN_STEPS_PER_PERIOD:.3g} s", VbiWarning,
+                      stacklevel=4)
+
+
+def _check_finite(t, X, Xd, Xdd, forces, static_result, dt) -> None:
+    """A run whose numbers left the finite floats is a numerical failure, never a result."""
+    bad = ~(np.isfinite(X).all(axis=1) & np.isfinite(Xd).all(axis=1)
+            & np.isfinite(Xdd).all(axis=1) & np.isfinite(forces).all(axis=1))
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise NumericalError(f"the solution became non-finite at t = {t[k]:.6g} s (step {k}); "
+                             f"reduce the time step (dt = {dt:g} s) or bring the parameters "
+                             f"back towards the paper's")
+    if static_result is not None and not np.isfinite(static_result["w_mid"]).all():
+        raise NumericalError("the static crossing (the impact factor's reference) is "
+                             "non-finite; the parameters are outside what the model can "
+                             "represent")

@@ -1,0 +1,146 @@
+"""The vehicles of a run and how each of them drives, parsed and checked once.
+
+:class:`Traffic` is the one value the API (``simulate(..., vehicles=..., spacing=...,
+accel=..., directions=..., seed_offsets=..., speeds=...)``), the command line
+(``--vehicles``, ``--spacing``, ...), sweeps and the until-clear rule of the studies all
+read: each per-vehicle list is parsed once (:func:`per_vehicle`,
+:func:`per_vehicle_numbers`), and the queue placement -- each direction's vehicles behind
+their own end of the beam, the first of each at its end at ``t = 0``, one ``spacing``
+from one vehicle's last tyre to the next one's first -- is written once
+(:meth:`Traffic.starts`). The problem it drives is
+:class:`vbi.solve.vehicle_problem.VehiclesProblem`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vbi.errors import ParameterError, VbiInputError
+from vbi.model.params import to_number
+
+#: what each per-vehicle list accepts: (default, allowed values or None, in words)
+_PER_VEHICLE = {"directions": (1, (1, -1), "+1 or -1"),
+                "seed_offsets": (0, None, "an integer in [0, 2^32)")}
+
+
+def per_vehicle(name: str, values, count: int) -> list[int]:
+    """One integer per vehicle of ``count`` from ``values`` (None: the default for each;
+    one value: for all; a list, tuple or array: one each), or a one-line input error."""
+    default, allowed, words = _PER_VEHICLE[name]
+    if values is None:
+        return [default] * count
+    if isinstance(values, np.ndarray):
+        values = values.ravel().tolist()
+    values = list(values) if isinstance(values, list | tuple) else [values]
+    if len(values) == 1:
+        values *= count
+    if len(values) != count:
+        raise VbiInputError(f"{name}: {len(values)} values for {count} vehicles; give one, "
+                            f"or one each")
+    out = []
+    for x in values:
+        number = to_number(name, x)
+        ok = number == int(number) and (int(number) in allowed if allowed else
+                                        0 <= number < 2**32)
+        if not ok:
+            raise ParameterError(name, x, words)
+        out.append(int(number))
+    return out
+
+
+#: the plural each per-vehicle list of numbers is counted in, in messages
+_NOUNS = {"accel": "accelerations", "speeds": "speeds"}
+
+
+def per_vehicle_numbers(name: str, values, count: int) -> list[float]:
+    """One finite number per vehicle of ``count`` from ``values`` (one value, a number or a
+    numeric string: for all; a list or tuple: one each), or a one-line input error."""
+    values = list(values) if isinstance(values, list | tuple) else [values]
+    values = [to_number(name, x) for x in values]
+    if len(values) == 1:
+        values *= count
+    if len(values) != count:
+        raise VbiInputError(f"{name}: {len(values)} {_NOUNS.get(name, 'values')} for "
+                            f"{count} vehicles; give one, or one each")
+    return values
+
+
+
+#: the most vehicles in one run (a jam on a 200 m span in both directions is ~25 trucks);
+#: more would make a run of minutes per second simulated
+MAX_VEHICLES = 40
+#: the largest acceleration or deceleration accepted, m/s^2 (emergency braking of a heavy
+#: vehicle is ~6-8 m/s^2; 1 g bounds any road vehicle)
+MAX_ACCEL = 9.81
+#: the highest speed a vehicle may reach, m/s
+MAX_SPEED = 100.0
+
+
+@dataclass(frozen=True)
+class Traffic:
+    """The vehicles of a run, front one first, and how each drives (SI units).
+
+    Build it with :meth:`of`, which parses and checks every list once; ``speeds`` empty
+    means the case's speed ``V`` for each (:meth:`speeds_at`)."""
+
+    vehicles: tuple  #: vbi.vehicles.Vehicle descriptions
+    spacing: float = 0.0  #: m, from one vehicle's last tyre to the next one's first
+    accelerations: tuple = ()  #: m/s^2 each (0: constant speed; < 0 brakes to a stop)
+    directions: tuple = ()  #: +1 (enters at x = 0) or -1 (enters at x = L) each
+    seed_offsets: tuple = ()  #: each vehicle's lane of the road (0: the run's road)
+    speeds: tuple = ()  #: m/s each at t = 0; empty: the case's V
+    #: the case's own vehicle (the paper's half-car), reported under the case's names
+    own: bool = False
+
+    @classmethod
+    def of(cls, vehicles, *, spacing=0.0, accel=0.0, directions=None, seed_offsets=None,
+           speeds=None, resolve=None) -> Traffic:
+        """Parse a run's vehicles (descriptions, or names that ``resolve`` turns into
+        descriptions) and their per-vehicle lists, each a value for all or one each."""
+        from vbi.vehicles.description import Vehicle
+
+        vehicles = [vehicles] if isinstance(vehicles, str | Vehicle) else list(vehicles)
+        parts = tuple(v if isinstance(v, Vehicle) else resolve(v) for v in vehicles)
+        if not parts:
+            raise VbiInputError("vehicles: give at least one vehicle")
+        if len(parts) > MAX_VEHICLES:
+            raise VbiInputError(f"vehicles: {len(parts)} vehicles, more than the "
+                                f"{MAX_VEHICLES} one run takes (a jam on a 200 m span in "
+                                f"both directions holds about 25 trucks)")
+        spacing = to_number("spacing", spacing)
+        if not (math.isfinite(spacing) and spacing >= 0):
+            raise ParameterError("spacing", spacing, "a finite gap >= 0 m between vehicles")
+        count = len(parts)
+        accels = tuple(per_vehicle_numbers("accel", accel, count))
+        for a in accels:
+            if not abs(a) <= MAX_ACCEL:
+                raise VbiInputError(f"accel = {a:g} m/s^2 is outside [-{MAX_ACCEL:g}, "
+                                    f"{MAX_ACCEL:g}] m/s^2 (1 g bounds any road vehicle)")
+        own = () if speeds is None else tuple(per_vehicle_numbers("speeds", speeds, count))
+        for v in own:
+            if not 0 < v <= MAX_SPEED:
+                raise ParameterError("speeds", v, f"a speed in (0, {MAX_SPEED:g}] m/s")
+        return cls(parts, spacing, accels, tuple(per_vehicle("directions", directions, count)),
+                   tuple(per_vehicle("seed_offsets", seed_offsets, count)), own)
+
+    def speeds_at(self, V: float) -> tuple[float, ...]:
+        """Each vehicle's speed at ``t = 0``: its own, else the case's ``V``."""
+        return self.speeds or (float(V),) * len(self.vehicles)
+
+    def starts(self) -> tuple[float, ...]:
+        """Each vehicle's front tyre at ``t = 0``, m before its direction's end of the
+        beam (<= 0): each direction's vehicles queue behind their own end."""
+        out, front = [], {1: 0.0, -1: 0.0}
+        for v, d in zip(self.vehicles, self.directions, strict=True):
+            out.append(front[d])
+            front[d] -= v.length + self.spacing
+        return tuple(out)
+
+    def clear_time(self, L: float, V: float) -> float:
+        """When the last tyre has left a beam of span ``L`` at constant speeds, s (each
+        vehicle's rear tyre drives its distance behind the entry plus ``L``)."""
+        return max((L - x + v.length) / speed for v, x, speed in
+                   zip(self.vehicles, self.starts(), self.speeds_at(V), strict=True))

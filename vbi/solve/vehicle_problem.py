@@ -1,0 +1,326 @@
+"""Vehicles of the library (:mod:`vbi.vehicles`) on the beam, one or several, coupled
+through their tyres (docs/MODEL.md sections 3.2 and 3.4).
+
+``X = (q_1..q_n, DOFs of vehicle 1, DOFs of vehicle 2, ...)``. Tyre ``a`` (all tyres of
+all vehicles, front vehicle first) has travelled ``ξ_a(t) = x_v + V t − o_a`` along its
+lane (``x_v`` ≤ 0 the vehicle's front tyre at ``t = 0``, ``o_a`` the tyre's distance behind
+it); it is on the beam at ``x_a = ξ_a`` (direction +x) or ``x_a = L − ξ_a`` (a vehicle
+driving the other way, direction −1). It presses with
+``F_a = s_a (k_a δ_a + c_a δ̇_a)``, ``δ_a = φ(x_a)·q + r_a − B_a q_v``,
+``δ̇_a = φ·q̇ + e_a v_a φ'·q + v_a r'_a − B_a q̇_v`` (``s_a`` 0 for a unilateral tyre in the
+air; ``e_a = ±1`` the direction; ``v_a`` the tyre's speed: ``V``, or ``V + a t`` for a
+vehicle changing speed, which then moves by ``V t + a t²/2``, a braking one until it
+stands). ``r_a = r(ξ_a)`` is the lane's road in the vehicle's own direction of travel:
+a vehicle driving the other way on lane 0 reads the run's profile reflected about
+midspan (a perfectly correlated lane, an idealisation); a seed offset k > 0 gives it an
+independent road (lane k of the seed, :class:`vbi.model.road.RoadProfile`).
+The beam rows gain ``Σ_a φ(x_a) F_a``, the vehicle rows ``−B_aᵀ F_a`` (the tyre terms of
+:class:`vbi.vehicles.VehicleEquations`, with ``d_a = w(x_a) + r_a``). Every vehicle reads the
+same road (in its own direction of travel) unless given a seed offset (its own lane). At
+constant speed the road under the tyres is exact (the grid transform); a vehicle changing
+speed reads it interpolated between the lattice's exact values (RoadProfile.interpolated).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from vbi.errors import VbiInputError
+from vbi.model.road import RoadProfile
+from vbi.solve.coupling import TyreInputs, TyreMap, assemble, tyre_forces, tyre_kinematics
+from vbi.solve.problems import LoadProblem
+from vbi.solve.static import static_newton
+from vbi.solve.traffic import MAX_SPEED, Traffic
+
+
+@dataclass(eq=False)
+class VehiclesProblem(LoadProblem):
+    """Any list of library vehicles on the beam (see the module docstring)."""
+
+    traffic: Traffic | None = None  #: the vehicles and how each drives
+    road: RoadProfile | None = None  #: the road of the first vehicle's lane
+    _road_cache: dict = field(default_factory=dict, init=False, repr=False)
+    _lanes: dict = field(default_factory=dict, init=False, repr=False)
+    _modes_kept: tuple | None = field(default=None, init=False, repr=False)
+
+    def __post_init__(self):
+        traffic = self.traffic
+        self.vehicles, self.starts = traffic.vehicles, traffic.starts()
+        self.seed_offsets, self.directions = traffic.seed_offsets, traffic.directions
+        self.accelerations, self.speeds = traffic.accelerations, traffic.speeds_at(self.V)
+        eqs = [v.equations() for v in self.vehicles]
+        m = [e.M.shape[0] for e in eqs]
+        total = sum(m)
+        n_tyres = sum(e.B.shape[0] for e in eqs)
+        self.M_v, self.C_v, self.K_v = (np.zeros((total, total)) for _ in range(3))
+        self.f_g = np.zeros(total)
+        self.B = np.zeros((n_tyres, total))
+        self.k_t, self.c_t, self.offsets, self.owner = [], [], [], []
+        row = col = 0
+        for i, (v, e) in enumerate(zip(self.vehicles, eqs, strict=True)):
+            sl = slice(col, col + m[i])
+            self.M_v[sl, sl], self.C_v[sl, sl], self.K_v[sl, sl] = e.M, e.C, e.K
+            self.f_g[sl] = e.f_g
+            a = e.B.shape[0]
+            self.B[row:row + a, sl] = e.B
+            xi = v.tyre_positions()
+            self.offsets += list(xi.max() - xi)
+            self.k_t += list(e.k_tyre)
+            self.c_t += list(e.c_tyre)
+            self.owner += [i] * a
+            row, col = row + a, col + m[i]
+        self.k_t, self.c_t = np.array(self.k_t), np.array(self.c_t)
+        self.offsets, self.owner = np.array(self.offsets), np.array(self.owner)
+        # the vehicles' own matrices without their tyres (added per step, with s_a)
+        self.tyre_map = TyreMap(
+            self.beam.mass, self.beam.damping, self.beam.stiffness, self.M_v,
+            self.C_v - self.B.T @ (self.c_t[:, None] * self.B),
+            self.K_v - self.B.T @ (self.k_t[:, None] * self.B), self.f_g, self.B,
+            self.k_t, self.c_t, tuple(self.n + np.concatenate([[0], np.cumsum(m)])))
+        self.x_front = np.asarray(self.starts, dtype=float)[self.owner]
+        self.sign = np.asarray(self.directions, dtype=float)[self.owner]
+        for a, v in zip(self.accelerations, self.speeds, strict=True):
+            self._check_kinematics(float(a), float(v))
+        self.accel = np.asarray(self.accelerations, dtype=float)[self.owner]
+        self.v0 = np.asarray(self.speeds, dtype=float)[self.owner]
+        self.steady = not np.any(self.accel)
+        self._check_no_collision()
+        if not self.dof_names:
+            self.dof_names = tuple(f"{v.name}[{k}].{d}" for k, (v, e) in
+                                   enumerate(zip(self.vehicles, eqs, strict=True))
+                                   for d in e.dofs)
+
+    @property
+    def own_vehicle(self) -> bool:
+        """The case's own vehicle (the paper's half-car, under the paper's DOF names), not
+        a run of library vehicles (which the per-vehicle summaries describe)."""
+        return self.traffic.own
+
+    @property
+    def dof_units(self) -> tuple[str, ...]:
+        """``rad`` for a pitch DOF (the derivation names them ``theta_...``), else ``m``."""
+        return tuple("rad" if d.startswith("theta_") else "m"
+                     for v in self.vehicles for d in v.equations().dofs)
+
+    @property
+    def blocks(self) -> tuple[int, ...]:
+        """Where each vehicle's DOFs start in ``X``, then the size: each vehicle is a
+        block of the step's linear system coupled to the beam only (:mod:`vbi.solve.backends`)."""
+        return self.tyre_map.blocks
+
+    @property
+    def front_contact(self) -> int:
+        """Index of the first vehicle's front tyre (tyres are listed vehicle by vehicle,
+        each in its description's order)."""
+        return int(np.flatnonzero((self.owner == 0) & (self.offsets == 0.0))[0])
+
+    @property
+    def n_tyres(self) -> int:
+        return self.B.shape[0]
+
+    # ------------------------------------------------------------------ kinematics
+    def _check_kinematics(self, a: float, v: float) -> None:
+        """Refuse a run in which an accelerating vehicle exceeds the speed limit by
+        ``t_end`` or would have been standing before ``t0``."""
+        if a > 0 and v + a * (self.t_end - 0.0) > MAX_SPEED:
+            raise VbiInputError(f"accel = {a:g} m/s^2 from V = {v:g} m/s reaches "
+                                f"{v + a * self.t_end:.0f} m/s by t_end = "
+                                f"{self.t_end:g} s, above {MAX_SPEED:g} m/s")
+        if a > 0 and v + a * self.t0 <= 0:
+            raise VbiInputError(f"accel = {a:g} m/s^2: the vehicle would have been standing "
+                                f"before t0 = {self.t0:g} s (a shorter approach, or a "
+                                f"smaller acceleration)")
+
+    def _motion(self, t):
+        """Distance travelled since t = 0 and speed of every tyre, (len(t), n_tyres):
+        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing
+        (a stop is not a reversal)."""
+        t = np.asarray(t, dtype=float)[:, None]
+        v0 = self.v0
+        if self.steady:
+            return v0 * t, np.broadcast_to(v0, (t.shape[0], self.n_tyres)).copy()
+        a = self.accel
+        with np.errstate(divide="ignore"):
+            stop = np.where(a < 0, -v0 / np.where(a < 0, a, -1.0), np.inf)
+        tt = np.minimum(t, stop)
+        return v0 * tt + 0.5 * a * tt**2, np.maximum(v0 + a * tt, 0.0)
+
+    def _check_no_collision(self) -> None:
+        """Refuse a run in which a vehicle reaches the one ahead of it in its lane and
+        direction (this planar model has no overtaking: they would pass through each
+        other). Positions are piecewise quadratic in t; the smallest gap of a pair is at
+        t0, t_end, a stop, or where their speeds are equal, all checked exactly."""
+        order = {}
+        for k in range(len(self.vehicles)):
+            order.setdefault((self.directions[k], self.seed_offsets[k]), []).append(k)
+        for queue in order.values():
+            for lead, follow in zip(queue, queue[1:], strict=False):
+                times = [self.t0, self.t_end]
+                (vl, al), (vf, af) = ((self.speeds[k], self.accelerations[k])
+                                      for k in (lead, follow))
+                times += [-v / a for v, a in ((vl, al), (vf, af)) if a < 0]
+                if af != al:
+                    times.append((vl - vf) / (af - al))
+                t = np.unique([x for x in times if self.t0 <= x <= self.t_end])
+
+                def overlap(t, lead=lead, follow=follow):  # > 0: the follower is in it
+                    xi = self.travel_positions(np.atleast_1d(t))
+                    return (xi[:, self.owner == follow].max(axis=1)
+                            - xi[:, self.owner == lead].min(axis=1))
+
+                touch = overlap(t) > 1e-9  # a gap of 0 (bumper to bumper) is allowed
+                if np.any(touch):
+                    j = int(np.argmax(touch))
+                    lo, hi = (t[j - 1], t[j]) if j else (t[0], t[0])
+                    for _ in range(60):  # the first contact, between two candidates
+                        mid = 0.5 * (lo + hi)
+                        lo, hi = (mid, hi) if overlap(mid)[0] <= 1e-9 else (lo, mid)
+                    when = float(hi)
+                    raise VbiInputError(
+                        f"vehicle {follow + 1} ({self.vehicles[follow].name}) would run into "
+                        f"vehicle {lead + 1} ({self.vehicles[lead].name}) ahead of it by "
+                        f"t = {when:.2f} s (same lane and direction; no overtaking here): "
+                        f"give it a lane of its own (seed offsets), a larger gap, or another "
+                        f"speed or acceleration")
+
+    def travel_positions(self, t):
+        """(len(t), n_tyres), m: distance of every tyre from its lane's entry to the beam
+        (``x = 0`` for direction +1, ``x = L`` for −1), front vehicle first."""
+        return self.x_front + self._motion(t)[0] - self.offsets
+
+    def contact_positions(self, t):
+        """(len(t), n_tyres), m: every tyre on the beam's axis, front vehicle first."""
+        s = self.travel_positions(t)
+        return np.where(self.sign > 0, s, self.beam.beam.L - s)
+
+    def tyre_speeds(self, t):
+        """(len(t), n_tyres), m/s (along each vehicle's own direction)."""
+        return self._motion(t)[1]
+
+    def modes_under_tyres(self, t):
+        """``φ_i`` and ``φ_i'`` under every tyre at the times ``t``, zero off the beam;
+        each (len(t), tyres, n), read-only. The last times asked for are kept (a run's
+        tyre forces ask for the times its integration did)."""
+        t = np.asarray(t, dtype=float)
+        kept = self._modes_kept
+        if kept is not None and kept[0].shape == t.shape and np.array_equal(kept[0], t):
+            return kept[1], kept[2]
+        x = self.contact_positions(t)
+        on = (x >= 0.0) & (x <= self.beam.beam.L)
+        P = np.zeros((*x.shape, self.n))
+        D = np.zeros_like(P)
+        P[on], D[on] = self.beam.phi(x[on]), self.beam.dphi(x[on])  # on the beam only
+        for a in (P, D):
+            a.setflags(write=False)
+        self._modes_kept = (t.copy(), P, D)
+        return P, D
+
+    def _road_of(self, vehicle: int) -> RoadProfile | None:
+        """The road of ``vehicle``'s lane: the run's road, or its lane ``offset`` (an
+        independent road of the same seed and roughness, :class:`RoadProfile`)."""
+        if self.road is None or self.road.Sn0 == 0.0:
+            return None
+        lane = int(self.seed_offsets[vehicle])
+        if lane == 0:
+            return self.road
+        if lane not in self._lanes:
+            self._lanes[lane] = RoadProfile(self.road.Sn0, self.road.seed,
+                                            self.road.n_harmonics, lane=lane)
+        return self._lanes[lane]
+
+    def road_under_tyres(self, t):
+        t = np.asarray(t, dtype=float)
+        r = np.zeros((len(t), self.n_tyres))
+        s = np.zeros_like(r)
+        x = self.travel_positions(t)
+        for v in range(len(self.vehicles)):
+            road = self._road_of(v)
+            if road is not None:
+                cols = self.owner == v
+                if self.steady:
+                    r[:, cols], s[:, cols] = road.at_points(x[:, cols])
+                else:  # positions on no grid: interpolated between lattice points
+                    r[:, cols], s[:, cols] = road.interpolated(x[:, cols])
+        return r, s
+
+    def road_at_steps(self, t, dt, index):
+        """Road height and slope under every tyre at the steps ``index`` of the
+        integration grid ``t`` (steps of ``dt`` from ``t0``, the last one possibly
+        shorter); the whole grid's values are kept for the run's later blocks."""
+        key = (len(t), float(t[-1]), dt)
+        if key not in self._road_cache:
+            self._road_cache = {key: self._grid_road(t, dt)}
+        r, s = self._road_cache[key]
+        return r[index], s[index]
+
+    def _grid_road(self, t, dt):
+        """At constant speeds the lattice's exact values on the uniform part of the grid
+        (:meth:`vbi.model.road.RoadProfile.on_grid`) and the direct evaluation at an off-grid
+        end; a vehicle changing speed reads the road interpolated."""
+        if not self.steady:
+            return self.road_under_tyres(t)
+        steps = len(t) - 1
+        uniform = steps + 1 if t[-1] == self.t0 + steps * dt else steps
+        r = np.zeros((steps + 1, self.n_tyres))
+        s = np.zeros_like(r)
+        x0 = self.travel_positions(np.array([self.t0]))[0]
+        for v in range(len(self.vehicles)):
+            road = self._road_of(v)
+            if road is None:
+                continue
+            cols = np.flatnonzero(self.owner == v)
+            rv, sv = road.on_grid(x0[cols], self.speeds[v] * dt, uniform)
+            r[:uniform, cols], s[:uniform, cols] = rv.T, sv.T
+            if uniform == steps:  # the shortened last step
+                r[-1:, cols], s[-1:, cols] = road.at_points(
+                    self.travel_positions(t[-1:])[:, cols])
+        return r, s
+
+    # ------------------------------------------------------------------ coupling
+    def inputs(self, t, road=None, V=None) -> TyreInputs:
+        """What the tyres read at the times ``t`` (:class:`vbi.solve.coupling.TyreInputs`):
+        ``road`` (r, r') under them if known (else evaluated), ``V`` overrides their speed
+        (0: at rest, the static initial state)."""
+        t = np.asarray(t, dtype=float)
+        T = len(t)
+        V = self.tyre_speeds(t) if V is None else np.full((T, self.n_tyres), float(V))
+        P, D = self.modes_under_tyres(t)
+        r, s = road if road is not None else self.road_under_tyres(t)
+        return TyreInputs(P, D, r, s, V * self.sign, V)
+
+    def grid_inputs(self, t, dt, index) -> TyreInputs:
+        """:meth:`inputs` at the steps ``index`` of the integration grid ``t``."""
+        return self.inputs(t[index], road=self.road_at_steps(t, dt, index))
+
+    def matrices(self, t, scale=None, road=None, V=None):
+        """``(M, C, K, F)`` at the times ``t``; ``scale`` (len(t), n_tyres) the tyre
+        factors; ``V`` overrides the tyres' speed in the convective terms (0: at rest)."""
+        return assemble(self.tyre_map, self.inputs(t, road, V), scale)
+
+    def tyre_kinematics(self, t, X, Xd=None, road=None):
+        """Compression ``δ`` (m) of every tyre and, given ``Xd``, its rate; (len(t), A)."""
+        return tyre_kinematics(self.tyre_map, self.inputs(t, road), X, Xd)
+
+    def contact_forces(self, t, X, Xd, Xdd, scale=None, road=None):
+        """Tyre forces, N, up on the vehicle (down on the beam); (len(t), n_tyres)."""
+        return tyre_forces(self.tyre_map, self.inputs(t, road), X, Xd, scale)
+
+    def tyre_compression(self, t, X, road=None):
+        return self.tyre_kinematics(t, X, road=road)[0]
+
+    @property
+    def static_loads(self):
+        """Each tyre's load at rest on a rigid road, N (what the static crossing moves)."""
+        return tuple(np.concatenate([v.static_tyre_forces() for v in self.vehicles]))
+
+    def initial_state(self, ics):
+        X, Xd = super().initial_state(ics)
+        if ics == "static":
+            t = np.array([self.t0])
+            _, _, K, F = (a[0] for a in self.matrices(t, V=0.0))
+            X = np.linalg.solve(K, F)
+            if self.beam.K3.any():
+                X = static_newton(self.beam, K, F, X)
+        return X, Xd

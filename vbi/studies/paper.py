@@ -1,0 +1,168 @@
+"""The paper's parameter studies (Figs. 7-12) as functions returning tidy data, shared by
+the notebooks and ``make reproduce``.
+
+Every study runs the Table 2 case with the paper's settings unless told otherwise: zero
+initial conditions, class B road (its ``Sn0``) with seed 0, n = 3, the ``local`` model as
+"nonlinear". Impact factors use ``t_end`` from :func:`until_clear`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from vbi.model.cases import load_case
+from vbi.model.options import SolverOptions
+from vbi.model.params import MovingForceCase, Table2Case
+from vbi.studies.sweep import sweep
+
+#: where ``make reproduce`` writes the curves (CSV)
+REPRODUCED = Path(__file__).resolve().parents[2] / "data" / "reproduced"
+
+
+def until_clear(case: Table2Case | MovingForceCase) -> float:
+    """End time for an impact factor, s: the rear axle leaves the beam at ``(L + ℓ)/V``
+    (a moving force: ``ℓ = 0``); one more period of the beam's first mode catches a
+    maximum in the free vibration."""
+    ell = case.vehicle.wheelbase if isinstance(case, Table2Case) else 0.0
+    return (case.beam.L + ell) / case.V + 2.0 * math.pi / case.beam.omega(1)
+
+
+def full_grids() -> bool:
+    """True under ``make reproduce`` (``VBI_REPRODUCE=1``): the full-resolution grids."""
+    return os.environ.get("VBI_REPRODUCE") == "1"
+
+
+def options(model: str = "local", **kw) -> SolverOptions:
+    """The paper's solver settings with ``model`` (and any overrides)."""
+    return SolverOptions(model=model, **kw)
+
+
+def impact_sweep(param: str, values, models=("linear", "local"), case=None, seeds=None,
+                 progress=True, executor=None, simulate_kwargs=None,
+                 **opts) -> dict[str, np.ndarray]:
+    """Impact factor against one parameter for each model: ``{model: IP array}`` (with
+    ``seeds``: shape (len(values), len(seeds))). ``opts`` are solver options,
+    ``simulate_kwargs`` go to :func:`vbi.solve.solver.simulate` (e.g. ``approach``). The damping
+    model is a solver option: ``impact_sweep("L", spans, damping="modal",
+    damping_ratio=0.05)`` puts a constant 5 % ratio in every mode at every span, instead of
+    the Kelvin-Voigt ratio ``η ω_i0² / (2 ω_i)`` (which falls like 1/L² at fixed ``η``)."""
+    case = case or load_case("table2")
+    values = list(values)
+    if param in ("damping", "damping_ratio") and param not in opts and values:
+        opts[param] = values[0]  # a valid base; every run sets its own value
+    out = {}
+    for model in models:
+        rows = sweep(case, {param: values}, options(model, **opts), seeds=seeds,
+                     progress=progress, executor=executor, t_end_rule=until_clear,
+                     **(simulate_kwargs or {}))
+        ip = np.array([r["impact_factor"] for r in rows])
+        out[model] = ip.reshape(len(values), -1) if seeds is not None else ip
+    return out
+
+
+def modal_damping_ratios(eta: float, case=None, modes=3) -> np.ndarray:
+    """Kelvin-Voigt damping ratios η ω_i0² / (2 ω_i) of the first modes (docs/MODEL.md
+    section 2)."""
+    beam = (case or load_case("table2")).beam.replace(eta=eta)
+    out = []
+    for i in range(1, modes + 1):
+        omega0_sq = beam.EI * (i * math.pi / beam.L) ** 4 / beam.rhoA
+        out.append(eta * omega0_sq / (2.0 * beam.omega(i)))
+    return np.array(out)
+
+
+def write_csv(name: str, columns: dict[str, np.ndarray], settings: str,
+              folder: Path | None = None) -> Path | None:
+    """Write a reproduced curve to ``data/reproduced/<name>.csv`` under ``make reproduce``
+    (does nothing otherwise); the header names the units (in the column names) and the
+    settings."""
+    if not full_grids() and folder is None:
+        return None
+    folder = folder or REPRODUCED
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.csv"
+    data = np.column_stack([np.asarray(c, dtype=float) for c in columns.values()])
+    with open(path, "w") as fh:
+        fh.write(f"# {settings}\n")
+        np.savetxt(fh, data, delimiter=",", header=",".join(columns), comments="",
+                   fmt="%.8g")
+    return path
+
+
+# ------------------------------------------------------------ Monte Carlo over roads
+#: AASHTO LRFD Bridge Design Specifications (9th ed., 2020), Art. 3.6.2.1, Table
+#: 3.6.2.1-1: the dynamic load allowance IM for "all other components, all other limit
+#: states" is 33 % of the static effect of the design truck
+AASHTO_IM = 0.33
+#: the road classes and initial conditions of the Monte Carlo study (notebook 11)
+MC_SETTINGS = (("B", "zero"), ("C", "zero"), ("B", "static"), ("C", "static"))
+
+
+def monte_carlo_grid() -> tuple[np.ndarray, int]:
+    """``(speeds in m/s, number of roads)`` of notebook 11: 81 speeds (every m/s) x 400
+    roads under ``make reproduce`` (259 200 crossings, ~7 min on 2 cores), 9 speeds x 12
+    roads otherwise (the nbval run). A thousand roads at 81 speeds take ~2 min per setting
+    and model on 2 cores (benchmarks/RESULTS.md); eight of them would be ~17 min, beyond the
+    15 min of a whole ``make reproduce``."""
+    if full_grids():
+        return np.arange(5.0, 85.01, 1.0), 400
+    return np.arange(5.0, 85.01, 10.0), 12
+
+
+def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "local"),
+                executor=None, case=None) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+    """The impact factor over ``n_roads`` seeded roads (seeds 0, 1, ...) at every speed:
+    ``{(road class, ics): {model: IP array of shape (len(speeds), n_roads)}}``. Each run
+    lasts until the vehicle has left the beam plus a period (:func:`until_clear`); the
+    static crossing ``R_s`` of each run is its own. ``executor`` as in
+    :func:`vbi.studies.sweep.sweep` (a process pool, a Dask ``Client``)."""
+    return {(road, ics): impact_sweep("V", speeds, models=models, case=case,
+                                      seeds=range(int(n_roads)), road=road, ics=ics,
+                                      progress=False, executor=executor)
+            for road, ics in settings}
+
+
+def exceedance(ip: np.ndarray, allowance: float = AASHTO_IM) -> np.ndarray:
+    """Fraction of the roads (last axis) whose impact factor exceeds ``allowance``."""
+    return np.mean(np.asarray(ip) > allowance, axis=-1)
+
+
+def running_quantile(samples, q: float = 0.95) -> np.ndarray:
+    """The ``q`` quantile of the first ``k`` samples, for ``k = 1 .. len(samples)``
+    (NumPy's default, linear interpolation): how an estimate settles as roads are added."""
+    samples = np.asarray(samples, dtype=float)
+    return np.array([np.quantile(samples[:k], q) for k in range(1, samples.size + 1)])
+
+
+# ------------------------------------------------------------ library vehicles (nb 12)
+def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
+                         directions=None, speeds=None) -> float:
+    """End time for an impact factor of library vehicles, s: the last tyre leaves the beam
+    (each vehicle's rear tyre starts behind its direction's entry by the lengths and gaps
+    of the queue ahead of it and its own length, and drives at its speed: ``speeds``, m/s,
+    default the case's V) plus one period of mode 1."""
+    from vbi.solve.solver import traffic_of
+
+    traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else list(vehicles),
+                         spacing=spacing, directions=directions,
+                         speeds=speeds)
+    return traffic.clear_time(case.beam.L, case.V) + 2.0 * math.pi / case.beam.omega(1)
+
+
+def vehicle_impact(vehicles, speeds, case=None, spacing: float = 0.0, **opts) -> np.ndarray:
+    """Impact factor of ``vehicles`` (a list crossing together, front one first) at each
+    speed; ``opts`` are solver options (model, ics, road, seed...)."""
+    from vbi.solve.solver import simulate
+
+    case = case or load_case("table2")
+    out = []
+    for V in speeds:
+        c = case.replace(V=float(V))
+        r = simulate(c, vehicles=list(vehicles), spacing=spacing,
+                     t_end=vehicles_until_clear(c, vehicles, spacing), **opts)
+        out.append(r.summary()["impact_factor"])
+    return np.array(out, dtype=float)

@@ -1,0 +1,270 @@
+"""Parameter sweeps: one summary row per run, optionally over road seeds, on any
+``concurrent.futures.Executor`` (a Dask ``distributed.Client`` provides one).
+
+Each row is :meth:`vbi.solve.result.Result.summary` plus the swept values (and ``seed``). Runs
+keep no histories, so a sweep's memory is its rows.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from concurrent.futures import Executor
+
+from vbi.errors import VbiInputError, WorkLimitError
+from vbi.model.options import SolverOptions, to_integer
+from vbi.model.params import Parameters, to_number
+
+#: names a sweep may vary besides the case parameters
+OPTION_NAMES = ("n_modes", "seed", "model", "ics", "road", "dt", "damping", "damping_ratio")
+
+
+def _is_vehicle_parameter(name: str) -> bool:
+    """``vehicle.part.field`` (a vehicle of the run): ``quarter-car.axle.stiffness``."""
+    return "." in name
+
+
+def _with_vehicle_values(kwargs: dict, values: dict) -> dict:
+    """``kwargs`` with the run's vehicles changed by the swept vehicle parameters."""
+    from vbi.vehicles.description import Vehicle, load_vehicle, with_value
+
+    changes = {k: v for k, v in values.items() if _is_vehicle_parameter(k)}
+    if not changes:
+        return kwargs
+    vehicles = kwargs.get("vehicles")
+    vehicles = [vehicles] if isinstance(vehicles, str | Vehicle) else list(vehicles or [])
+    parts = [v if isinstance(v, Vehicle) else load_vehicle(v) for v in vehicles]
+    for name, value in changes.items():
+        target, path = name.split(".", 1)
+        hits = [i for i, v in enumerate(parts) if v.name == target]
+        if not hits:
+            raise VbiInputError(f"cannot sweep '{name}': no vehicle '{target}' in this run "
+                                f"(vehicles: {', '.join(v.name for v in parts) or 'none'})")
+        for i in hits:
+            parts[i] = with_value(parts[i], path, value)
+    return {**kwargs, "vehicles": parts}
+
+
+def _run_of(case, options, values: dict):
+    """The case and options of one run: ``values`` split into case parameters and solver
+    options (vehicle numbers are applied to the run's vehicles, :func:`_with_vehicle_values`)."""
+    values = {k: v for k, v in values.items() if not _is_vehicle_parameter(k)}
+    case_values = {k: v for k, v in values.items() if k not in OPTION_NAMES}
+    option_values = {k: v for k, v in values.items() if k in OPTION_NAMES}
+    return (case.replace(**case_values) if case_values else case,
+            options.replace(**option_values) if option_values else options)
+
+
+def _one(job) -> dict:
+    from vbi.solve.solver import simulate
+
+    case, options, values, kwargs = job
+    kwargs = _with_vehicle_values(kwargs, values)
+    run_case, run_options = _run_of(case, options, values)
+    t_end = kwargs.pop("t_end_rule", None)
+    if t_end is not None:
+        run_options = run_options.replace(t_end=t_end(run_case))
+    result = simulate(run_case, run_options, **kwargs)
+    row = dict(values)
+    row.update(result.summary())
+    return row
+
+
+def _batch(jobs) -> list[dict]:
+    """Several runs in one task (one road seed's runs: they share its road and, at one
+    speed, their static crossing, kept in the worker's caches)."""
+    return [_one(job) for job in jobs]
+
+
+def grid(params: Mapping[str, Sequence]) -> list[dict]:
+    """Every combination of the swept values, as dicts (the last name varies fastest)."""
+    names = list(params)
+    return [dict(zip(names, combo, strict=True))
+            for combo in itertools.product(*(params[n] for n in names))]
+
+
+#: Default cap on the runs of one sweep (``max_runs``): the Fig. 12 sweep is 162 runs, a
+#: thousand-road Monte Carlo study of it 81 000.
+MAX_RUNS = 100_000
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep: carries the rows finished so far (``rows``) and the number of
+    runs asked for (``total``), so that nothing finished is lost."""
+
+    def __init__(self, rows: list[dict], total: int):
+        super().__init__(f"interrupted after {len(rows)} of {total} runs")
+        self.rows, self.total = rows, total
+
+
+def _values(name: str, values) -> list:
+    """The swept values of ``name`` as a list; a string or a scalar is an input error (a
+    string would be swept character by character)."""
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+        raise VbiInputError(f"sweep values of '{name}' must be a list of values (e.g. "
+                            f"[10, 20, 30]), not {type(values).__name__} {values!r}")
+    out = list(values)
+    if not out:
+        raise VbiInputError(f"sweep values of '{name}': the list is empty")
+    return out
+
+
+def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: SolverOptions |
+          None = None, *, seeds: Iterable[int] | None = None, executor: Executor | None = None,
+          progress: bool = True, t_end_rule=None, max_runs: int = MAX_RUNS, on_row=None,
+          **simulate_kwargs) -> list[dict]:
+    """Run ``case`` for every combination of ``params`` (and every seed).
+
+    Every run is checked (parameters, options, road, number of steps) before the first one
+    starts.
+
+    Parameters
+    ----------
+    case : Parameters or str
+    params : mapping name -> list of values
+        Case parameters (docs/MODEL.md section 7 names), solver options (``n_modes``,
+        ``seed``, ``model``, ``ics``, ``road``, ``dt``, ``damping``, ``damping_ratio``), or,
+        with ``vehicles=[...]``, a library vehicle's number as ``vehicle.part.field``
+        (``quarter-car.axle.stiffness``, ``half-car.rear axle.tyre1.damping``;
+        :func:`vbi.vehicles.with_value`).
+    options : SolverOptions
+        Everything not swept.
+    seeds : iterable of int, optional
+        Repeat every combination for these road seeds (exact integers >= 0).
+    executor : concurrent.futures.Executor, optional
+        Where to run (e.g. ``ProcessPoolExecutor()`` or a Dask ``Client``); serial if None.
+    progress : bool
+        A tqdm progress bar (terminal or notebook).
+    t_end_rule : callable, optional
+        ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle has left the beam).
+    max_runs : int
+        The most runs a sweep may take (default :data:`MAX_RUNS`); more are refused before
+        any starts.
+    on_row : callable, optional
+        Called with each row as it is finished, e.g. to write it out: in grid order, or,
+        with ``seeds``, seed by seed (every combination for the first seed, then the next:
+        a road is evaluated once for all of its runs, see :mod:`vbi.model.road`).
+    **simulate_kwargs
+        Passed to :func:`vbi.solve.solver.simulate` (``approach``, ``static``...).
+
+    Returns
+    -------
+    list of dict
+        One summary row per run, in grid order (with ``seeds``: every seed of the first
+        combination, then of the next...).
+
+    Raises
+    ------
+    SweepInterrupted
+        On Ctrl-C, with the rows finished so far (in grid order).
+    """
+    from vbi.solve.solver import as_case
+
+    case = as_case(case)
+    options = SolverOptions.coerce(options)
+    combos, n_per = _combinations(case, options, params, seeds, t_end_rule, max_runs,
+                                  simulate_kwargs)
+    kwargs = dict(simulate_kwargs)
+    if t_end_rule is not None:
+        kwargs["t_end_rule"] = t_end_rule
+    jobs = [(case, options, values, dict(kwargs)) for values in combos]
+    # the order of work: with seeds, seed by seed, one task per seed on an executor
+    groups = [list(range(g, len(jobs), n_per)) for g in range(n_per)] if seeds is not None \
+        else [[i] for i in range(len(jobs))]
+    return _execute(jobs, groups, executor, progress, on_row, case.case_name)
+
+
+def _combinations(case, options, params, seeds, t_end_rule, max_runs, simulate_kwargs):
+    """Every run of a sweep (swept values, with ``seed``), each checked -- parameters,
+    options, road, number of steps -- before any starts; and the seeds per combination."""
+    from vbi.solve.solver import check_road, plan, resolve_options
+
+    if not isinstance(params, Mapping):
+        raise VbiInputError(f"params must be a mapping of names to lists of values, not "
+                            f"{type(params).__name__}")
+    if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
+        raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
+    allowed = set(case.names()) | set(OPTION_NAMES)
+    for name in params:
+        if name not in allowed and not _is_vehicle_parameter(name):
+            raise VbiInputError(f"cannot sweep '{name}': not a parameter of case "
+                                f"'{case.case_name}' nor a solver option "
+                                f"({', '.join(OPTION_NAMES)})")
+    params = {name: _values(name, values) for name, values in params.items()}
+    seeds, n_seeds = _seed_list(seeds)
+    total = math.prod(len(v) for v in params.values()) * (1 if seeds is None else n_seeds)
+    max_runs = to_integer("max_runs", max_runs)
+    if total > max_runs:
+        raise WorkLimitError(f"this sweep has {total:,} runs; the cap is max_runs = "
+                             f"{max_runs:,}: sweep fewer values or seeds, or raise the cap "
+                             f"(--max-runs N, or sweep(..., max_runs=N))")
+    if total == 0:
+        raise VbiInputError("the sweep has no runs (an empty list of seeds)")
+    combos = grid(params)
+    if seeds is not None:
+        seeds = [to_integer("seed", s) for s in seeds]
+        combos = [dict(c, seed=s) for c in combos for s in seeds]
+    approach = to_number("approach", simulate_kwargs.get("approach", 0.0))
+    for values in combos:  # validate every run before starting any
+        _with_vehicle_values(simulate_kwargs, values)
+        run_case, run_options = _run_of(case, options, values)
+        run_options = resolve_options(run_case, run_options)
+        check_road(run_case, run_options)
+        t_end = t_end_rule(run_case) if t_end_rule is not None else None
+        plan(run_case, run_options, approach=approach, t_end=t_end)
+    return combos, n_seeds
+
+
+def _seed_list(seeds):
+    """``(seeds, how many)``: a range is counted by arithmetic (``len`` of a range
+    overflows above 2**63) before it is listed."""
+    if seeds is None:
+        return None, 1
+    if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
+        raise VbiInputError(f"seeds must be a list or range of integers, not "
+                            f"{type(seeds).__name__}")
+    if isinstance(seeds, range):
+        return seeds, max(0, -(-(seeds.stop - seeds.start) // seeds.step))
+    seeds = list(seeds)
+    return seeds, len(seeds)
+
+
+def _execute(jobs, groups, executor, progress, on_row, name) -> list[dict]:
+    """Run ``jobs`` group by group (serially, or a task per group on ``executor``); rows
+    in job order; Ctrl-C keeps the finished ones (:class:`SweepInterrupted`)."""
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        # leave=True: a notebook bar closed with leave=False destroys its widget model, and
+        # a page rendered later (Voilà, a saved notebook) shows "model not found" for it
+        bar = tqdm(total=len(jobs), desc=f"sweep {name}", leave=True)
+    finished: dict[int, dict] = {}
+
+    def done(index, row):
+        finished[index] = row
+        if on_row is not None:
+            on_row(row)
+        if bar is not None:
+            bar.update()
+
+    futures = []
+    try:
+        if executor is None:
+            for group in groups:
+                for index in group:
+                    done(index, _one(jobs[index]))
+        else:
+            futures = [executor.submit(_batch, [jobs[i] for i in group]) for group in groups]
+            for group, future in zip(groups, futures, strict=True):
+                for index, row in zip(group, future.result(), strict=True):
+                    done(index, row)
+    except KeyboardInterrupt:
+        for future in futures:
+            future.cancel()
+        raise SweepInterrupted([finished[i] for i in sorted(finished)], len(jobs)) from None
+    finally:
+        if bar is not None:
+            bar.close()
+    return [finished[i] for i in range(len(jobs))]

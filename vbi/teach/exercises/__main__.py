@@ -1,0 +1,74 @@
+"""``python -m vbi.teach.exercises [--write docs/instructor.md]``: the answer table of the
+instructor guide, computed by the package.
+
+Prints the Markdown of every exercise (answer, tolerance and why, expected mistakes and
+their hints, graded hints, rubric, discussion); with ``--write FILE`` it replaces the part
+of FILE between the ``<!-- exercises:begin -->`` and ``<!-- exercises:end -->`` markers, so
+the guide quotes the package's numbers and cannot drift from them (a test regenerates it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from vbi.teach.exercises import all_exercises, reference
+
+BEGIN, END = "<!-- exercises:begin -->", "<!-- exercises:end -->"
+
+
+def _number(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def markdown() -> str:
+    lines = []
+    notebook = None
+    for ex in all_exercises():
+        nb = ex.id.split(".")[0]
+        if nb != notebook:
+            notebook = nb
+            lines += ["", f"### Notebook {nb}", ""]
+        lines.append(f"**{ex.id} ({ex.kind}) — {ex.title}**")
+        lines.append("")
+        if ex.answer is not None:
+            unit = f" {ex.unit}" if ex.unit else ""
+            tol = (f"{100 * ex.rel_tol:g} %" if ex.rel_tol else f"{ex.abs_tol:g}{unit}")
+            lines.append(f"- Answer: **{_number(reference(ex.id))}{unit}**, accepted within "
+                         f"{tol} ({ex.tol_reason}).")
+            for m in ex.mistakes:
+                lines.append(f"- Expected mistake: {m.what or 'a wrong value'} "
+                             f"(gives {_number(float(m.value()))}{unit}) → hint: “{m.hint}”")
+            for k, hint in enumerate(ex.hints, start=1):
+                lines.append(f"- Hint {k}: “{hint}”")
+        else:
+            lines.append(f"- Rubric: {ex.rubric}")
+        if ex.discussion:
+            lines.append(f"- Discussion: {ex.discussion}")
+        lines.append("")
+    return "\n".join(lines).strip() + "\n"
+
+
+def write(path: Path) -> None:
+    text = path.read_text()
+    if BEGIN not in text or END not in text:
+        raise SystemExit(f"{path}: no {BEGIN} ... {END} markers")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    path.write_text(f"{head}{BEGIN}\n\n{markdown()}\n{END}{tail}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m vbi.teach.exercises", description=__doc__)
+    parser.add_argument("--write", metavar="FILE", help="update the marked part of FILE")
+    args = parser.parse_args(argv)
+    if args.write:
+        write(Path(args.write))
+    else:
+        sys.stdout.write(markdown())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,283 @@
+"""The equations of a described vehicle (:mod:`vbi.vehicles`), derived by SymPy from its
+energies (docs/MODEL.md section 3.4): :func:`derive_symbolic` writes Lagrange's equations;
+:func:`derive_parametric` takes M, C, K, gravity and the tyre map from them with every
+number of the description a symbol, once per structure (:func:`structure`); :func:`derive`
+evaluates them at a vehicle's numbers -- for the structures of the library from
+``vbi/vehicles/_generated.py`` (printed by ``python -m vbi.model.codegen``, no SymPy in the
+process) while that file matches this module's source. This module reads descriptions
+only through their fields: it imports nothing of :mod:`vbi.vehicles`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field, replace
+from functools import cache
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from vbi.common import G
+
+if TYPE_CHECKING:  # a description is read through its fields only
+    from vbi.vehicles.description import Vehicle
+
+
+@dataclass(frozen=True)
+class VehicleEquations:
+    """``M q̈ + C q̇ + K q = f_g + Bᵀ (k d + c ḋ)`` (tyres included in ``C`` and ``K``),
+    numbers in SI units."""
+
+    dofs: tuple[str, ...]  #: names of the independent DOFs q
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    f_g: np.ndarray  #: gravity, N (or N m)
+    B: np.ndarray  #: tyre map (tyres x DOFs): y = B q
+    k_tyre: np.ndarray  #: N/m per tyre
+    c_tyre: np.ndarray  #: N s/m per tyre
+    symbolic: object = field(repr=False, compare=False, default=None)
+
+
+@dataclass(frozen=True)
+class SymbolicVehicle:
+    """The derivation's symbols and expressions (for the derivation notebook)."""
+
+    q: tuple  #: the DOFs as functions of t
+    T: object  #: kinetic energy
+    U: object  #: potential energy of the springs (tyres with d = 0) and gravity
+    D: object  #: Rayleigh dissipation function
+    y: tuple  #: tyre point displacements
+    equations: tuple  #: Lagrange's equations, each = 0, with d_a(t) under the tyres
+
+
+def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
+    """Lagrange's equations of ``v`` in SymPy: ``d/dt ∂L/∂q̇ − ∂L/∂q + ∂D/∂q̇ = 0`` with
+    ``L = T − U``, the tyre springs and dampers acting on ``d_a(t) − y_a``."""
+    import sympy as sp
+
+    t = sp.Symbol("t")
+    gs = sp.Float(G)
+    q, z, th = [], {}, {}
+    hitched = {h.rear: h for h in v.hitches}
+    for b in v.bodies:
+        if b.name not in hitched:
+            z[b.name] = sp.Function(f"z_{_ident(b.name)}")(t)
+            q.append(z[b.name])
+        if b.pitch_inertia > 0:
+            th[b.name] = sp.Function(f"theta_{_ident(b.name)}")(t)
+            q.append(th[b.name])
+    for b in v.bodies:  # a trailing body's bounce follows its hitch point on the leader
+        if b.name in hitched:
+            h = hitched[b.name]
+            lead = z[h.front] + h.front_position * th.get(h.front, 0)
+            z[b.name] = lead - h.rear_position * th.get(b.name, 0)
+    gz, gth = {}, {}
+    for g in v.groups:
+        gz[g.name] = sp.Function(f"z_{_ident(g.name)}")(t)
+        q.append(gz[g.name])
+        if g.pitch_inertia > 0:
+            gth[g.name] = sp.Function(f"theta_{_ident(g.name)}")(t)
+            q.append(gth[g.name])
+    T = sum(sp.Rational(1, 2) * b.mass * z[b.name].diff(t) ** 2 for b in v.bodies)
+    T += sum(sp.Rational(1, 2) * b.pitch_inertia * th[b.name].diff(t) ** 2
+             for b in v.bodies if b.name in th)
+    T += sum(sp.Rational(1, 2) * g.mass * gz[g.name].diff(t) ** 2 for g in v.groups)
+    T += sum(sp.Rational(1, 2) * g.pitch_inertia * gth[g.name].diff(t) ** 2
+             for g in v.groups if g.name in gth)
+    U = sum(b.mass * gs * z[b.name] for b in v.bodies)
+    U += sum(g.mass * gs * gz[g.name] for g in v.groups)
+    D = sp.S.Zero
+    for g in v.groups:
+        if g.body is None:
+            continue
+        s = gz[g.name] - (z[g.body] + g.position * th.get(g.body, 0))
+        U += sp.Rational(1, 2) * g.stiffness * s ** 2
+        D += sp.Rational(1, 2) * g.damping * s.diff(t) ** 2
+    y, d = [], []
+    for g in v.groups:
+        for tyre in g.tyres:
+            ya = gz[g.name] + tyre.position * gth.get(g.name, 0)
+            da = sp.Function(f"d_{len(y) + 1}")(t)
+            delta = da - ya
+            U += sp.Rational(1, 2) * tyre.stiffness * delta ** 2
+            D += sp.Rational(1, 2) * tyre.damping * delta.diff(t) ** 2
+            y.append(ya)
+            d.append(da)
+    L = T - U
+    eqs = tuple(sp.expand(L.diff(qi.diff(t)).diff(t) - L.diff(qi) + D.diff(qi.diff(t)))
+                for qi in q)
+    return SymbolicVehicle(tuple(q), T, U, D, tuple(y), eqs)
+
+
+def _ident(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name)
+
+
+#: the numbers of each part of a description, in the order the derivation's parameters
+#: are numbered (:func:`numbers`)
+_FIELDS = {"bodies": ("mass", "pitch_inertia"),
+           "groups": ("position", "mass", "pitch_inertia", "stiffness", "damping"),
+           "tyres": ("position", "stiffness", "damping"),
+           "hitches": ("front_position", "rear_position")}
+
+
+def numbers(v: Vehicle) -> list[float]:
+    """Every number of a description, in a fixed order: bodies, groups (each followed by
+    its tyres), hitches."""
+    out = []
+    for b in v.bodies:
+        out += [getattr(b, f) for f in _FIELDS["bodies"]]
+    for g in v.groups:
+        out += [getattr(g, f) for f in _FIELDS["groups"]]
+        for t in g.tyres:
+            out += [getattr(t, f) for f in _FIELDS["tyres"]]
+    for h in v.hitches:
+        out += [getattr(h, f) for f in _FIELDS["hitches"]]
+    return out
+
+
+def _with_numbers(v: Vehicle, values) -> Vehicle:
+    """``v`` with its numbers (in the order of :func:`numbers`) replaced by ``values``
+    (numbers or SymPy symbols)."""
+    it = iter(values)
+
+    def part(x, kind, **extra):
+        return replace(x, **{f: next(it) for f in _FIELDS[kind]}, **extra)
+
+    bodies = tuple(part(b, "bodies") for b in v.bodies)
+    groups = []
+    for g in v.groups:
+        head = {f: next(it) for f in _FIELDS["groups"]}
+        groups.append(replace(g, **head, tyres=tuple(part(t, "tyres") for t in g.tyres)))
+    hitches = tuple(part(h, "hitches") for h in v.hitches)
+    return replace(v, name="", description="", source="", bodies=bodies,
+                   groups=tuple(groups), hitches=hitches, aliases=(), dof_aliases=())
+
+
+def structure(v: Vehicle) -> Vehicle:
+    """What the form of the equations depends on: the parts, their names and which of
+    their numbers are zero (a zero pitch inertia is no pitch DOF, a zero damper no
+    damping term); every other number is a parameter of the derivation."""
+    return _with_numbers(v, [float(x != 0.0) for x in numbers(v)])
+
+
+def fingerprint(v: Vehicle) -> str:
+    """SHA-256 (16 hex digits) of a description's :func:`structure`: the key of its
+    generated equations."""
+    return hashlib.sha256(repr(structure(v)).encode()).hexdigest()[:16]
+
+
+def source_hash() -> str:
+    """SHA-256 of this module, whose :func:`derive_symbolic` the generated equations of
+    ``vbi/vehicles/_generated.py`` come from."""
+    return hashlib.sha256(Path(__file__).read_bytes()).hexdigest()
+
+
+@cache
+def derive(v: Vehicle) -> VehicleEquations:
+    """The numbers of ``M, C, K, f_g`` and the tyre map of ``v``: the equations of its
+    structure, derived once with every number a symbol (:func:`derive_parametric`),
+    evaluated at its numbers. For the structures of the library they come from
+    ``vbi/vehicles/_generated.py`` (written by ``python -m vbi.model.codegen``, no SymPy in the
+    process) while that file matches this module; otherwise they are derived in the
+    process, once per structure (set ``VBI_DERIVE=1`` to always derive)."""
+    dofs, fn = _equations(structure(v))
+    values = numbers(v)
+    M, C, K, f_g, B = (np.array(a, dtype=float).reshape(np.shape(a)) for a in fn(*values))
+    k, c = (np.array([getattr(t, f) for t in v.tyres]) for f in ("stiffness", "damping"))
+    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B, k, c)
+    for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
+        a.setflags(write=False)
+    return out
+
+
+def derive_numbers(v: Vehicle) -> VehicleEquations:
+    """:func:`derive` with the equations derived in this process (the reference path),
+    with the SymPy derivation attached (``symbolic``)."""
+    dofs, fn = _derived_function(structure(v))
+    M, C, K, f_g, B = (np.array(a, dtype=float) for a in fn(*numbers(v)))
+    tyres = v.tyres
+    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B,
+                           np.array([ty.stiffness for ty in tyres]),
+                           np.array([ty.damping for ty in tyres]), derive_symbolic(v))
+    for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
+        a.setflags(write=False)
+    return out
+
+
+@cache
+def _equations(shape: Vehicle):
+    """``(dofs, function of the numbers)`` of a structure: generated, or derived."""
+    if os.environ.get("VBI_DERIVE") != "1":
+        try:
+            from vbi.vehicles import _generated as gen
+        except ImportError:
+            gen = None
+        key = hashlib.sha256(repr(shape).encode()).hexdigest()[:16]
+        if gen is not None and gen.SOURCE_HASH == source_hash() and key in gen.VEHICLES:
+            dofs, fn = gen.VEHICLES[key]
+            return tuple(dofs), fn
+    return _derived_function(shape)
+
+
+@cache
+def _derived_function(shape: Vehicle):
+    import sympy as sp
+
+    dofs, params, exprs = derive_parametric(shape)
+    return dofs, sp.lambdify(params, exprs, modules="numpy")
+
+
+def derive_parametric(shape: Vehicle):
+    """``(dofs, parameters, [M, C, K, f_g, B])``: the matrices of a structure
+    (:func:`structure`) as SymPy expressions of its nonzero numbers ``p0, p1, ...``
+    (in the order of :func:`numbers`; a zero stays zero)."""
+    import sympy as sp
+
+    flags = numbers(shape)
+    params = sp.symbols(f"p0:{len(flags)}", real=True)
+    symbols = [p if f else 0.0 for p, f in zip(params, flags, strict=True)]
+    # masses, inertias, stiffnesses and dampers are positive: `> 0` tests stay decidable
+    positive = {p: sp.Symbol(p.name, positive=True) for p in params}
+    kinds = [kind for kind in _order(shape)]
+    symbols = [positive[s] if s != 0.0 and k != "position" else s
+               for s, k in zip(symbols, kinds, strict=True)]
+    s = derive_symbolic(_with_numbers(shape, symbols))
+    t = sp.Symbol("t")
+    n = len(s.q)
+    acc, vel, pos = (sp.symbols(f"_{c}0:{n}") for c in "avx")
+    rep = {}
+    for i, qi in enumerate(s.q):
+        rep[qi.diff(t, 2)] = acc[i]
+        rep[qi.diff(t)] = vel[i]
+    plain = {qi: pos[i] for i, qi in enumerate(s.q)}
+    d_funcs = sorted({f for e in s.equations for f in e.atoms(sp.Function)
+                      if str(f.func).startswith("d_")}, key=lambda f: int(str(f.func)[2:]))
+    d_rep = {f.diff(t): sp.Symbol(f"_dd{k}") for k, f in enumerate(d_funcs)}
+    d_plain = {f: sp.Symbol(f"_d{k}") for k, f in enumerate(d_funcs)}
+    flat = [sp.expand(e.subs(rep).subs(d_rep).subs(plain).subs(d_plain)) for e in s.equations]
+
+    def coeffs(syms):
+        return sp.Matrix([[e.coeff(x) for x in syms] for e in flat])
+
+    zero = {x: 0 for x in (*acc, *vel, *pos, *d_rep.values(), *d_plain.values())}
+    f_g = -sp.Matrix([e.subs(zero) for e in flat])
+    B = sp.Matrix([[sp.expand(ya).subs(plain).coeff(x) for x in pos] for ya in s.y])
+    back = {v: k for k, v in positive.items()}
+    exprs = [m.subs(back) for m in (coeffs(acc), coeffs(vel), coeffs(pos), f_g, B)]
+    return tuple(str(qi.func) for qi in s.q), params, exprs
+
+
+def _order(v: Vehicle) -> list[str]:
+    """The field name of each number of :func:`numbers`."""
+    out = []
+    for _ in v.bodies:
+        out += _FIELDS["bodies"]
+    for g in v.groups:
+        out += _FIELDS["groups"]
+        out += _FIELDS["tyres"] * len(g.tyres)
+    out += _FIELDS["hitches"] * len(v.hitches)
+    return [("position" if "position" in f else f) for f in out]
