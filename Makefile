@@ -76,12 +76,18 @@ browser-check:
 	  $(BROWSER_OK) || echo "make: no chromium/chromedriver: the browser tests will be skipped" \
 	    "(on Debian/Ubuntu: apt-get install chromium chromium-driver)"; }
 
-test: lint fe-check browser-check
-	$(BIN)/python -m pytest $(NBVAL) tests notebooks
+# on every core (pytest-xdist); conftest.py keeps a notebook's cells, and the tests that
+# share a server, on one worker
+XDIST := -n auto --dist loadgroup
 
-# everything but the browser (JupyterLab, Voila, book, Binder venv) tests
+test: lint fe-check browser-check
+	$(BIN)/python -m pytest $(XDIST) $(NBVAL) tests notebooks
+
+# everything but the browser (JupyterLab, Voila, book, Binder venv) tests and the slow
+# checks (the student edition executed, the FE exercise's check)
 test-fast: lint fe-check
-	$(BIN)/python -m pytest $(NBVAL) -m "not browser and not binder" tests notebooks
+	$(BIN)/python -m pytest $(XDIST) $(NBVAL) -m "not browser and not binder and not slow" \
+	  tests notebooks
 
 unit: $(STAMP)
 	$(BIN)/python -m pytest tests

@@ -455,10 +455,47 @@ def trucks_section() -> list[str]:
             f"{serial * roads / 10:.0f} s). A tyre left the road in {lost} of them."]
 
 
+def issue23_section() -> list[str]:
+    """Issue 23's targets, measured by benchmarks/crossings.py in a new process for this
+    checkout and, with ``VBI_BENCH_BASELINE=DIR`` (a checkout of the commit before issue
+    23), for that one, one after the other on the same machine: ratios, not seconds."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+
+    def run(tree, env=None):
+        out = subprocess.run([sys.executable, str(here / "crossings.py")], cwd=tree,
+                             capture_output=True, text=True, check=True,
+                             env={**os.environ, **(env or {})})
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    ours = run(here.parent)
+    old_tree = os.environ.get("VBI_BENCH_BASELINE")
+    old = run(old_tree, {"PYTHONPATH": old_tree}) if old_tree else {}
+    rows = ["| run (3 s simulated unless said; class B, local, static ICs) | now (ms) | "
+            "before (ms) | before / now |", "|---|---|---|---|"]
+    for name, t in ours.items():
+        b = old.get(name)
+        rows.append(f"| {name} | {t * 1e3:.1f} | " + (f"{b * 1e3:.1f} | {b / t:.1f}x |"
+                                                       if b else "| |"))
+    paper, truck = ours["paper half-car"], ours["tractor-semitrailer"]
+    fresh, floor = (f"new process: {c}" for c in ("vbi simulate table2 --json",
+                                                  "python -c 'import numpy'"))
+    rows += ["", "Ratios now: unilateral / bilateral, the half-car "
+             f"{ours['half-car.toml, unilateral'] / ours['half-car.toml']:.2f}, the truck "
+             f"{ours['tractor-semitrailer, unilateral'] / truck:.2f}; the truck / the "
+             f"paper's half-car per simulated second {truck / paper:.2f}; a new process / "
+             f"import numpy {ours[fresh] / ours[floor]:.2f}."]
+    return rows
+
+
 SECTIONS = {"symbolic": symbolic_section, "fresh": fresh_section, "crossing": crossing_section,
             "sweep": sweep_section, "targets": targets_section,
             "montecarlo": montecarlo_section, "vehicles": vehicles_section,
-            "trucks": trucks_section}
+            "trucks": trucks_section, "issue23": issue23_section}
 
 
 def main() -> None:

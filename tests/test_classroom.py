@@ -111,7 +111,13 @@ def test_every_registered_exercise_is_in_its_notebook_and_there_are_enough():
 EXERCISES = [e for e in ex.all_exercises() if e.kind != "explain"] if NOTEBOOKS else []
 
 
-@pytest.mark.parametrize("exercise", EXERCISES, ids=[e.id for e in EXERCISES])
+#: exercises whose answer takes more than ~10 s to compute (10.1 runs the FE beam)
+SLOW = {"10.1"}
+
+
+@pytest.mark.parametrize("exercise", [
+    pytest.param(e, marks=pytest.mark.slow) if e.id in SLOW else e for e in EXERCISES],
+    ids=[e.id for e in EXERCISES])
 def test_check_accepts_the_answer_rejects_20_percent_and_reaches_every_hint(exercise):
     from vbi import VbiInputError
 
@@ -210,6 +216,7 @@ def test_the_student_edition_contains_no_solution(student):
             assert line not in text, f"{path.name}: solution line left: {line!r}"
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(900)
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student, path):

@@ -1,11 +1,10 @@
 """The façade: one call from a case to a :class:`~vbi.solve.result.Result`.
 
 :func:`simulate` resolves the options (default model, time step and duration of each
-case), builds the :class:`~vbi.solve.problems.Problem` of the case (:func:`build_problem`: the
-Galerkin beam of notebook 01, the load model, the road), integrates it with
-:func:`vbi.solve.newmark.newmark` and adds the static crossing of :mod:`vbi.solve.static` (for the
-impact factor). Everything a user imported from ``vbi.solve.solver`` before the package was
-split is still importable from here. Limits: those of the modules it calls.
+case), builds the :class:`~vbi.solve.problems.Problem` of the case
+(:func:`build_problem`: the Galerkin beam of notebook 01, the load model, the road),
+integrates it with :func:`vbi.solve.newmark.newmark` and adds the static crossing of
+:mod:`vbi.solve.static` (for the impact factor). Limits: those of the modules it calls.
 """
 
 from __future__ import annotations
@@ -17,7 +16,7 @@ import warnings
 
 import numpy as np
 
-from vbi.errors import ConvergenceError, NumericalError, ParameterError, VbiInputError, VbiWarning
+from vbi.errors import NumericalError, ParameterError, VbiInputError, VbiWarning
 from vbi.model.galerkin import BeamConstants, GalerkinSystem, galerkin_system
 from vbi.model.options import SolverOptions
 from vbi.model.params import (
@@ -29,7 +28,7 @@ from vbi.model.params import (
     to_number,
 )
 from vbi.model.road import RoadProfile
-from vbi.solve.newmark import BETA, GAMMA, count_steps, newmark
+from vbi.solve.newmark import count_steps, newmark
 from vbi.solve.problems import (
     MovingForceProblem,
     MovingMassProblem,
@@ -39,28 +38,6 @@ from vbi.solve.problems import (
 from vbi.solve.result import Result
 from vbi.solve.static import static_crossing
 from vbi.solve.traffic import Traffic
-
-__all__ = [
-    "BETA",
-    "DEFAULT_MODEL",
-    "GAMMA",
-    "ConvergenceError",
-    "MovingForceProblem",
-    "MovingMassProblem",
-    "MovingOscillatorProblem",
-    "Problem",
-    "Result",
-    "beam_constants",
-    "build_problem",
-    "newmark",
-    "resolve_options",
-    "reversed_cubic_sign",
-    "road_for",
-    "run",
-    "simulate",
-    "static_crossing",
-]
-
 
 #: The beam model of each case when none is asked for (see SolverOptions.model).
 DEFAULT_MODEL = {"table2": "local", "moving-force": "local", "moving-mass": "linear",
