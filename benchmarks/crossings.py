@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import time
@@ -60,13 +61,17 @@ def measure(repeat: int) -> dict:
 
 
 def fresh(repeat: int) -> dict:
-    """A new process: ``vbi simulate table2 --json`` and ``python -c 'import numpy'``."""
+    """A new process: ``vbi simulate table2 --json`` and ``python -c 'import numpy'``, with
+    the bytecode cache written (``PYTHONDONTWRITEBYTECODE`` unset, one run first), as a
+    user's installation has it."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
     def wall(argv):
-        subprocess.run(argv, check=True, capture_output=True)
+        subprocess.run(argv, check=True, capture_output=True, env=env)
         times = []
         for _ in range(repeat):
             start = time.perf_counter()
-            subprocess.run(argv, check=True, capture_output=True)
+            subprocess.run(argv, check=True, capture_output=True, env=env)
             times.append(time.perf_counter() - start)
         return sorted(times)[len(times) // 2]
 

@@ -34,6 +34,10 @@ from vbi.solve.problems import LoadProblem
 from vbi.solve.static import static_newton
 from vbi.solve.traffic import MAX_SPEED, Traffic
 
+#: the most numbers (steps x tyres x modes) of a run's mode values kept whole (32 MB each
+#: for the mode values and the slopes); a larger run reads them block by block
+WHOLE_GRID = 2**22
+
 
 @dataclass(eq=False)
 class VehiclesProblem(LoadProblem):
@@ -44,6 +48,7 @@ class VehiclesProblem(LoadProblem):
     _road_cache: dict = field(default_factory=dict, init=False, repr=False)
     _lanes: dict = field(default_factory=dict, init=False, repr=False)
     _modes_kept: tuple | None = field(default=None, init=False, repr=False)
+    _grid_kept: tuple | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
         traffic = self.traffic
@@ -291,8 +296,16 @@ class VehiclesProblem(LoadProblem):
         return TyreInputs(P, D, r, s, V * self.sign, V)
 
     def grid_inputs(self, t, dt, index) -> TyreInputs:
-        """:meth:`inputs` at the steps ``index`` of the integration grid ``t``."""
-        return self.inputs(t[index], road=self.road_at_steps(t, dt, index))
+        """:meth:`inputs` at the steps ``index`` of the integration grid ``t``: those of the
+        whole grid, evaluated once, where they take at most :data:`WHOLE_GRID` numbers
+        (then the run's tyre forces find its modes kept), else those of the steps."""
+        if len(t) * self.n_tyres * self.n > WHOLE_GRID:
+            return self.inputs(t[index], road=self.road_at_steps(t, dt, index))
+        key = (len(t), float(t[0]), float(t[-1]), dt)
+        if self._grid_kept is None or self._grid_kept[0] != key:
+            whole = self.inputs(t, road=self.road_at_steps(t, dt, slice(None)))
+            self._grid_kept = (key, whole)
+        return self._grid_kept[1].rows(index)
 
     def matrices(self, t, scale=None, road=None, V=None):
         """``(M, C, K, F)`` at the times ``t``; ``scale`` (len(t), n_tyres) the tyre

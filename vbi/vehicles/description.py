@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -415,8 +416,18 @@ def load_vehicle(name: str) -> Vehicle:
 
 
 def read_vehicle(path) -> Vehicle:
-    """A vehicle description from a TOML file."""
+    """A vehicle description from a TOML file (kept while the file's size and time of
+    change stay the same: a run reads the case's vehicle every time)."""
     path = Path(path)
+    try:
+        stat = path.stat()
+    except OSError as exc:
+        raise VbiInputError(f"cannot read vehicle file {path}: {exc.strerror}") from None
+    return _read(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=64)
+def _read(path: Path, mtime_ns: int, size: int) -> Vehicle:
     try:
         data = tomllib.loads(path.read_text())
     except OSError as exc:
