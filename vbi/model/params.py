@@ -313,6 +313,11 @@ class MovingLoad:
     oscillator at the paper's speed crosses its reference beam in 0.38 s)."""
 
     vehicle_dofs: ClassVar[int] = 0
+    #: a validation case keeps its beam linear and its own damping (named here); ``None``:
+    #: any beam model and damping model
+    own_damping: ClassVar[str | None] = None
+    #: vehicles on tyres on a rough road (roads, unilateral tyres, library vehicles)
+    on_road: ClassVar[bool] = False
 
     @property
     def span(self) -> float:
@@ -343,6 +348,8 @@ class Table2Case(Parameters):
 
     #: the DOFs its vehicle adds to the beam's modes (for the memory estimate of a run)
     vehicle_dofs: ClassVar[int] = 4
+    own_damping: ClassVar[str | None] = None  #: as MovingLoad.own_damping
+    on_road: ClassVar[bool] = True  #: as MovingLoad.on_road
 
     @property
     def span(self) -> float:
@@ -396,6 +403,7 @@ class MovingMassCase(MovingLoad, Parameters):
     """Example 1 (Fig. 4): a mass crossing a viscously damped beam, eq. (36)."""
 
     case_name: ClassVar[str] = "moving-mass"
+    own_damping: ClassVar[str] = "its external viscous damping Cd (--set Cd=...)"
 
     L: float = param("m", "positive", "span", limits=(1.0, 1000.0))
     EI_per_rhoA: float = param("m^4/s^2", "positive", "EI / rhoA", limits=(1e-2, 1e8))
@@ -423,6 +431,7 @@ class MovingOscillatorCase(MovingLoad, Parameters):
     """
 
     case_name: ClassVar[str] = "moving-oscillator"
+    own_damping: ClassVar[str] = "its modal damping ratio zeta (--set zeta=...)"
 
     mu: float = param("1", "positive", "(m1 + m2) / (rhoA L)", limits=(1e-6, 100.0))
     alpha: float = param("1", "positive", "speed parameter pi V / (omega1 L)", limits=(1e-4, 10.0))

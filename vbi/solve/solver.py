@@ -19,14 +19,7 @@ import numpy as np
 from vbi.errors import NumericalError, ParameterError, VbiInputError, VbiWarning
 from vbi.model.galerkin import BeamConstants, GalerkinSystem, galerkin_system
 from vbi.model.options import SolverOptions
-from vbi.model.params import (
-    MovingForceCase,
-    MovingMassCase,
-    MovingOscillatorCase,
-    Parameters,
-    Table2Case,
-    to_number,
-)
+from vbi.model.params import MovingForceCase, Parameters, Table2Case, to_number
 from vbi.model.road import RoadProfile
 from vbi.solve.newmark import count_steps, newmark
 from vbi.solve.problems import (
@@ -48,18 +41,14 @@ def resolve_options(case: Parameters, options: SolverOptions) -> SolverOptions:
     """Fill in the case's default model and check that the model and the damping model
     fit the case (the validation cases ``moving-mass`` and ``moving-oscillator`` keep their
     own damping: ``damping`` must stay ``"kelvin-voigt"``)."""
-    if options.damping != "kelvin-voigt" and isinstance(case, MovingMassCase |
-                                                        MovingOscillatorCase):
-        own = ("its external viscous damping Cd (--set Cd=...)"
-               if isinstance(case, MovingMassCase) else
-               "its modal damping ratio zeta (--set zeta=...)")
+    if options.damping != "kelvin-voigt" and case.own_damping:
         raise VbiInputError(f"damping = '{options.damping}' applies to the table2 and "
                             f"moving-force cases only: the {case.case_name} case is a "
-                            f"validation case with its own beam damping, {own}; leave "
-                            f"damping at 'kelvin-voigt'")
+                            f"validation case with its own beam damping, "
+                            f"{case.own_damping}; leave damping at 'kelvin-voigt'")
     if options.model is None:
         return options.replace(model=DEFAULT_MODEL[case.case_name])
-    if options.model != "linear" and isinstance(case, MovingMassCase | MovingOscillatorCase):
+    if options.model != "linear" and case.own_damping:
         raise VbiInputError(f"the {case.case_name} case is a linear validation case (the "
                             f"paper gives its beam no axial stiffness EA); use --model "
                             f"linear, not '{options.model}'")
@@ -125,11 +114,10 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     """
     options = resolve_options(case, options)
     span = plan(case, options, approach=approach, t_end=t_end)
-    table2 = isinstance(case, Table2Case)
     for name, given in (("--road", options.road not in (None, "none")),
                         ("--unilateral", options.unilateral),
                         ("--vehicles (library vehicles)", traffic is not None)):
-        if given and not table2:
+        if given and not case.on_road:
             raise VbiInputError(f"{name} applies to the table2 case only, not "
                                 f"'{case.case_name}'")
     if reverse_cubic_sign and options.model == "linear":
@@ -204,7 +192,7 @@ def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
 
 def check_road(case: Parameters, options: SolverOptions) -> None:
     """Refuse a road class given together with a changed ``Sn0`` (see :func:`road_for`)."""
-    if options.road is None or not isinstance(case, Table2Case):
+    if options.road is None or not case.on_road:
         return
     from vbi.model.cases import load_case
 
@@ -302,7 +290,7 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
              and isinstance(accel, int | float) and accel == 0)
     if vehicles is None and plain:
         return None
-    if not isinstance(case, Table2Case):
+    if not case.on_road:
         raise VbiInputError(f"--vehicles (library vehicles) and their options apply to the "
                             f"table2 case only, not '{case.case_name}'")
     own = case_vehicle(case)
