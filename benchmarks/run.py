@@ -299,7 +299,7 @@ def _crossing(case, options, engine, cold):
     problem = build_problem(case, options)
     t, X, Xd, Xdd, _, flags = newmark(problem, options, engine=engine)
     road = problem.road_at_steps(t, problem.dt, np.arange(len(t)))
-    problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road)
+    problem.contact_forces(t, X, Xd, Xdd, contact_active=flags, road=road)
     return static_crossing(problem, t)
 
 

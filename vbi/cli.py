@@ -79,22 +79,24 @@ def _case_options(p: argparse.ArgumentParser) -> None:
                    help="tyres cannot pull: contact force max(0, .)")
     p.add_argument("--vehicle", "--vehicles", dest="vehicles", default=None,
                    metavar="NAME[,NAME...]", help="table2 only: vehicles of the library "
-                   "(vbi vehicles) instead of the case's half-car, front one first, e.g. "
-                   "quarter-car,half-car")
+                   "(vbi vehicles) or description files (PATH.toml) instead of the case's "
+                   "half-car, front one first, e.g. quarter-car,half-car; --spacing, "
+                   "--accel, --direction, --speeds and --seed-offsets drive them, or, "
+                   "without --vehicles, the case's half-car")
     p.add_argument("--spacing", default="0", metavar="M", help="gap from one vehicle's last "
                    "tyre to the next one's first tyre, m (default: 0)")
-    p.add_argument("--accel", default="0", metavar="A[,A...]", help="with --vehicles: "
-                   "acceleration of every vehicle (or of each), m/s^2; negative brakes, "
-                   "to a stop (default: 0)")
+    p.add_argument("--accel", default="0", metavar="A[,A...]", help="acceleration of "
+                   "every vehicle (or of each), m/s^2; negative brakes, to a stop "
+                   "(default: 0)")
     p.add_argument("--direction", "--directions", dest="directions", default=None,
-                   metavar="D[,D...]", help="with --vehicles: +1 (from x = 0, the default) "
-                   "or -1 (from x = L) for every vehicle (or each); each direction queues "
-                   "behind its own end of the beam")
-    p.add_argument("--speeds", default=None, metavar="V[,V...]", help="with --vehicles: "
-                   "each vehicle's speed at t = 0, m/s (default: the case's V for all)")
-    p.add_argument("--seed-offsets", default=None, metavar="K[,K...]", help="with "
-                   "--vehicles: vehicle k reads lane K of the road (0, the default: the run's "
-                   "road; K > 0: an independent road of the same seed and class)")
+                   metavar="D[,D...]", help="+1 (from x = 0, the default) or -1 (from "
+                   "x = L) for every vehicle (or each); each direction queues behind its "
+                   "own end of the beam")
+    p.add_argument("--speeds", default=None, metavar="V[,V...]", help="each vehicle's "
+                   "speed at t = 0, m/s (default: the case's V for all)")
+    p.add_argument("--seed-offsets", default=None, metavar="K[,K...]", help="vehicle "
+                   "k reads lane K of the road (0, the default: the run's road; K > 0: an "
+                   "independent road of the same seed and class)")
     p.add_argument("--set", dest="assignments", action="append", nargs="+", default=[],
                    metavar="NAME=VALUE", help="override a case parameter (docs/MODEL.md section 7 "
                    "names, SI units); may be repeated")

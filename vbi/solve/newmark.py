@@ -93,8 +93,9 @@ def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
     compiler builds it, else the NumPy reference loop with one notice; ``"c"`` the C
     kernel or an error; ``"numpy"`` the reference loop (:func:`_reference_loop`).
 
-    Returns ``(t, X, Xd, Xdd, newton_iterations, flags)``; ``flags`` (T, tyres) holds the
-    contact flags of unilateral tyres (1 in contact, 0 in the air), else ``None``.
+    Returns ``(t, X, Xd, Xdd, newton_iterations, contact_active)``; ``contact_active``
+    (T, tyres) is 1 where a unilateral tyre is on the road, 0 in the air; ``None`` for
+    bilateral tyres and the validation loads.
     """
     lib = backends.backend(engine)
     dt = problem.dt

@@ -231,20 +231,22 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     static : bool
         Also compute the static crossing (for the impact factor).
     vehicles : str, Vehicle or list of them, optional
-        ``table2`` only: vehicles of the library (``vbi vehicles``) instead of the case's
-        half-car, front one first (docs/MODEL.md section 3.4).
+        ``table2`` only: vehicles of the library (``vbi vehicles``, or a description
+        file's path) instead of the case's half-car, front one first (docs/MODEL.md
+        section 3.4); the case's vehicle by name (``"half-car"``) has the case's numbers.
     spacing : float
         Gap from one vehicle's last tyre to the next one's first tyre, m.
     accel : float or list of float
-        With ``vehicles``: acceleration of every vehicle (or of each), m/s²; negative
-        brakes, to a stop if the run is long enough.
+        Acceleration of every vehicle (or of each), m/s²; negative brakes, to a stop if
+        the run is long enough. Without ``vehicles`` this and the next three drive the
+        case's own vehicle (the paper's half-car).
     directions : list of int, optional
-        With ``vehicles``: +1 (from ``x = 0``, the default) or −1 (from ``x = L``) each.
+        +1 (from ``x = 0``, the default) or −1 (from ``x = L``) each.
     seed_offsets : list of int, optional
-        With ``vehicles``: vehicle ``k`` reads lane ``seed_offsets[k]`` of the road (0: the
+        Vehicle ``k`` reads lane ``seed_offsets[k]`` of the road (0: the
         run's road; k > 0: an independent road of the same seed and class).
     speeds : float or list of float, optional
-        With ``vehicles``: each vehicle's speed at ``t = 0``, m/s (default: the case's V).
+        Each vehicle's speed at ``t = 0``, m/s (default: the case's V).
     reverse_cubic_sign : bool
         REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the derived cubic
         terms to see what the paper's "softening" curves would need. Never a default.
@@ -345,7 +347,8 @@ def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: b
             t, X, Xd, Xdd, iters, flags = newmark(problem, options)
             if problem.tyre_map is not None:  # tyres on a road
                 road_vals = problem.road_at_steps(t, dt, np.arange(len(t)))
-                forces = problem.contact_forces(t, X, Xd, Xdd, scale=flags, road=road_vals)
+                forces = problem.contact_forces(t, X, Xd, Xdd, contact_active=flags,
+                                                road=road_vals)
             else:
                 forces = problem.contact_forces(t, X, Xd, Xdd)
             static_result = static_crossing(problem, t) if static else None

@@ -307,18 +307,19 @@ class VehiclesProblem(LoadProblem):
             self._grid_kept = (key, whole)
         return self._grid_kept[1].rows(index)
 
-    def matrices(self, t, scale=None, road=None, V=None):
-        """``(M, C, K, F)`` at the times ``t``; ``scale`` (len(t), n_tyres) the tyre
-        factors; ``V`` overrides the tyres' speed in the convective terms (0: at rest)."""
-        return assemble(self.tyre_map, self.inputs(t, road, V), scale)
+    def matrices(self, t, contact_active=None, road=None, V=None):
+        """``(M, C, K, F)`` at the times ``t``; ``contact_active`` (len(t), n_tyres): 1
+        where a tyre is on the road, 0 in the air (default: all on); ``V`` overrides the
+        tyres' speed in the convective terms (0: at rest)."""
+        return assemble(self.tyre_map, self.inputs(t, road, V), contact_active)
 
     def tyre_kinematics(self, t, X, Xd=None, road=None):
         """Compression ``δ`` (m) of every tyre and, given ``Xd``, its rate; (len(t), A)."""
         return tyre_kinematics(self.tyre_map, self.inputs(t, road), X, Xd)
 
-    def contact_forces(self, t, X, Xd, Xdd, scale=None, road=None):
+    def contact_forces(self, t, X, Xd, Xdd, contact_active=None, road=None):
         """Tyre forces, N, up on the vehicle (down on the beam); (len(t), n_tyres)."""
-        return tyre_forces(self.tyre_map, self.inputs(t, road), X, Xd, scale)
+        return tyre_forces(self.tyre_map, self.inputs(t, road), X, Xd, contact_active)
 
     def tyre_compression(self, t, X, road=None):
         return self.tyre_kinematics(t, X, road=road)[0]

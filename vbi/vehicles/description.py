@@ -260,20 +260,34 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
     return vehicle
 
 
+def _locate(v: Vehicle, path: str):
+    """Where ``path`` (``part.field`` or ``group.tyreK.field``, K from 1) points in ``v``:
+    ``("bodies" or "groups", index, tyre index or None, field)``, or ``None``."""
+    parts = path.split(".")
+    field_name = parts[-1]
+    bodies, groups = [b.name for b in v.bodies], [g.name for g in v.groups]
+    if len(parts) == 2 and parts[0] in bodies and field_name in PART_FIELDS["body"]:
+        return "bodies", bodies.index(parts[0]), None, field_name
+    if len(parts) == 2 and parts[0] in groups and field_name in PART_FIELDS["group"]:
+        return "groups", groups.index(parts[0]), None, field_name
+    if (len(parts) == 3 and parts[0] in groups and parts[1].startswith("tyre")
+            and parts[1][4:].isdigit() and field_name in PART_FIELDS["tyre"]):
+        g, k = groups.index(parts[0]), int(parts[1][4:]) - 1
+        if 0 <= k < len(v.groups[g].tyres):
+            return "groups", g, k, field_name
+    return None
+
+
 def _field(v: Vehicle, path: str, where: str | None = None) -> float:
     """The number at ``path`` (a :attr:`Vehicle.aliases` path, ``-`` for the other way)."""
-    sign = -1.0 if path.startswith("-") else 1.0
-    parts = path.lstrip("-").split(".")
-    obj = {b.name: b for b in (*v.bodies, *v.groups)}.get(parts[0])
-    if obj is not None and len(parts) == 3 and parts[1].startswith("tyre") and \
-            parts[1][4:].isdigit() and 1 <= int(parts[1][4:]) <= len(getattr(obj, "tyres", ())):
-        obj = obj.tyres[int(parts[1][4:]) - 1]
-        parts = [parts[0], parts[2]]
-    value = getattr(obj, parts[-1], None) if obj is not None and len(parts) == 2 else None
-    if not isinstance(value, float):
+    at = _locate(v, path.lstrip("-"))
+    if at is None:
         raise VbiInputError(f"{where or v.name}: '{path}' names no number of the "
                             f"description (part.field, e.g. 'body.mass')")
-    return sign * value
+    kind, i, k, name = at
+    part = getattr(v, kind)[i]
+    value = getattr(part if k is None else part.tyres[k], name)
+    return -value if path.startswith("-") else value
 
 
 def validate(v: Vehicle, where: str = "vehicle") -> None:
@@ -365,36 +379,26 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     ``body.mass``, ``rear axle.tyre1.damping``."""
     from dataclasses import replace
 
-    parts = path.split(".")
-    field_name = parts[-1]
-    bodies = {b.name: b for b in v.bodies}
-    groups = {g.name: g for g in v.groups}
     where = f"vehicle parameter '{v.name}.{path}'"
+    field_name = path.split(".")[-1]
     number = _number(where, field_name, value)
-    if len(parts) == 2 and parts[0] in bodies and field_name in PART_FIELDS["body"]:
-        new = [replace(b, **{field_name: number}) if b.name == parts[0] else b
-               for b in v.bodies]
-        out = replace(v, bodies=tuple(new))
-    elif len(parts) == 2 and parts[0] in groups and field_name in PART_FIELDS["group"]:
-        new = [replace(g, **{field_name: number}) if g.name == parts[0] else g
-               for g in v.groups]
-        out = replace(v, groups=tuple(new))
-    elif (len(parts) == 3 and parts[0] in groups and parts[1].startswith("tyre")
-          and parts[1][4:].isdigit() and field_name in PART_FIELDS["tyre"]
-          and 1 <= int(parts[1][4:]) <= len(groups[parts[0]].tyres)):
-        k = int(parts[1][4:]) - 1
-        g = groups[parts[0]]
-        tyres = tuple(replace(t, **{field_name: number}) if i == k else t
-                      for i, t in enumerate(g.tyres))
-        out = replace(v, groups=tuple(replace(x, tyres=tyres) if x.name == g.name else x
-                                      for x in v.groups))
-    else:
-        names = [f"{b}.{f}" for b in bodies for f in PART_FIELDS["body"]]
-        names += [f"{g}.{f}" for g in groups for f in PART_FIELDS["group"]]
+    at = _locate(v, path)
+    if at is None:
+        names = [f"{b.name}.{f}" for b in v.bodies for f in PART_FIELDS["body"]]
+        names += [f"{g.name}.{f}" for g in v.groups for f in PART_FIELDS["group"]]
         names += [f"{g.name}.tyre{i + 1}.{f}" for g in v.groups
                   for i in range(len(g.tyres)) for f in PART_FIELDS["tyre"]]
         raise VbiInputError(f"{where}: no such part or field; {v.name} has: "
                             f"{', '.join(names)}")
+    kind, i, k, _ = at
+    parts = list(getattr(v, kind))
+    if k is None:
+        parts[i] = replace(parts[i], **{field_name: number})
+    else:
+        tyres = list(parts[i].tyres)
+        tyres[k] = replace(tyres[k], **{field_name: number})
+        parts[i] = replace(parts[i], tyres=tuple(tyres))
+    out = replace(v, **{kind: tuple(parts)})
     if number < 0 and field_name != "position" or (field_name == "mass" and number <= 0):
         raise VbiInputError(f"{where} = {number:g} must be > 0" if field_name == "mass"
                             else f"{where} = {number:g} must be >= 0")
