@@ -10,6 +10,7 @@ integrates it with :func:`vbi.solve.newmark.newmark` and adds the static crossin
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time as _time
 import warnings
@@ -308,8 +309,13 @@ def case_vehicle(case: Table2Case):
     from vbi.model.cases import case_vehicle_name
     from vbi.vehicles.description import load_vehicle
 
-    v = load_vehicle(case_vehicle_name(case.case_name))
-    values = {f.name: getattr(case.vehicle, f.name) for f in dataclasses.fields(case.vehicle)}
+    return _with_case_numbers(load_vehicle(case_vehicle_name(case.case_name)), case.vehicle)
+
+
+@functools.lru_cache(maxsize=128)
+def _with_case_numbers(v, numbers):
+    """``v`` with the case's vehicle parameters (kept: a sweep asks at every run)."""
+    values = {f.name: getattr(numbers, f.name) for f in dataclasses.fields(numbers)}
     return v if values == v.alias_values() else v.set(**values)
 
 

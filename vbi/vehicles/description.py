@@ -412,11 +412,20 @@ def _repeated(names):
 
 def load_vehicle(name: str) -> Vehicle:
     """A vehicle of the library by name (``vbi vehicles`` lists them)."""
-    names = list_vehicles()
-    if not isinstance(name, str) or name not in names:
+    path = _library() / f"{name}.toml" if isinstance(name, str) else None
+    try:
+        if path is None or "/" in name or "\\" in name:
+            raise FileNotFoundError(name)
+        stat = path.stat()
+    except OSError:
         raise VbiInputError(f"unknown vehicle {name!r}; the library has: "
-                            f"{', '.join(names)}")
-    return read_vehicle(vehicles_dir() / f"{name}.toml")
+                            f"{', '.join(list_vehicles())}") from None
+    return _read(path, stat.st_mtime_ns, stat.st_size)
+
+
+@lru_cache(maxsize=1)
+def _library() -> Path:
+    return vehicles_dir()
 
 
 def read_vehicle(path) -> Vehicle:
@@ -427,7 +436,7 @@ def read_vehicle(path) -> Vehicle:
         stat = path.stat()
     except OSError as exc:
         raise VbiInputError(f"cannot read vehicle file {path}: {exc.strerror}") from None
-    return _read(path.resolve(), stat.st_mtime_ns, stat.st_size)
+    return _read(path, stat.st_mtime_ns, stat.st_size)
 
 
 @lru_cache(maxsize=64)
