@@ -185,6 +185,42 @@ def test_crossings_on_the_millimetre_lattice_share_one_exact_evaluation(monkeypa
     assert len(R._GRIDS) == 5
 
 
+def test_a_road_crossed_once_is_transformed_on_the_crossings_own_grid(monkeypatch):
+    """``lattice=False`` (a road one run crosses): no lattice block; tyres a whole number
+    of steps (or of a fraction of a step) apart read one transform of the coarsest common
+    grid, others one transform each; all agree with the direct sum and with the lattice."""
+    from vbi.model import road as R
+
+    monkeypatch.setattr(R, "_GRIDS", R.OrderedDict())
+    shared, once = RoadProfile(1024e-6, seed=5), RoadProfile(1024e-6, seed=5, lattice=False)
+    calls = []
+    monkeypatch.setattr(R.RoadProfile, "_on_grid", lambda self, *a, _f=R.RoadProfile._on_grid:
+                        calls.append(a[0].size) or _f(self, *a))
+    # a truck's five axles at 20 m/s, dt = 1 ms (offsets 150..640 steps) and at 21 m/s
+    # (whole millimetres: one grid of 1/21 step), a half-car's two at 20 m/s with the rear
+    # axle 4.27 m back (213.5 steps: one grid of half steps), and three axles on no common
+    # grid (one transform each)
+    for starts, h, m, rows in (([0.0, -3.0, -10.6, -11.7, -12.8], 0.020, 2066, [1]),
+                               ([0.0, -3.0, -10.6, -11.7, -12.8], 0.021, 2000, [1]),
+                               ([0.0, -4.27], 0.020, 3001, [1]),
+                               ([0.0, -3.0004, -10.6], 0.021, 2000, [3])):
+        calls.clear()
+        R._GRIDS.clear()
+        starts = np.array(starts)
+        r, s = once.on_grid(starts, h, m)
+        assert calls == rows and not [k for k in R._GRIDS if k[0] == "lattice"]
+        x = starts[:, None] + h * np.arange(m)
+        pick = np.arange(0, m, 41)
+        rd, sd = once.height_and_slope(x[:, pick])
+        assert np.abs(r[:, pick] - rd).max() < 5e-12 * np.abs(rd).max(), h
+        assert np.abs(s[:, pick] - sd).max() < 5e-11 * np.abs(sd).max(), h
+        rl, sl = shared.on_grid(starts, h, m)
+        assert np.abs(r - rl).max() < 5e-12 * np.abs(rl).max()
+        assert np.abs(s - sl).max() < 5e-11 * np.abs(sl).max()
+    with pytest.raises(ParameterError, match="lattice"):
+        RoadProfile(1e-6, lattice=1)
+
+
 def test_interpolated_road_between_lattice_points_is_close_to_the_direct_sum():
     """For points no grid holds (a vehicle changing speed): cubic Hermite between the
     lattice's exact heights and slopes, exact on the lattice points."""

@@ -52,6 +52,27 @@ def test_sweep_on_an_executor_equals_the_serial_sweep():
             assert a[key] == b[key]
 
 
+def test_a_sweep_that_crosses_each_road_once_reads_it_off_the_lattice(monkeypatch):
+    """Seeds only (one run per road): each road on its run's own grid (no lattice block of
+    98 m for one crossing), the same numbers as a single run on the lattice to rounding;
+    with two speeds per road, the shared lattice."""
+    from vbi.model import road as R
+
+    seen = []
+    monkeypatch.setattr(R.RoadProfile, "on_grid", lambda self, *a, _f=R.RoadProfile.on_grid:
+                        seen.append(self.lattice) or _f(self, *a))
+    case = load_case("table2", V=20.0)
+    rows = sweep(case, {"V": [20.0]}, seeds=[3, 4], road="C", progress=False)
+    assert seen == [False, False]
+    for row in rows:
+        one = simulate(case, road="C", seed=row["seed"])
+        for key in ("w_mid_peak", "impact_factor", "body_acc_peak"):
+            assert row[key] == pytest.approx(one.summary()[key], rel=1e-10, abs=1e-15)
+    seen.clear()
+    sweep(case, {"V": [20.0, 21.0]}, seeds=[3], road="C", progress=False, static=False)
+    assert seen == [True, True]
+
+
 def test_sweep_validates_every_value_before_running():
     with pytest.raises(VbiInputError, match="cannot sweep 'speed'"):
         sweep("table2", {"speed": [1.0]}, progress=False)

@@ -16,7 +16,8 @@ The phases of a seed and the grid values of a crossing are kept in small in-proc
 A crossing whose wheel positions fall on the road's millimetre lattice (every integer speed
 in m/s at dt = 1 ms, from a start on a whole millimetre) reads them from one evaluation of
 the road on that lattice, shared by every speed and model of a sweep over the same road
-(:data:`LATTICE_STEP`). Heights in m, positive up; ``x`` is the position along the road in
+(:data:`LATTICE_STEP`); a road that one run crosses (``lattice=False``, what a sweep over
+seeds at one speed uses) is transformed on that run's own grid instead. Heights in m, positive up; ``x`` is the position along the road in
 m (the beam starts at 0).
 """
 
@@ -109,12 +110,19 @@ class RoadProfile:
     lane : int
         0 (the seed's own road) or k > 0: the k-th other lane of this seed, an
         independent road (< 2^32).
+    lattice : bool
+        Read crossings on the millimetre lattice from the road's one evaluation there,
+        shared by every speed (True: for a road crossed several times); False: transform
+        each crossing's own grid, its tyres' grids merged where they fit one (a road
+        crossed once, as in a Monte Carlo study at one speed: ~10x less work). The two
+        agree to rounding.
     """
 
     Sn0: float
     seed: int = 0
     n_harmonics: int = N_HARMONICS
     lane: int = 0
+    lattice: bool = True
     frequencies: np.ndarray = field(init=False, repr=False)
     amplitudes: np.ndarray = field(init=False, repr=False)
     phases: np.ndarray = field(init=False, repr=False)
@@ -131,6 +139,8 @@ class RoadProfile:
         if isinstance(self.lane, bool) or not isinstance(self.lane, int | np.integer) \
                 or not 0 <= self.lane < 2**32:
             raise ParameterError("lane", self.lane, "an integer in [0, 2^32)")
+        if not isinstance(self.lattice, bool):
+            raise ParameterError("lattice", self.lattice, "True or False")
         n, amplitudes, phases = _spectrum(Sn0, int(self.seed), int(self.n_harmonics),
                                           int(self.lane))
         object.__setattr__(self, "Sn0", Sn0)
@@ -231,7 +241,7 @@ class RoadProfile:
         shape = (count,) if np.ndim(x0) == 0 else (starts.size, count)
         if self.Sn0 == 0.0 or count == 0:
             return np.zeros(shape), np.zeros(shape)
-        lattice = self._lattice_indices(starts, float(h), int(count))
+        lattice = self._lattice_indices(starts, float(h), int(count)) if self.lattice else None
         if lattice is not None:
             lo, stride, first = lattice
             r, s = self._lattice(lo, int(first.max()) + stride * (count - 1) + 1)
@@ -242,7 +252,8 @@ class RoadProfile:
         if key in _GRIDS:
             _GRIDS.move_to_end(key)
         else:
-            _GRIDS[key] = self._on_grid(starts, float(h), int(count), shape)
+            evaluate = self._on_grid if self.lattice else self._own_grid
+            _GRIDS[key] = evaluate(starts, float(h), int(count), shape)
             _trim_grids()
         r, s = _GRIDS[key]
         return r.copy(), s.copy()
@@ -289,6 +300,24 @@ class RoadProfile:
             _GRIDS[key] = (r, s)
             _trim_grids()
         return _GRIDS[key]
+
+    def _own_grid(self, starts, h, count, shape):
+        """The grids of several ``starts`` from one transform of the coarsest grid
+        ``min(starts) + j h/q`` holding them all (their offsets whole multiples of ``h/q``,
+        q <= 64: a vehicle's tyres, a whole number of millimetres apart, at a speed of whole
+        centimetres per step), when that is less work than a transform per start."""
+        size = self.frequencies.size
+        offsets = (starts - starts.min()) / h
+        for q in range(1, 65) if starts.size > 1 else ():
+            steps = np.rint(offsets * q)
+            if np.all(np.abs(offsets * q - steps) < 1e-9 * q):
+                n = int(steps.max()) + q * (count - 1) + 1
+                if _fast_length(size + n) >= starts.size * _fast_length(size + count):
+                    break
+                r, s = self._on_grid(starts[:1] * 0.0 + starts.min(), h / q, n, (n,))
+                index = steps.astype(np.int64)[:, None] + q * np.arange(count)
+                return r[index].reshape(shape), s[index].reshape(shape)
+        return self._on_grid(starts, h, count, shape)
 
     def _on_grid(self, starts, h, count, shape):
         n, a = self.frequencies, self.amplitudes

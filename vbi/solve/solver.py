@@ -102,7 +102,7 @@ def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
                   convective: bool = True, inertia: bool = True, t_end: float | None = None,
                   road: RoadProfile | None = None, reverse_cubic_sign: bool = False,
-                  traffic: Traffic | None = None) -> Problem:
+                  traffic: Traffic | None = None, road_lattice: bool = True) -> Problem:
     """The :class:`~vbi.solve.problems.Problem` of ``case`` under ``options``.
 
     ``traffic`` (table2 only): the vehicles and how each drives
@@ -126,7 +126,8 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     common = {"V": case.speed, "t0": span.t0, "t_end": span.t_end, "dt": span.dt}
     build = _BUILDERS[case.case_name]
     return build(case, options, common, road=road, traffic=traffic, convective=convective,
-                 inertia=inertia, reverse_cubic_sign=reverse_cubic_sign)
+                 inertia=inertia, reverse_cubic_sign=reverse_cubic_sign,
+                 road_lattice=road_lattice)
 
 
 def _beam(case, options, reverse):
@@ -134,13 +135,14 @@ def _beam(case, options, reverse):
     return reversed_cubic_sign(beam) if reverse else beam
 
 
-def _table2_problem(case, options, common, *, road, traffic, reverse_cubic_sign, **_):
+def _table2_problem(case, options, common, *, road, traffic, reverse_cubic_sign,
+                    road_lattice, **_):
     """The vehicles of ``traffic`` (default: the case's own, the paper's half-car under
     the paper's DOF names) on the Table 2 beam and road."""
     from vbi.solve.vehicle_problem import VehiclesProblem
 
     beam = _beam(case, options, reverse_cubic_sign)
-    road = road_for(case, options) if road is None else road
+    road = road_for(case, options, lattice=road_lattice) if road is None else road
     traffic = traffic or dataclasses.replace(Traffic.of(case_vehicle(case)), own=True)
     names = ()
     if traffic.own:  # the paper's names of its DOFs (u1, theta, u2, u3)
@@ -176,8 +178,10 @@ _BUILDERS = {"table2": _table2_problem, "moving-force": _moving_force_problem,
              "moving-oscillator": _moving_oscillator_problem}
 
 
-def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
-    """The road of a table2 run; ``None`` for a smooth road.
+def road_for(case: Table2Case, options: SolverOptions, *,
+             lattice: bool = True) -> RoadProfile | None:
+    """The road of a table2 run; ``None`` for a smooth road; ``lattice``: see
+    :class:`~vbi.model.road.RoadProfile`.
 
     One rule: the road is the case's ``Sn0`` (Table 2: class B, as the paper) unless
     ``options.road`` names a class of Table 1 or ``"none"`` (smooth). A class and an
@@ -187,8 +191,8 @@ def road_for(case: Table2Case, options: SolverOptions) -> RoadProfile | None:
     if options.road == "none":
         return None
     if options.road is None:
-        return RoadProfile(case.Sn0, options.seed) if case.Sn0 > 0 else None
-    return RoadProfile.from_class(options.road, options.seed)
+        return RoadProfile(case.Sn0, options.seed, lattice=lattice) if case.Sn0 > 0 else None
+    return RoadProfile.from_class(options.road, options.seed, lattice=lattice)
 
 
 def check_road(case: Parameters, options: SolverOptions) -> None:
@@ -210,7 +214,7 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
              road_profile: RoadProfile | None = None, static: bool = True,
              reverse_cubic_sign: bool = False, vehicles=None, spacing: float = 0.0,
              accel=0.0, directions=None, seed_offsets=None, speeds=None,
-             **option_overrides) -> Result:
+             road_lattice: bool = True, **option_overrides) -> Result:
     """Simulate one crossing.
 
     Parameters
@@ -248,6 +252,9 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
         run's road; k > 0: an independent road of the same seed and class).
     speeds : float or list of float, optional
         Each vehicle's speed at ``t = 0``, m/s (default: the case's V).
+    road_lattice : bool
+        False for a road this process crosses once (:class:`vbi.model.road.RoadProfile`'s
+        ``lattice``; :func:`vbi.sweep` decides it): the same numbers to rounding, less work.
     reverse_cubic_sign : bool
         REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the derived cubic
         terms to see what the paper's "softening" curves would need. Never a default.
@@ -261,7 +268,8 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     if option_overrides:
         options = options.replace(**option_overrides)
     for name, flag in (("convective", convective), ("inertia", inertia), ("static", static),
-                       ("reverse_cubic_sign", reverse_cubic_sign)):
+                       ("reverse_cubic_sign", reverse_cubic_sign),
+                       ("road_lattice", road_lattice)):
         if not isinstance(flag, bool):
             raise ParameterError(name, flag, "True or False")
     if road_profile is not None and not isinstance(road_profile, RoadProfile):
@@ -274,7 +282,8 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
                          directions=directions, seed_offsets=seed_offsets, speeds=speeds)
     problem = build_problem(case, options, approach=approach, convective=convective,
                             inertia=inertia, road=road_profile,
-                            reverse_cubic_sign=reverse_cubic_sign, traffic=traffic)
+                            reverse_cubic_sign=reverse_cubic_sign, traffic=traffic,
+                            road_lattice=road_lattice)
     return run(problem, case, options, static=static, start=start,
                explicit_road=road_profile is not None)
 

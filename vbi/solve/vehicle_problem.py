@@ -232,7 +232,8 @@ class VehiclesProblem(LoadProblem):
             return self.road
         if lane not in self._lanes:
             self._lanes[lane] = RoadProfile(self.road.Sn0, self.road.seed,
-                                            self.road.n_harmonics, lane=lane)
+                                            self.road.n_harmonics, lane=lane,
+                                            lattice=self.road.lattice)
         return self._lanes[lane]
 
     def road_under_tyres(self, t):

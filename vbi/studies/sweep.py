@@ -72,9 +72,14 @@ def _one(job) -> dict:
 
 
 def _batch(jobs) -> list[dict]:
-    """Several runs in one task (one road seed's runs: they share its road and, at one
-    speed, their static crossing, kept in the worker's caches)."""
-    return [_one(job) for job in jobs]
+    """Several runs in one task on an executor (one road seed's runs: they share its road
+    and, at one speed, their static crossing, kept in the worker's caches). BLAS runs one
+    thread here: the executor's workers are the parallelism, and OpenBLAS's own threads on
+    top of two workers on 2 cores made every run 2.5x slower (benchmarks/RESULTS.md)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        return [_one(job) for job in jobs]
 
 
 def grid(params: Mapping[str, Sequence]) -> list[dict]:
@@ -144,7 +149,8 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     on_row : callable, optional
         Called with each row as it is finished, e.g. to write it out: in grid order, or,
         with ``seeds``, seed by seed (every combination for the first seed, then the next:
-        a road is evaluated once for all of its runs, see :mod:`vbi.model.road`).
+        a road is evaluated once for all of its runs, see :mod:`vbi.model.road`; a road
+        that only one run crosses, on that run's own grid).
     **simulate_kwargs
         Passed to :func:`vbi.solve.solver.simulate` (``approach``, ``static``...).
 
@@ -168,6 +174,8 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     kwargs = dict(simulate_kwargs)
     if t_end_rule is not None:
         kwargs["t_end_rule"] = t_end_rule
+    if seeds is not None and len(combos) == n_per:  # every road crossed once
+        kwargs.setdefault("road_lattice", False)
     jobs = [(case, options, values, dict(kwargs)) for values in combos]
     # the order of work: with seeds, seed by seed, one task per seed on an executor
     groups = [list(range(g, len(jobs), n_per)) for g in range(n_per)] if seeds is not None \
