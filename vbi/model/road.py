@@ -17,8 +17,8 @@ A crossing whose wheel positions fall on the road's millimetre lattice (every in
 in m/s at dt = 1 ms, from a start on a whole millimetre) reads them from one evaluation of
 the road on that lattice, shared by every speed and model of a sweep over the same road
 (:data:`LATTICE_STEP`); a road that one run crosses (``lattice=False``, what a sweep over
-seeds at one speed uses) is transformed on that run's own grid instead. Heights in m, positive up; ``x`` is the position along the road in
-m (the beam starts at 0).
+seeds at one speed uses) is transformed on that run's own grid instead. Heights in m,
+positive up; ``x`` is the position along the road in m (the beam starts at 0).
 """
 
 from __future__ import annotations

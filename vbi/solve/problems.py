@@ -6,7 +6,7 @@ A problem is one crossing ready to integrate: the Galerkin system of the beam
 
 * vehicles on tyres -- every vehicle of the library, the paper's half-car (Table 2)
   included -- give a tyre map (:mod:`vbi.solve.coupling`) and what the tyres read at the steps
-  (:class:`vbi.solve.traffic.VehiclesProblem`); the integrator assembles their matrices;
+  (:class:`vbi.solve.vehicle_problem.VehiclesProblem`); the integrator assembles their matrices;
 * the validation loads here give their matrices for an array of times: a moving force
   (Frýba), a moving mass (Example 1, eq. 36) and a two-mass oscillator (Example 2, eqs.
   37-43), whose unsprung mass rides on the beam without a tyre.
@@ -89,7 +89,7 @@ class LoadProblem:
 
     #: no tyres: the matrices of each step are given by :meth:`matrices`
     tyre_map = None
-    #: no road and no library vehicles (:class:`vbi.solve.traffic.VehiclesProblem` has them)
+    #: no road and no library vehicles (:class:`vbi.solve.vehicle_problem.VehiclesProblem` has them)
     road = None
     vehicles = ()
     own_vehicle = False  #: the case's own vehicle (the paper's half-car), not a library run
