@@ -36,7 +36,7 @@ $(STAMP): pyproject.toml $(VENV)/.ready
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-# make lab needs only the notebooks extra (JupyterLab, the kernel, numba), not the test one
+# make lab needs only the notebooks extra (JupyterLab, the kernel), not the test one
 LAB_STAMP := $(VENV)/.installed-notebooks
 $(LAB_STAMP): pyproject.toml $(VENV)/.ready
 	$(BIN)/python -m pip install --quiet -e '.[notebooks]'

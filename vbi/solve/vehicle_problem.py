@@ -1,24 +1,16 @@
 """Vehicles of the library (:mod:`vbi.vehicles`) on the beam, one or several, coupled
 through their tyres (docs/MODEL.md sections 3.2 and 3.4).
 
-``X = (q_1..q_n, DOFs of vehicle 1, DOFs of vehicle 2, ...)``. Tyre ``a`` (all tyres of
-all vehicles, front vehicle first) has travelled ``ξ_a(t) = x_v + V t − o_a`` along its
-lane (``x_v`` ≤ 0 the vehicle's front tyre at ``t = 0``, ``o_a`` the tyre's distance behind
-it); it is on the beam at ``x_a = ξ_a`` (direction +x) or ``x_a = L − ξ_a`` (a vehicle
-driving the other way, direction −1). It presses with
-``F_a = s_a (k_a δ_a + c_a δ̇_a)``, ``δ_a = φ(x_a)·q + r_a − B_a q_v``,
-``δ̇_a = φ·q̇ + e_a v_a φ'·q + v_a r'_a − B_a q̇_v`` (``s_a`` 0 for a unilateral tyre in the
-air; ``e_a = ±1`` the direction; ``v_a`` the tyre's speed: ``V``, or ``V + a t`` for a
-vehicle changing speed, which then moves by ``V t + a t²/2``, a braking one until it
-stands). ``r_a = r(ξ_a)`` is the lane's road in the vehicle's own direction of travel:
-a vehicle driving the other way on lane 0 reads the run's profile reflected about
-midspan (a perfectly correlated lane, an idealisation); a seed offset k > 0 gives it an
-independent road (lane k of the seed, :class:`vbi.model.road.RoadProfile`).
-The beam rows gain ``Σ_a φ(x_a) F_a``, the vehicle rows ``−B_aᵀ F_a`` (the tyre terms of
-:class:`vbi.vehicles.VehicleEquations`, with ``d_a = w(x_a) + r_a``). Every vehicle reads the
-same road (in its own direction of travel) unless given a seed offset (its own lane). At
-constant speed the road under the tyres is exact (the grid transform); a vehicle changing
-speed reads it interpolated between the lattice's exact values (RoadProfile.interpolated).
+``X = (q_1..q_n, DOFs of vehicle 1, DOFs of vehicle 2, ...)``. Tyre ``a`` (front vehicle
+first) has travelled ``ξ_a(t) = x_v + V t − o_a`` (``x_v`` ≤ 0 its vehicle's front tyre at
+``t = 0``, ``o_a`` its distance behind it; ``V t + a t²/2`` for a vehicle changing speed,
+until a braking one stands) and is at ``x_a = ξ_a`` on the beam, or ``L − ξ_a`` driving
+the other way. It presses with ``F_a = s_a (k_a δ_a + c_a δ̇_a)``, ``δ_a = φ(x_a)·q + r_a −
+B_a q_v`` (``s_a = 0`` for a unilateral tyre in the air); the coupling is the tyre map of
+:mod:`vbi.solve.coupling`. ``r_a`` is the lane's road in the vehicle's direction of travel
+(lane 0 reflected about midspan for the other direction; a seed offset k > 0 is lane k of
+the seed, :class:`vbi.model.road.RoadProfile`): exact at constant speed (the grid
+transform), interpolated between the lattice's exact values for a vehicle changing speed.
 """
 
 from __future__ import annotations
