@@ -11,68 +11,56 @@
    first (pivoting inside each) and then the beam's n x n Schur complement; entries outside
    the pattern are zero and never touched.
 
-   Two kinds of problem: with tyres (r->tyres > 0 or a tyre map), each step's coupled
-   matrices are assembled here from the tyre map (assemble()) and a unilateral tyre's
-   active set is decided here too (tyre_flags()); without, the matrices of each step are
-   given (r->J, C, K, F). Return codes: -1 success, else the failing step k with *res the
-   relative residual, or SINGULAR_RES for a singular linear system. */
+   Two kinds of problem: with tyres (r->coupled), each step's coupled matrices are assembled
+   here from the tyre map (assemble()) and a unilateral tyre's active set is decided here too
+   (tyre_flags()); without, the matrices of each step are given (r->J, C, K, F). Return codes:
+   -1 success, else the failing step k with *res the relative residual, or SINGULAR_RES for a
+   singular linear system. */
 #include <math.h>
-#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+static void swap(double *a, double *b) { const double t = *a; *a = *b; *b = t; }
 
 /* x = A^-1 b for the block-arrow A (N x N; blocks of rows and columns nb[0] = n <= ... <=
    nb[nblocks] = N, each coupled to rows and columns 0..n-1 only); A is overwritten.
    Gaussian elimination with partial pivoting inside each block, then inside the beam's
    Schur complement. Returns 0 for an exactly singular pivot block. */
-static int solve(int N, int n, int nblocks, const int *nb, double *A, const double *b,
-                 double *x)
+static int solve(int N, int n, int nblocks, const int *nb, double *A, const double *b, double *x)
 {
     for (int i = 0; i < N; i++) x[i] = b[i];
-    for (int blk = 0; blk <= nblocks; blk++) {
-        /* the vehicle blocks, then (blk == nblocks) the beam's n x n block */
-        const int lo = blk < nblocks ? nb[blk] : 0, hi = blk < nblocks ? nb[blk + 1] : n;
-        const int beam = blk < nblocks ? n : 0; /* rows and columns 0..beam-1 also take part */
+    for (int blk = 0; blk <= nblocks; blk++) { /* the vehicle blocks, then the beam's n x n */
+        const int veh = blk < nblocks; /* a vehicle's: rows and columns 0..beam-1 take part too */
+        const int lo = veh ? nb[blk] : 0, hi = veh ? nb[blk + 1] : n, beam = veh ? n : 0;
         for (int c = lo; c < hi; c++) {
-            int p = c;
+            int p = c; /* the pivot: the largest |A_rc| of the block's rows r >= c */
             double big = fabs(A[c * N + c]);
-            for (int r = c + 1; r < hi; r++) {
-                double v = fabs(A[r * N + c]);
-                if (v > big) { big = v; p = r; }
-            }
+            for (int r = c + 1; r < hi; r++)
+                if (fabs(A[r * N + c]) > big) { big = fabs(A[r * N + c]); p = r; }
             if (big == 0.0) return 0;
             if (p != c) {
-                for (int k = c; k < hi; k++) {
-                    double t = A[c * N + k]; A[c * N + k] = A[p * N + k]; A[p * N + k] = t;
-                }
-                for (int k = 0; k < beam; k++) {
-                    double t = A[c * N + k]; A[c * N + k] = A[p * N + k]; A[p * N + k] = t;
-                }
-                double t = x[c]; x[c] = x[p]; x[p] = t;
+                for (int k = c; k < hi; k++) swap(A + c * N + k, A + p * N + k);
+                for (int k = 0; k < beam; k++) swap(A + c * N + k, A + p * N + k);
+                swap(x + c, x + p);
             }
             const double inv = 1.0 / A[c * N + c];
-            for (int pass = 0; pass < 2; pass++) { /* rows below c in its block, the beam's */
-                const int r0 = pass == 0 ? c + 1 : 0, r1 = pass == 0 ? hi : beam;
-                for (int r = r0; r < r1; r++) {
+            for (int pass = 0; pass < 2; pass++) /* rows below c in its block, then the beam's */
+                for (int r = pass ? 0 : c + 1, e = pass ? beam : hi; r < e; r++) {
                     double f = A[r * N + c] * inv;
                     if (f == 0.0) continue;
                     for (int k = c + 1; k < hi; k++) A[r * N + k] -= f * A[c * N + k];
                     for (int k = 0; k < beam; k++) A[r * N + k] -= f * A[c * N + k];
                     x[r] -= f * x[c];
                 }
-            }
         }
     }
-    for (int c = n - 1; c >= 0; c--) { /* the beam first, then each block */
-        double s = x[c];
-        for (int k = c + 1; k < n; k++) s -= A[c * N + k] * x[k];
-        x[c] = s / A[c * N + c];
-    }
-    for (int blk = nblocks - 1; blk >= 0; blk--) {
-        for (int c = nb[blk + 1] - 1; c >= nb[blk]; c--) {
+    for (int blk = nblocks; blk >= 0; blk--) { /* back: the beam's block first, then each */
+        const int veh = blk < nblocks;
+        const int lo = veh ? nb[blk] : 0, hi = veh ? nb[blk + 1] : n, beam = veh ? n : 0;
+        for (int c = hi - 1; c >= lo; c--) {
             double s = x[c];
-            for (int k = c + 1; k < nb[blk + 1]; k++) s -= A[c * N + k] * x[k];
-            for (int k = 0; k < n; k++) s -= A[c * N + k] * x[k];
+            for (int k = c + 1; k < hi; k++) s -= A[c * N + k] * x[k];
+            for (int k = 0; k < beam; k++) s -= A[c * N + k] * x[k];
             x[c] = s / A[c * N + c];
         }
     }
@@ -85,21 +73,19 @@ static void cubic(int n, const double *K3, const double *C3, const double *q,
 {
     const int n2 = n * n, n3 = n * n * n;
     for (int i = 0; i < n; i++) {
-        double Ni = 0.0;
+        Nq[i] = 0.0;
         for (int j = 0; j < n; j++) {
             double t2 = 0.0, u2 = 0.0, d = 0.0;
-            for (int k = 0; k < n; k++) {
+            for (int k = 0; k < n; k++)
                 for (int m = 0; m < n; m++) {
                     t2 += K3[i * n3 + j * n2 + k * n + m] * q[k] * q[m];
                     u2 += C3[i * n3 + j * n2 + k * n + m] * q[k] * qd[m];
                     d += C3[i * n3 + k * n2 + m * n + j] * q[k] * q[m];
                 }
-            }
-            Ni += (t2 + u2) * q[j];
+            Nq[i] += (t2 + u2) * q[j];
             dq[i * n + j] = 3.0 * t2 + 2.0 * u2;
             dqd[i * n + j] = d;
         }
-        Nq[i] = Ni;
     }
 }
 
@@ -118,27 +104,24 @@ static void matvec(int N, int n, const int *lo, const int *hi, const double *A,
 }
 
 /* out = A on the pattern (entries outside it are zero in both) */
-static void copy_pattern(int N, int n, const int *lo, const int *hi, const double *A,
-                         double *out)
+static void copy_pattern(int N, int n, const int *lo, const int *hi, const double *A, double *out)
 {
-    for (int i = 0; i < N; i++) {
-        const int a = lo ? lo[i] : n, b = lo ? hi[i] : N;
-        memcpy(out + (size_t)i * N, A + (size_t)i * N, sizeof(double) * n);
-        if (b > a) memcpy(out + (size_t)i * N + a, A + (size_t)i * N + a, sizeof(double) * (b - a));
+    for (size_t i = 0; i < (size_t)N; i++) {
+        memcpy(out + i * N, A + i * N, sizeof(double) * n);
+        memcpy(out + i * N + lo[i], A + i * N + lo[i], sizeof(double) * (hi[i] - lo[i]));
     }
 }
 
-/* workspace of step(): 8 N + n + 2 n^2 + N^2 doubles */
-static size_t workspace_size(int N, int n) { return 8 * (size_t)N + n + 2 * (size_t)n * n + (size_t)N * N; }
-
-/* One Newmark step (vbi.solve.newmark._step); returns the Newton iterations, -1 when Newton did
-   not converge (*res the residual), -2 when a linear system was singular. */
+/* One Newmark step from k - 1 to k (vbi.solve.newmark._step) with the matrices J, C, K, F;
+   returns the Newton iterations, -1 when Newton did not converge (*res the residual), -2 when
+   a linear system was singular. ws: 8 N + n + 2 n^2 + N^2 doubles. */
 static int step(const struct run *r, const int *lo, const int *hi, const double *J,
-                const double *C, const double *K, const double *F, const double *x,
-                const double *v, const double *a, double dt, double *Xn, double *Vn,
-                double *An, double *ws, double *res)
+                const double *C, const double *K, const double *F, int k, double *ws, double *res)
 {
     const int N = r->N, n = r->n;
+    const double dt = r->h[k], *x = r->X + (size_t)(k - 1) * N;
+    const double *v = r->Xd + (size_t)(k - 1) * N, *a = r->Xdd + (size_t)(k - 1) * N;
+    double *Xn = r->X + (size_t)k * N, *Vn = r->Xd + (size_t)k * N, *An = r->Xdd + (size_t)k * N;
     double *xp = ws, *vp = ws + N, *r0 = ws + 2 * N, *el = ws + 3 * N, *A = ws + 4 * N;
     double *R = ws + 5 * N, *JA = ws + 6 * N, *dA = ws + 7 * N, *Nq = ws + 8 * N;
     double *dq = Nq + n, *dqd = dq + n * n, *Jt = dqd + n * n;
@@ -151,29 +134,22 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
     matvec(N, n, lo, hi, K, xp, r0);
     double s0 = 0.0;
     for (int i = 0; i < N; i++) {
-        el[i] += r0[i];
+        el[i] += r0[i]; /* C vp + K xp */
         r0[i] = el[i] - F[i];
         s0 = fmax(s0, fmax(fabs(F[i]), fabs(el[i])));
     }
-    *res = 0.0;
-    if (!r->nonlinear) {
+    *res = r->nonlinear ? INFINITY : 0.0; /* until a Newton iteration measures it */
+    if (!r->nonlinear) { /* a linear step: one solve, J A = -r0, is exact */
         for (int i = 0; i < N; i++) R[i] = -r0[i];
         copy_pattern(N, n, lo, hi, J, Jt);
         if (!solve(N, n, r->nblocks, r->blocks, Jt, R, A)) return -2;
-        for (int i = 0; i < N; i++) {
-            Xn[i] = xp[i] + bdt2 * A[i];
-            Vn[i] = vp[i] + gdt * A[i];
-            An[i] = A[i];
-        }
+        for (int i = 0; i < N; i++) { Xn[i] = xp[i] + bdt2 * A[i]; Vn[i] = vp[i] + gdt * A[i]; }
+        memcpy(An, A, sizeof(double) * N);
         return 1;
     }
-    for (int i = 0; i < N; i++) A[i] = a[i];
-    *res = INFINITY;
+    memcpy(A, a, sizeof(double) * N);
     for (int it = 0; it <= r->max_iter; it++) {
-        for (int i = 0; i < N; i++) {
-            Xn[i] = xp[i] + bdt2 * A[i];
-            Vn[i] = vp[i] + gdt * A[i];
-        }
+        for (int i = 0; i < N; i++) { Xn[i] = xp[i] + bdt2 * A[i]; Vn[i] = vp[i] + gdt * A[i]; }
         cubic(n, r->K3, r->C3, Xn, Vn, Nq, dq, dqd);
         matvec(N, n, lo, hi, J, A, JA);
         double big = fmax(s0, 1e-300), worst = 0.0;
@@ -184,14 +160,12 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
             worst = fmax(worst, fabs(R[i]));
         }
         *res = worst / big;
-        if (*res <= r->tol && it > 0) {
-            for (int i = 0; i < N; i++) An[i] = A[i];
-            return it;
-        }
+        if (*res <= r->tol && it > 0) { memcpy(An, A, sizeof(double) * N); return it; }
         if (it == r->max_iter) break;
         copy_pattern(N, n, lo, hi, J, Jt);
-        for (int i = 0; i < n; i++)
-            for (int j = 0; j < n; j++) Jt[i * N + j] += bdt2 * dq[i * n + j] + gdt * dqd[i * n + j];
+        for (int i = 0; i < n; i++) /* the cubic force's tangents on the beam's block */
+            for (int j = 0; j < n; j++)
+                Jt[i * N + j] += bdt2 * dq[i * n + j] + gdt * dqd[i * n + j];
         if (!solve(N, n, r->nblocks, r->blocks, Jt, R, dA)) return -2;
         for (int i = 0; i < N; i++) A[i] -= dA[i];
     }
@@ -206,31 +180,23 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
      vehicle C_vv = Cv + sum s c_a B_a' B_a,  K_vv = Kv + sum s k_a B_a' B_a
      loads  F_b = -sum_a p_a P_a,  F_v = f_g + sum_a p_a B_a',  p_a = s (k_a r_a + c_a V_a r'_a)
    and J = M + GAMMA h C + BETA h^2 K. B is given row by row as its nonzeros. */
-static void assemble(const struct run *r, const int *lo, const int *hi, int c,
-                     const double *s, double hk, double *M, double *C, double *K, double *F,
-                     double *J)
+static void assemble(const struct run *r, const int *lo, const int *hi, int c, const double *s,
+                     double hk, double *M, double *C, double *K, double *F, double *J)
 {
     const int N = r->N, n = r->n, m = N - n;
-    for (int i = 0; i < n; i++) { /* the beam's rows; M, C, K are zero off the pattern */
-        memset(M + (size_t)i * N, 0, sizeof(double) * N);
-        memset(C + (size_t)i * N, 0, sizeof(double) * N);
-        memset(K + (size_t)i * N, 0, sizeof(double) * N);
-        for (int j = 0; j < n; j++) {
-            M[i * N + j] = r->M0[i * n + j];
-            C[i * N + j] = r->C0[i * n + j];
-            K[i * N + j] = r->K0[i * n + j];
+    double *const out[3] = {M, C, K};
+    const double *const beam[3] = {r->M0, r->C0, r->K0}, *const own[3] = {r->Mv, r->Cv, r->Kv};
+    /* without tyres: the beam's rows M0, C0, K0, a vehicle's its block of Mv, Cv, Kv, else 0 */
+    for (int i = 0; i < N; i++) {
+        F[i] = i < n ? 0.0 : r->fg[i - n];
+        for (int q = 0; q < 3; q++) {
+            double *row = out[q] + (size_t)i * N;
+            memset(row, 0, sizeof(double) * (i < n ? N : n));
+            if (i < n) memcpy(row, beam[q] + (size_t)i * n, sizeof(double) * n);
+            else memcpy(row + lo[i], own[q] + (size_t)(i - n) * m + lo[i] - n,
+                        sizeof(double) * (hi[i] - lo[i]));
         }
     }
-    for (int i = n; i < N; i++) { /* a vehicle's rows: its own block, the beam's columns */
-        F[i] = r->fg[i - n];
-        for (int j = 0; j < n; j++) M[i * N + j] = C[i * N + j] = K[i * N + j] = 0.0;
-        for (int j = lo[i]; j < hi[i]; j++) {
-            M[i * N + j] = r->Mv[(i - n) * m + j - n];
-            C[i * N + j] = r->Cv[(i - n) * m + j - n];
-            K[i * N + j] = r->Kv[(i - n) * m + j - n];
-        }
-    }
-    for (int i = 0; i < n; i++) F[i] = 0.0;
     for (int a = 0; a < r->tyres; a++) {
         const size_t at = (size_t)c * r->tyres + a;
         const double *P = r->P + at * n, *D = r->D + at * n;
@@ -245,8 +211,7 @@ static void assemble(const struct run *r, const int *lo, const int *hi, int c,
             F[i] -= push * P[i];
         }
         for (int e = r->Bptr[a]; e < r->Bptr[a + 1]; e++) {
-            const int col = n + r->Bcol[e];
-            const double b = r->Bval[e];
+            const int col = n + r->Bcol[e]; const double b = r->Bval[e]; /* B_a's entry at col */
             for (int i = 0; i < n; i++) {
                 C[i * N + col] -= sc * P[i] * b;
                 K[i * N + col] -= sk * P[i] * b;
@@ -261,20 +226,17 @@ static void assemble(const struct run *r, const int *lo, const int *hi, int c,
             F[col] += push * b;
         }
     }
-    for (int i = 0; i < N; i++) {
-        const int a = i < n ? n : lo[i], b = i < n ? N : hi[i];
-        for (int j = 0; j < n; j++)
-            J[i * N + j] = M[i * N + j] + GAMMA * hk * C[i * N + j] + BETA * hk * hk * K[i * N + j];
-        for (int j = a; j < b; j++)
-            J[i * N + j] = M[i * N + j] + GAMMA * hk * C[i * N + j] + BETA * hk * hk * K[i * N + j];
-    }
+    const double gh = GAMMA * hk, bh2 = BETA * hk * hk; /* J = M + gh C + bh2 K */
+    for (int i = 0; i < N; i++) /* on the pattern: columns 0..n-1 and lo[i]..hi[i]-1 */
+        for (int part = 0; part < 2; part++)
+            for (int j = part ? lo[i] : 0, e = part ? hi[i] : n; j < e; j++)
+                J[i * N + j] = M[i * N + j] + gh * C[i * N + j] + bh2 * K[i * N + j];
 }
 
 /* The active set at step k (row c of the tyre inputs), as vbi.solve.coupling.contact_flags: a
    tyre carries its force while it is compressed (delta = w + r - B q_v > 0) and the
    spring-damper force k delta + c delta' pushes. */
-static void tyre_flags(const struct run *r, int c, const double *x, const double *xd,
-                       double *out)
+static void tyre_flags(const struct run *r, int c, const double *x, const double *xd, double *out)
 {
     const int n = r->n;
     for (int a = 0; a < r->tyres; a++) {
@@ -296,55 +258,41 @@ static void tyre_flags(const struct run *r, int c, const double *x, const double
 /* Steps r->start .. r->start + r->count - 1, in place. */
 int run(const struct run *r, double *res)
 {
-    const int N = r->N, A = r->tyres;
-    const size_t NN = (size_t)N * N;
-    /* zeroed: the matrices are written on the block-arrow pattern only */
-    double *buf = calloc(4 * NN + N + 12 * (size_t)A + 4 + workspace_size(N, r->n),
-                         sizeof(double));
-    int *lo = malloc(sizeof(int) * 2 * (size_t)N), *hi = lo ? lo + N : NULL;
+    const int N = r->N, n = r->n, A = r->tyres;
+    const size_t NN = (size_t)N * N, nn = (size_t)n * n;
+    /* M, C, K, J, F, the tyres' factors s and nw, the sets tried, then step()'s workspace;
+       zeroed: the matrices are written on the block-arrow pattern only */
+    double *buf = calloc(5 * NN + 9 * (size_t)N + n + 2 * nn + 12 * (size_t)A + 4, sizeof(double));
+    int *lo = malloc(sizeof(int) * 2 * (size_t)N), *hi = lo ? lo + N : NULL, failed = -1;
     if (buf == NULL || lo == NULL) { free(buf); free(lo); *res = SINGULAR_RES; return r->start; }
-    for (int i = 0; i < N; i++) { lo[i] = r->n; hi[i] = N; } /* the beam's rows: full */
-    for (int b = 0; b < r->nblocks; b++)
-        for (int i = r->blocks[b]; i < r->blocks[b + 1]; i++) {
-            lo[i] = r->blocks[b];
-            hi[i] = r->blocks[b + 1];
-        }
+    for (int i = 0; i < N; i++) { lo[i] = n; hi[i] = N; } /* the beam's rows: full */
+    for (int b = 0; b < r->nblocks; b++) /* a vehicle's rows: its own block */
+        for (int i = r->blocks[b]; i < r->blocks[b + 1]; i++)
+            { lo[i] = r->blocks[b]; hi[i] = r->blocks[b + 1]; }
     double *M = buf, *C = M + NN, *K = C + NN, *J = K + NN, *F = J + NN;
     double *s = F + N, *nw = s + A + 1, *tried = nw + A + 1, *ws = tried + 8 * (size_t)A + A;
     for (int c = 0; c < r->count; c++) {
         const int k = r->start + c;
-        const double *x = r->X + (size_t)(k - 1) * N, *v = r->Xd + (size_t)(k - 1) * N;
-        const double *a = r->Xdd + (size_t)(k - 1) * N;
-        double *Xn = r->X + (size_t)k * N, *Vn = r->Xd + (size_t)k * N;
-        double *An = r->Xdd + (size_t)k * N;
-        if (!r->coupled) {
-            int it = step(r, lo, hi, r->J + c * NN, r->C + c * NN, r->K + c * NN,
-                          r->F + (size_t)c * N, x, v, a, r->h[k], Xn, Vn, An, ws, res);
-            if (it < 0) { if (it == -2) *res = SINGULAR_RES; free(buf); free(lo); return k; }
-            r->iters[k - 1] = it;
-            continue;
-        }
         for (int t = 0; t < A; t++) s[t] = r->unilateral ? r->flags[(size_t)(k - 1) * A + t] : 1.0;
         int ntried = 0, last = 0; /* last: the set is final, step once more with it */
-        for (;;) {
-            assemble(r, lo, hi, c, s, r->h[k], M, C, K, F, J);
-            int it = step(r, lo, hi, J, C, K, F, x, v, a, r->h[k], Xn, Vn, An, ws, res);
-            if (it < 0) { if (it == -2) *res = SINGULAR_RES; free(buf); free(lo); return k; }
+        for (;;) { /* without tyres (!r->coupled) the step's matrices are given: one step */
+            if (r->coupled) assemble(r, lo, hi, c, s, r->h[k], M, C, K, F, J);
+            int it = r->coupled ? step(r, lo, hi, J, C, K, F, k, ws, res)
+                                : step(r, lo, hi, r->J + c * NN, r->C + c * NN, r->K + c * NN,
+                                       r->F + (size_t)c * N, k, ws, res);
+            if (it < 0) { if (it == -2) *res = SINGULAR_RES; failed = k; goto done; }
             r->iters[k - 1] = it;
             if (!r->unilateral || last) break;
-            memcpy(tried + (size_t)ntried * A, s, sizeof(double) * A);
-            ntried++;
-            tyre_flags(r, c, Xn, Vn, nw);
-            int same = 1, seen = 0;
-            for (int t = 0; t < A; t++) same &= nw[t] == s[t];
-            if (same) break;
-            for (int q = 0; q < ntried && !seen; q++) {
-                int eq = 1;
-                for (int t = 0; t < A; t++) eq &= tried[(size_t)q * A + t] == nw[t];
-                seen = eq;
+            memcpy(tried + (size_t)ntried++ * A, s, sizeof(double) * A);
+            tyre_flags(r, c, r->X + (size_t)k * N, r->Xd + (size_t)k * N, nw);
+            int seen = -1; /* the latest of the sets tried that nw repeats */
+            for (int q = ntried - 1; q >= 0 && seen < 0; q--) {
+                seen = q;
+                for (int t = 0; t < A; t++) if (tried[(size_t)q * A + t] != nw[t]) seen = -1;
             }
+            if (seen == ntried - 1) break; /* nw is s, the set just stepped with: final */
             memcpy(s, nw, sizeof(double) * A);
-            if (seen || ntried == 8) {
+            if (seen >= 0 || ntried == 8) {
                 /* the active set cycles within the step: a tyre on in one of the sets and
                    off in another carries no force (F = max(0, .) = 0) */
                 for (int q = 0; q < ntried; q++)
@@ -354,26 +302,27 @@ int run(const struct run *r, double *res)
         }
         if (r->unilateral) memcpy(r->flags + (size_t)k * A, s, sizeof(double) * A);
     }
+done:
     free(buf);
     free(lo);
-    return -1;
+    return failed;
 }
 
-/* K q + sum K3_ijkl q_j q_k q_l = F[t] at every load position t (r->count of them, F in
-   r->F, q in r->X holding the linear solutions on entry), in place, by Newton position
-   by position (as vbi.solve.static.static_newton_batch, which names a failure). Returns -1 or
-   the first position that failed. */
+/* K q + sum K3_ijkl q_j q_k q_l = F[t] at every load position t (r->count of them, F in r->F,
+   q in r->X holding the linear solutions on entry), in place, by Newton position by position
+   (as vbi.solve.static.static_newton_batch, which names a failure). Returns -1 or the first
+   position that failed. */
 int static_crossing(const struct run *r)
 {
     const int n = r->n;
-    double *buf = malloc(sizeof(double) * (7 * (size_t)n + 3 * (size_t)n * n));
+    int failed = -1;
+    double *buf = calloc(7 * (size_t)n + 3 * (size_t)n * n, sizeof(double)); /* zeroed: qd = 0 */
     if (buf == NULL) return 0;
     double *Nq = buf, *zero = Nq + n, *R = zero + n, *stepv = R + n, *x = stepv + n;
     double *Kx = x + n, *dq = Kx + n, *dqd = dq + n * n, *Jm = dqd + n * n;
-    memset(zero, 0, sizeof(double) * n);
-    for (int t = 0; t < r->count; t++) {
-        for (int i = 0; i < n; i++) x[i] = r->X[(size_t)t * n + i];
-        int done = 0;
+    for (int t = 0; t < r->count && failed < 0; t++) {
+        memcpy(x, r->X + (size_t)t * n, sizeof(double) * n);
+        failed = t; /* until Newton converges */
         for (int it = 0; it < r->max_iter; it++) {
             cubic(n, r->K3, r->K3, x, zero, Nq, dq, dqd); /* the C3 slot unused: qd = 0 */
             matvec(n, n, NULL, NULL, r->K0, x, Kx);
@@ -391,11 +340,10 @@ int static_crossing(const struct run *r)
                 worst = fmax(worst, fabs(stepv[i]));
             }
             if (!finite) break;
-            if (worst <= r->tol * fmax(big, 1e-300)) { done = 1; break; }
+            if (worst <= r->tol * fmax(big, 1e-300)) { failed = -1; break; }
         }
-        if (!done) { free(buf); return t; }
-        for (int i = 0; i < n; i++) r->X[(size_t)t * n + i] = x[i];
+        if (failed < 0) memcpy(r->X + (size_t)t * n, x, sizeof(double) * n);
     }
     free(buf);
-    return -1;
+    return failed;
 }
