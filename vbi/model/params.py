@@ -52,9 +52,7 @@ def param(unit: str, rule: str, doc: str, *, limits: tuple[float, float],
     """A dataclass field for a physical parameter (SI ``unit``, validation ``rule``, and the
     supported range ``limits = (lo, hi)``, inclusive, in which the model is meaningful)."""
     meta = {"unit": unit, "rule": rule, "doc": doc, "optional": optional, "limits": limits}
-    if optional:
-        return field(default=None, metadata=meta)
-    return field(metadata=meta)
+    return field(default=None, metadata=meta) if optional else field(metadata=meta)
 
 
 def to_number(name: str, raw: object) -> float:
@@ -157,10 +155,7 @@ class Parameters:
         out: dict[str, float | None] = {}
         for f in fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, Parameters):
-                out.update(v.values())
-            else:
-                out[f.name] = v
+            out.update(v.values() if isinstance(v, Parameters) else {f.name: v})
         return out
 
     # ---------------------------------------------------------------- construction
@@ -168,10 +163,7 @@ class Parameters:
     def from_values(cls, values: Mapping[str, object], *, what: str = ""):
         """Build from a flat ``{name: value}`` mapping; unknown or missing names raise."""
         what = what or cls.label()
-        allowed = cls.names()
-        unknown = [k for k in values if k not in allowed]
-        if unknown:
-            raise unknown_name_error(unknown[0], allowed, what)
+        cls._check_names(values, what)
         missing = [k for k in cls.required_names() if k not in values]
         if missing:
             raise VbiInputError(
@@ -200,11 +192,15 @@ class Parameters:
         >>> load_case("table2").replace(V=25.0).V
         25.0
         """
-        allowed = self.names()
-        for k in overrides:
-            if k not in allowed:
-                raise unknown_name_error(k, allowed, self.label())
+        self._check_names(overrides, self.label())
         return type(self)._build({**self.values(), **overrides})
+
+    @classmethod
+    def _check_names(cls, names, what: str) -> None:
+        allowed = cls.names()
+        for k in names:
+            if k not in allowed:
+                raise unknown_name_error(k, allowed, what)
 
 
 def _group_type(f: dataclasses.Field) -> type[Parameters] | None:
@@ -308,9 +304,8 @@ _GROUPS: dict[str, type[Parameters]] = {"Beam": Beam, "HalfCar": HalfCar}
 
 # --------------------------------------------------------------------------- cases
 class MovingLoad:
-    """What the moving-load cases share: a run lasts the crossing ``L/V`` (Figs. 4 and 6
-    end when the load leaves the beam) in steps of 1 ms, or ``L/V / 2000`` if shorter (the
-    oscillator at the paper's speed crosses its reference beam in 0.38 s)."""
+    """What the cases share; for a moving load a run lasts the crossing ``L/V`` (Figs. 4 and
+    6 end when the load leaves the beam) in steps of 1 ms, or ``L/V / 2000`` if shorter."""
 
     vehicle_dofs: ClassVar[int] = 0
     #: a validation case keeps its beam linear and its own damping (named here); ``None``:
@@ -335,7 +330,7 @@ class MovingLoad:
 
 
 @dataclass(frozen=True)
-class Table2Case(Parameters):
+class Table2Case(MovingLoad, Parameters):
     """Table 2: the half-car crossing the prestressed Kelvin-Voigt beam (Figs. 7-12)."""
 
     case_name: ClassVar[str] = "table2"
@@ -348,39 +343,27 @@ class Table2Case(Parameters):
 
     #: the DOFs its vehicle adds to the beam's modes (for the memory estimate of a run)
     vehicle_dofs: ClassVar[int] = 4
-    own_damping: ClassVar[str | None] = None  #: as MovingLoad.own_damping
     on_road: ClassVar[bool] = True  #: as MovingLoad.on_road
 
     @property
     def span(self) -> float:
         return self.beam.L
 
-    @property
-    def speed(self) -> float:
-        return self.V
-
     def default_t_end(self) -> float:
         """3 s, the duration of Fig. 7."""
         return 3.0
 
     def default_dt(self) -> float:
-        """1 ms. Measured (class B road and smooth, linear and local, V = 15 m/s): against
-        dt = 1/6 ms the peaks of midspan deflection, body displacement and impact factor
-        change by less than 5e-5 relative, the midspan acceleration peak by 1e-3
-        (``tests/test_solver.py`` checks dt against dt/2). The beam's third mode (23 Hz)
-        has 43 steps per period."""
+        """1 ms, converged (``tests/test_solver.py`` checks dt against dt/2); the beam's
+        third mode (23 Hz) has 43 steps per period."""
         return 1e-3
 
     def check_relations(self) -> None:
         ell, L = self.vehicle.wheelbase, self.beam.L
         if ell >= L:
-            raise ParameterError(
-                "e1+e2",
-                ell,
-                f"shorter than the span L = {L:g} m",
-                "the paper's half-car has both axles on the beam together; a wheelbase "
-                "as long as the span is two separate crossings",
-            )
+            raise ParameterError("e1+e2", ell, f"shorter than the span L = {L:g} m",
+                                 "the paper's half-car has both axles on the beam together; "
+                                 "a wheelbase as long as the span is two separate crossings")
 
 
 @dataclass(frozen=True)
@@ -484,11 +467,8 @@ class MovingOscillatorCase(MovingLoad, Parameters):
 
     def absolute(self) -> dict[str, float]:
         """The values the simulation uses: derived ones, replaced by any given explicitly."""
-        out = self.derived()
-        for name in _ABSOLUTE:
-            if getattr(self, name) is not None:
-                out[name] = getattr(self, name)
-        return out
+        given = {name: getattr(self, name) for name in _ABSOLUTE}
+        return self.derived() | {k: v for k, v in given.items() if v is not None}
 
     def effective_groups(self) -> dict[str, float]:
         """The dimensionless groups of :meth:`absolute` (they differ from the inputs when an
