@@ -51,74 +51,53 @@ def check_damping(damping: object, damping_ratio: object = None,
                   ) -> tuple[str, float | None, tuple[int, int] | None]:
     """Validate a damping model with its parameters; returns them normalised.
 
-    Parameters
-    ----------
-    damping : {"kelvin-voigt", "modal", "rayleigh"}
-        The damping model (:data:`DAMPING_MODELS`).
-    damping_ratio : float or None
-        Damping ratio ζ, dimensionless, in [0, 1): required for ``"modal"`` and
-        ``"rayleigh"``, refused for ``"kelvin-voigt"`` (whose damping is set by ``eta``; a
-        ratio would be silently ignored).
-    rayleigh_modes : (int, int) or None
-        The two distinct modes (numbers >= 1) at which Rayleigh damping has the ratio ζ;
-        ``None`` means :data:`DEFAULT_RAYLEIGH_MODES` for ``"rayleigh"``. Refused for the
-        other models (it would be ignored).
-
-    Returns
-    -------
-    (damping, damping_ratio, rayleigh_modes)
-        ``damping_ratio`` a float (``None`` for Kelvin-Voigt); ``rayleigh_modes`` a sorted
-        tuple of two ints for Rayleigh, ``None`` otherwise.
-
-    Raises
-    ------
-    ParameterError
-        Naming the parameter, its value and what is allowed.
+    ``damping_ratio`` ζ (dimensionless, in [0, 1)) is required by ``"modal"`` and
+    ``"rayleigh"`` and refused by ``"kelvin-voigt"`` (whose damping is set by ``eta``);
+    ``rayleigh_modes`` are the two distinct modes (>= 1) where Rayleigh damping has the
+    ratio ζ (``None``: :data:`DEFAULT_RAYLEIGH_MODES`), refused by the other models.
+    Returns ``(damping, damping_ratio, rayleigh_modes)``: the ratio a float or ``None``, the
+    modes a sorted pair of ints or ``None``. Raises :class:`ParameterError`.
     """
     if not isinstance(damping, str) or damping not in DAMPING_MODELS:
         raise ParameterError("damping", damping, "one of " + ", ".join(
             f"'{m}'" for m in DAMPING_MODELS), "the beam's damping model")
-    if damping == "kelvin-voigt":
-        if damping_ratio is not None:
-            raise ParameterError(
-                "damping_ratio", damping_ratio, "None (not given) with damping = "
-                "'kelvin-voigt'", "the Kelvin-Voigt damping is set by the beam's eta; a "
-                "ratio would be ignored: use damping = 'modal' or 'rayleigh' with it")
-        if rayleigh_modes is not None:
-            raise ParameterError("rayleigh_modes", rayleigh_modes, "None (not given) with "
-                                 "damping = 'kelvin-voigt'", "only Rayleigh damping uses it")
-        return damping, None, None
+    ratio = None
     allowed = "a finite number in [0, 1)"
-    if damping_ratio is None:
+    if damping == "kelvin-voigt" and damping_ratio is not None:
+        raise ParameterError(
+            "damping_ratio", damping_ratio, "None (not given) with damping = "
+            "'kelvin-voigt'", "the Kelvin-Voigt damping is set by the beam's eta; a "
+            "ratio would be ignored: use damping = 'modal' or 'rayleigh' with it")
+    if damping != "kelvin-voigt" and damping_ratio is None:
         raise ParameterError("damping_ratio", None, f"{allowed} with damping = '{damping}'",
                              "the modal and Rayleigh models need the damping ratio zeta "
                              "(--zeta on the command line)")
-    try:
-        ratio = to_number("damping_ratio", damping_ratio)
-    except ParameterError as exc:
-        raise ParameterError("damping_ratio", damping_ratio, allowed, exc.reason) from None
-    if not 0 <= ratio < 1:
-        raise ParameterError("damping_ratio", damping_ratio, allowed,
-                             "a damping ratio of 1 or more is critically damped or "
-                             "overdamped" if ratio >= 1 else "a negative ratio feeds energy "
-                             "into the beam")
-    if damping == "modal":
+    if damping != "kelvin-voigt":
+        try:
+            ratio = to_number("damping_ratio", damping_ratio)
+        except ParameterError as exc:
+            raise ParameterError("damping_ratio", damping_ratio, allowed, exc.reason) from None
+        if not 0 <= ratio < 1:
+            raise ParameterError("damping_ratio", damping_ratio, allowed,
+                                 "a damping ratio of 1 or more is critically damped or "
+                                 "overdamped" if ratio >= 1 else "a negative ratio feeds "
+                                 "energy into the beam")
+    if damping != "rayleigh":
         if rayleigh_modes is not None:
             raise ParameterError("rayleigh_modes", rayleigh_modes, "None (not given) with "
-                                 "damping = 'modal'", "only Rayleigh damping uses it")
+                                 f"damping = '{damping}'", "only Rayleigh damping uses it")
         return damping, ratio, None
     if rayleigh_modes is None:
         return damping, ratio, DEFAULT_RAYLEIGH_MODES
     modes_allowed = "two distinct integers >= 1, e.g. (1, 2)"
-    if isinstance(rayleigh_modes, str | bytes) or not isinstance(rayleigh_modes, Iterable):
-        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
-    raw = tuple(rayleigh_modes)
-    if len(raw) != 2:
-        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
+    iterable = isinstance(rayleigh_modes, Iterable) and not isinstance(rayleigh_modes,
+                                                                        str | bytes)
     try:
-        modes = tuple(to_integer("rayleigh_modes", m) for m in raw)
+        modes = tuple(to_integer("rayleigh_modes", m) for m in rayleigh_modes) if iterable else ()
     except ParameterError:
-        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed) from None
+        modes = ()
+    if len(modes) != 2:
+        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
     if min(modes) < 1 or modes[0] == modes[1]:
         raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed,
                              "a Rayleigh fit needs two different modes")
@@ -132,28 +111,19 @@ class SolverOptions:
     Parameters
     ----------
     model : {"linear", "local", "integrated"} or None
-        Beam model (docs/MODEL.md section 2). ``None`` (default) is the case's own: ``"local"``, the
-        paper's nonlinear model, for ``table2`` and ``moving-force``; ``"linear"`` for the
-        validation cases ``moving-mass`` and ``moving-oscillator``, whose beams the paper
-        defines without an axial stiffness.
+        Beam model (docs/MODEL.md section 2). ``None`` (default) is the case's own:
+        ``"local"`` for ``table2`` and ``moving-force``; ``"linear"`` for the validation
+        cases ``moving-mass`` and ``moving-oscillator``.
     damping : {"kelvin-voigt", "modal", "rayleigh"}
-        The beam's damping model (see :class:`vbi.model.galerkin.BeamConstants` for the physics).
-        ``"kelvin-voigt"`` (default, the paper's): the internal damping ``η EI w_xxxxt``
-        and its nonlinear ``η EA`` terms, from the case's ``eta``; its modal damping ratio
-        ``η ω_i0² / (2 ω_i)`` grows like ``1/L²`` at fixed ``η``. ``"modal"``: the ratio
-        ``damping_ratio`` in every mode. ``"rayleigh"``: ``C = a M + b K`` with the ratio
-        ``damping_ratio`` at the two ``rayleigh_modes``. The modal and Rayleigh models are
-        modal assumptions, not PDE terms: they ignore ``eta`` and have no cubic
-        (Kelvin-Voigt ``η EA``) damping. Only the ``table2`` and ``moving-force`` cases
-        take them; the validation cases have their own damping.
+        The beam's damping model (physics: :class:`vbi.model.galerkin.BeamConstants`);
+        ``"kelvin-voigt"`` (default, the paper's) from the case's ``eta``. Only the
+        ``table2`` and ``moving-force`` cases take the others.
     damping_ratio : float or None
         Damping ratio ζ (dimensionless, ``0 <= ζ < 1``) of ``"modal"`` and ``"rayleigh"``,
         required by them; ``None`` (default) with ``"kelvin-voigt"``, which refuses it.
     rayleigh_modes : (int, int) or None
         The two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; ``None``
-        (default) is ``(1, 2)`` for ``"rayleigh"``; refused by the other models. The
-        fit uses the beam's prestressed frequencies from the closed form, so the modes
-        need not be among the ``n_modes`` kept.
+        (default) is ``(1, 2)`` for ``"rayleigh"``; refused by the other models.
     ics : {"zero", "static"}
         Initial conditions (docs/MODEL.md section 5). Default ``"zero"`` as the paper.
     n_modes : int
@@ -205,14 +175,8 @@ class SolverOptions:
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
-        n = to_integer("n_modes", self.n_modes)
-        if not 1 <= n <= MAX_MODES:
-            raise ParameterError("n_modes", self.n_modes, f"an integer from 1 to {MAX_MODES}")
-        object.__setattr__(self, "n_modes", n)
-        seed = to_integer("seed", self.seed)
-        if seed < 0:
-            raise ParameterError("seed", self.seed, "an integer >= 0")
-        object.__setattr__(self, "seed", seed)
+        self._integer("n_modes", 1, f"an integer from 1 to {MAX_MODES}", MAX_MODES)
+        self._integer("seed", 0, "an integer >= 0")
         if self.dt is not None:
             dt = to_number("dt", self.dt)
             if dt <= 0:
@@ -226,16 +190,17 @@ class SolverOptions:
         if not 0 < tol < 1:
             raise ParameterError("newton_tol", self.newton_tol, "a number in (0, 1)")
         object.__setattr__(self, "newton_tol", tol)
-        it = to_integer("newton_max_iter", self.newton_max_iter)
-        if it < 1:
-            raise ParameterError("newton_max_iter", self.newton_max_iter, "an integer >= 1")
-        object.__setattr__(self, "newton_max_iter", it)
+        self._integer("newton_max_iter", 1, "an integer >= 1")
         if not isinstance(self.unilateral, bool):
             raise ParameterError("unilateral", self.unilateral, "True or False")
-        steps = to_integer("max_steps", self.max_steps)
-        if steps < 1:
-            raise ParameterError("max_steps", self.max_steps, "an integer >= 1")
-        object.__setattr__(self, "max_steps", steps)
+        self._integer("max_steps", 1, "an integer >= 1")
+
+    def _integer(self, name: str, low: int, allowed: str, high: float = math.inf) -> None:
+        """Store option ``name`` as an int, or raise unless ``low <= value <= high``."""
+        value = to_integer(name, getattr(self, name))
+        if not low <= value <= high:
+            raise ParameterError(name, getattr(self, name), allowed)
+        object.__setattr__(self, name, value)
 
     def replace(self, **changes) -> SolverOptions:
         """A validated copy with some options changed; an unknown name is an input error."""
@@ -273,18 +238,14 @@ def to_integer(name: str, raw: object) -> int:
     if isinstance(raw, int | np.integer):
         return int(raw)
     if isinstance(raw, str):
-        text = raw.strip()
         try:
-            return int(text)
+            return int(raw.strip())
         except ValueError:
             pass
-        value = to_number(name, raw)
-        if value != math.floor(value) or abs(value) >= _EXACT:
-            raise ParameterError(name, raw, "an integer, written as one (e.g. 7)")
-        return int(value)
     value = to_number(name, raw)
     if value != math.floor(value) or abs(value) >= _EXACT:
-        raise ParameterError(name, raw, "an exact integer")
+        raise ParameterError(name, raw, "an integer, written as one (e.g. 7)"
+                             if isinstance(raw, str) else "an exact integer")
     return int(value)
 
 
@@ -298,10 +259,7 @@ def parse_values(name: str, text: str) -> list:
     text = text.strip()
     if name in NAMED_OPTIONS:
         values = [v.strip() for v in text.split(",") if v.strip()]
-        if not values:
-            raise VbiInputError(f"--values for '{name}': no values in '{text}'")
-        return values
-    if ":" in text:
+    elif ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
             raise VbiInputError(f"--values for '{name}': expected A:B:STEP, got '{text}'")
@@ -314,7 +272,8 @@ def parse_values(name: str, text: str) -> list:
         if count > 100_000:
             raise VbiInputError(f"--values for '{name}': {count} values is too many")
         return [a + i * step for i in range(count)]
-    values = [to_number(name, p) for p in text.split(",") if p.strip()]
+    else:
+        values = [to_number(name, p) for p in text.split(",") if p.strip()]
     if not values:
         raise VbiInputError(f"--values for '{name}': no values in '{text}'")
     return values
