@@ -60,21 +60,13 @@ class BeamConstants:
         added to the Kelvin-Voigt and ``c_d`` damping. Only with ``damping =
         "kelvin-voigt"`` (the other models set the modal ratio themselves).
     damping : {"kelvin-voigt", "modal", "rayleigh"}
-        Internal damping model. ``"kelvin-voigt"`` (default, the paper's): the PDE terms
-        ``η EI w_xxxxt`` and ``η EA (...)_t`` of docs/MODEL.md section 2, projected: modal
-        coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``, no prestress), i.e. the
-        ratio ``η ω_i0² / (2 ω_i)``, growing like ``i²`` and, at fixed ``η``, like
-        ``1/L²``; plus the cubic damping ``C_ijkl`` of the nonlinear models (``2 η K_ijkl``
-        for ``local``). ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i = sqrt(K_ii)`` the
-        prestressed frequency, the ratio ζ in every mode. ``"rayleigh"``: ``C = a M + b K``
-        (``M = I``, ``K`` the linear stiffness with prestress), ``a = 2ζ ω_i ω_j / (ω_i +
-        ω_j)``, ``b = 2ζ / (ω_i + ω_j)``: the ratio ``a/(2ω) + bω/2`` is exactly ζ at the
-        ``rayleigh_modes`` ``(i, j)``, below it between them, above it outside. The fit
-        uses the closed-form frequencies :meth:`omega`, so it does not depend on the modes
-        kept (fewer than ``j`` modes is allowed: the same damping in the modes kept).
-        ``"modal"`` and ``"rayleigh"`` are modal assumptions, not PDE terms: ``eta`` is
-        not used, and the cubic (nonlinear Kelvin-Voigt) damping ``C_ijkl`` is zero; the
-        cubic stiffness is unchanged and ``c_d`` (a PDE term) is still added.
+        Internal damping model (docs/MODEL.md section 2). ``"kelvin-voigt"`` (default, the
+        paper's): the PDE terms ``η EI w_xxxxt`` and ``η EA (...)_t`` projected, modal
+        coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``) plus the cubic ``C_ijkl``.
+        ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i = sqrt(K_ii)`` with prestress.
+        ``"rayleigh"``: ``C = a M + b K`` with the ratio ζ at the ``rayleigh_modes``, fitted
+        on the closed-form frequencies :meth:`omega` (any modes, kept or not). The last two
+        are modal assumptions: ``eta`` unused, ``C_ijkl = 0``; ``c_d`` is still added.
     damping_ratio : float or None
         ζ of ``"modal"`` and ``"rayleigh"``, in [0, 1) (required by them); ``None`` for
         ``"kelvin-voigt"`` (refused with it).
@@ -97,11 +89,11 @@ class BeamConstants:
 
     def __post_init__(self):
         rules = {"L": "positive", "rhoA": "positive", "EI": "positive", "EA": "nonnegative",
-                 "eta": "nonnegative", "c_d": "nonnegative", "zeta": "unit_interval"}
-        for name in ("L", "rhoA", "EI", "EA", "eta", "P", "c_d", "zeta"):
+                 "eta": "nonnegative", "P": None, "c_d": "nonnegative", "zeta": "unit_interval"}
+        for name, rule in rules.items():
             value = to_number(name, getattr(self, name))
-            if name in rules:
-                check_rule(name, value, rules[name])
+            if rule:
+                check_rule(name, value, rule)
             object.__setattr__(self, name, value)
         P_cr = math.pi**2 * self.EI / self.L**2
         if self.P >= P_cr:
@@ -161,20 +153,18 @@ class BeamConstants:
         return (self.L, self.rhoA, self.EI, self.EA, eta, self.P, self.c_d)
 
 
-def _lambdified(model: str):
-    """The closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
-    from vbi.model.codegen import PARTS, functions
-
-    f = functions()
-    return {part: getattr(f, f"{model}_{part}") for part in PARTS}
-
-
-def _mode_functions():
-    """φ_i(x), φ_i'(x), φ_i''(x) as functions of (i, x, L, rhoA)."""
+def _functions():
+    """The generated (or derived) functions of :mod:`vbi.model.codegen`."""
     from vbi.model.codegen import functions
 
-    f = functions()
-    return f.mode_d0, f.mode_d1, f.mode_d2
+    return functions()
+
+
+def _lambdified(model: str):
+    """The closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
+    from vbi.model.codegen import PARTS
+
+    return {part: getattr(_functions(), f"{model}_{part}") for part in PARTS}
 
 
 def _grid(n: int, dims: int):
@@ -231,7 +221,7 @@ class GalerkinSystem:
     def _modes(self, x, order: int) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         i = np.arange(1, self.n_modes + 1, dtype=float)
-        f = _mode_functions()[order]
+        f = getattr(_functions(), f"mode_d{order}")  # φ_i and its derivatives, (i, x, L, rhoA)
         return _full(f(i, x[..., None], self.beam.L, self.beam.rhoA), (*x.shape, self.n_modes))
 
     def phi(self, x) -> np.ndarray:
@@ -356,15 +346,6 @@ def clear_caches() -> None:
         fn.cache_clear()
 
 
-def _halfcar_kernel():
-    """One function returning every element of every coupling block of
-    :func:`vbi.model.symbolic.coupled_halfcar_blocks`, and the layout of the blocks."""
-    from vbi.model.codegen import functions
-
-    f = functions()
-    return f.HALFCAR_LAYOUT, f.halfcar_blocks
-
-
 def halfcar_values(car: HalfCar) -> tuple[float, ...]:
     """Vehicle parameters in the order of :data:`vbi.model.symbolic.VEHICLE_PARAMETERS`."""
     return (car.m1, car.I1, car.e1, car.e2, car.m2, car.m3, car.k1, car.k2, car.k3,
@@ -414,7 +395,8 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
         on = ((xa >= 0.0) & (xa <= L)).astype(float)[..., None]
         phi.append(on * system.phi(xa))
         dphi.append(on * system.dphi(xa))
-    layout, kernel = _halfcar_kernel()
+    # every element of every block of vbi.model.symbolic.coupled_halfcar_blocks, in one call
+    layout, kernel = _functions().HALFCAR_LAYOUT, _functions().halfcar_blocks
     vals = list(halfcar_values(car))
     s1, s2 = (np.asarray(s, dtype=float)[..., None, None] for s in tyre_scale)
     vals[7], vals[11] = car.k2 * s1, car.c2 * s1  # k2, c2
@@ -432,9 +414,7 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
         at[name] = slice(pos, pos + rows * cols)
         pos += rows * cols
     N = n + 4
-    M = np.zeros((*shape, N, N))
-    C = np.zeros_like(M)
-    K = np.zeros_like(M)
+    M, C, K = (np.zeros((*shape, N, N)) for _ in range(3))
     F = np.zeros((*shape, N))
     M[..., :n, :n] = system.mass
     C[..., :n, :n] = system.damping + E[at["C_bb"]][0]
