@@ -3,22 +3,12 @@
 ``r(x) = Σ_k a_k cos(2π n_k x + θ_k)`` with ``a_k = sqrt(2 S(n_k) Δn)``, ``S(n) = S(n0)
 (n/n0)^-2``, ``n0 = 0.1`` cycle/m, ``n_k`` the midpoints of ``N`` equal bands of ``[n_min,
 n_max] = [0.01, 10]`` cycle/m, and phases ``θ_k`` uniform on ``[0, 2π)`` drawn from NumPy's
-PCG64 generator with the given seed -- the same seed gives the same road on every machine.
-A ``lane`` k > 0 of a seed is another road, drawn from the seed's k-th spawned stream
-(``SeedSequence(seed, spawn_key=(k,))``): independent of every seed's own road, so lanes of
-a sweep over seeds never repeat one another's roads. Shifted by ``1/Δn`` m every cosine
-gains the same phase ``2π(n_min/Δn − 1/2)``, so the profile comes back to itself only in
-its spectrum (exactly periodic when that number is an integer); the default ``N`` makes
-``1/Δn`` 3.3 km, far longer than any wheel path here. On a uniform grid of points (the
-wheel positions of a constant-speed crossing) the sum is evaluated exactly by a chirp
-z-transform (Bluestein's algorithm on NumPy's FFT), in O((N + M) log(N + M)) operations.
-The phases of a seed and the grid values of a crossing are kept in small in-process caches.
-A crossing whose wheel positions fall on the road's millimetre lattice (every integer speed
-in m/s at dt = 1 ms, from a start on a whole millimetre) reads them from one evaluation of
-the road on that lattice, shared by every speed and model of a sweep over the same road
-(:data:`LATTICE_STEP`); a road that one run crosses (``lattice=False``, what a sweep over
-seeds at one speed uses) is transformed on that run's own grid instead. Heights in m, positive up; ``x`` is the position along the road in
-m (the beam starts at 0).
+PCG64 generator with the given seed -- the same seed gives the same road on every machine;
+a ``lane`` k > 0 is the road of the seed's k-th spawned stream. On a uniform grid of points
+(the wheel positions of a constant-speed crossing) the sum is evaluated exactly by a chirp
+z-transform (Bluestein's algorithm on NumPy's FFT), or read from the road's evaluation on
+its millimetre lattice (:data:`LATTICE_STEP`). Heights in m, positive up; ``x`` is the
+position along the road in m (the beam starts at 0).
 """
 
 from __future__ import annotations
@@ -35,9 +25,8 @@ from vbi.model.params import check_limits, check_rule, to_number
 
 N0 = 0.1  #: reference spatial frequency, cycle/m
 N_MIN, N_MAX = 0.01, 10.0  #: band of the sum, cycle/m
-#: Default number of harmonics: they are Δn = (n_max - n_min)/N apart, so the profile
-#: recurs (up to one phase shift common to every cosine) only after 1/Δn = 3.3 km, far
-#: longer than any wheel path here (at most a few hundred metres).
+#: Default number of harmonics: the profile recurs (up to one common phase shift) only
+#: after 1/Δn = 3.3 km, far longer than any wheel path here.
 N_HARMONICS = 32_768
 #: supported S(n0), m^3 (as the case parameter ``Sn0``; Table 1's roughest class has 0.004)
 SN0_LIMITS = (0.0, 1.0)
@@ -75,9 +64,7 @@ def _weights(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     return c, cs
 
 
-#: bytes of grid evaluations kept, least recently used first out: a crossing's grid is
-#: ~0.1-0.4 MB, so a sweep over 81 speeds for one road keeps every speed's grid and its
-#: second model (impact_sweep runs the models one after the other) reuses all of them
+#: bytes of grid evaluations kept, least recently used first out
 _GRID_CACHE_BYTES = 64 * 2**20
 _GRIDS: OrderedDict = OrderedDict()
 #: spacing of a road's shared lattice, m: a grid ``x0 + m h`` with ``h`` a whole number of
@@ -87,10 +74,8 @@ LATTICE_STEP = 1e-3
 #: the longest stretch of road kept on the lattice, m (1.6 MB for height and slope of
 #: 100 m): longer grids are transformed on their own
 LATTICE_MAX_SPAN = 200.0
-#: the lattice is evaluated in blocks of this many points (98.3 m; with the 32 768
-#: harmonics a transform of 2^17 points, ~20 ms), block 0 from x = -_LATTICE_OFFSET mm:
-#: a table2 crossing (rear wheel from -4.3 m, front wheel to 60 m in 3 s at 20 m/s) fits
-#: in one
+#: the lattice is evaluated in blocks of this many points (98.3 m), block 0 from
+#: x = -_LATTICE_OFFSET mm: a table2 crossing fits in one
 _LATTICE_BLOCK = 3 * 2**15
 _LATTICE_OFFSET = 2**13
 
@@ -112,10 +97,8 @@ class RoadProfile:
         independent road (< 2^32).
     lattice : bool
         Read crossings on the millimetre lattice from the road's one evaluation there,
-        shared by every speed (True: for a road crossed several times); False: transform
-        each crossing's own grid, its tyres' grids merged where they fit one (a road
-        crossed once, as in a Monte Carlo study at one speed: ~10x less work). The two
-        agree to rounding.
+        shared by every speed (True: a road crossed several times); False: transform each
+        crossing's own grid (a road crossed once). The two agree to rounding.
     """
 
     Sn0: float
@@ -181,10 +164,8 @@ class RoadProfile:
     def at_points(self, x) -> tuple[np.ndarray, np.ndarray]:
         """``r(x)`` (m) and ``dr/dx`` at a few points ``x`` (m, any shape): the sum of
         :meth:`height_and_slope` with each harmonic's ``e^{2πi n_k x}`` factored as
-        ``e^{2πi n_1 x} e^{2πi j Δn x} e^{2πi m B Δn x}`` (``k = mB + j``, B = 256),
-        two short tables of exponentials instead of one per harmonic: ~3x faster, within
-        rounding of the direct sum (tests/test_road.py). For the odd point off a grid,
-        such as the end of a run that is not a whole number of time steps."""
+        ``e^{2πi n_1 x} e^{2πi j Δn x} e^{2πi m B Δn x}`` (``k = mB + j``, B = 256), within
+        rounding of the direct sum. For the odd point off a grid (the end of a run)."""
         x = np.asarray(x, dtype=float)
         flat = x.ravel()
         if self.Sn0 == 0.0 or flat.size == 0:
@@ -205,9 +186,8 @@ class RoadProfile:
     def interpolated(self, x) -> tuple[np.ndarray, np.ndarray]:
         """``r`` and ``dr/dx`` at any points ``x`` (m) within LATTICE_MAX_SPAN of each
         other, by cubic Hermite interpolation between the millimetre lattice's exact heights
-        and slopes: for points that no grid holds (a vehicle changing speed). Within
-        ~1e-8 of the direct sum in height and ~1e-6 in slope, relative to their largest
-        values (the shortest wave, 0.1 m, spans 100 lattice steps; tests/test_road.py)."""
+        and slopes: for points that no grid holds (a vehicle changing speed); relative error
+        ~1e-8 in height and ~1e-6 in slope."""
         x = np.asarray(x, dtype=float)
         if self.Sn0 == 0.0 or x.size == 0:
             return np.zeros(x.shape), np.zeros(x.shape)
@@ -334,7 +314,6 @@ class RoadProfile:
         return self.height_and_slope(x)[0]
 
 
-
 def _trim_grids() -> None:
     """Drop the least recently used grid evaluations beyond _GRID_CACHE_BYTES (the newest
     one always stays)."""
@@ -363,10 +342,7 @@ def _fast_length(n: int) -> int:
 def _czt(c: np.ndarray, count: int, turns: float) -> np.ndarray:
     """``X[..., m] = Σ_k c[..., k] w^{k m}``, ``w = e^{2πi·turns}``, ``m = 0..count-1``, by
     Bluestein's algorithm (``k m = (k² + m² − (m − k)²)/2``: a convolution, done with
-    NumPy's FFT). scipy.signal.CZT computes the same; importing scipy.signal costs a fresh
-    process about 0.7 s, more than the whole crossing (benchmarks/RESULTS.md), so the
-    transform is written here and checked against the direct sum of harmonics
-    (tests/test_road.py)."""
+    NumPy's FFT; as scipy.signal.CZT, without the cost of importing scipy.signal)."""
     size = c.shape[-1]
     length, chirp, kernel = _czt_plan(size, count, float(turns))
     spectrum = np.fft.fft(c * chirp[:size], n=length, axis=-1) * kernel
