@@ -15,6 +15,7 @@ Normalisation: ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, so ``∫ ρA φ_i φ_j
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from functools import cache
 
@@ -290,13 +291,9 @@ def stretching_energy(model: str, n: int) -> tuple[sp.Expr, sp.Expr, tuple[sp.Sy
 def tensor_quartic_form(expr: sp.Expr, q) -> sp.Expr:
     """``Σ_ijkl K_ijkl q_i q_j q_k q_l`` for a closed-form tensor ``expr`` and concrete
     ``q``."""
-    n = len(q)
     total = sp.S.Zero
-    for a in range(1, n + 1):
-        for b in range(1, n + 1):
-            for c in range(1, n + 1):
-                for d in range(1, n + 1):
-                    total += expr.subs({i: a, j: b, k: c, l: d}) * q[a-1] * q[b-1] * q[c-1] * q[d-1]
+    for a, b, c, d in itertools.product(range(1, len(q) + 1), repeat=4):
+        total += expr.subs({i: a, j: b, k: c, l: d}) * q[a-1] * q[b-1] * q[c-1] * q[d-1]
     return sp.expand(total)
 
 
@@ -357,15 +354,11 @@ def halfcar_equations() -> HalfCarEquations:
         m3 * u3.diff(t, 2) - (-S_f + F2 - m3 * g),
     )
     dofs = (u1, th, u2, u3)
-    v = sp.Matrix(sp.symbols("v1:5"))
-    vd = sp.Matrix(sp.symbols("vd1:5"))
-    vdd = sp.Matrix(sp.symbols("vdd1:5"))
+    v, vd, vdd = _vehicle_state()
     d = sp.Matrix(sp.symbols("d1_ d2_"))
     dd = sp.Matrix(sp.symbols("dd1_ dd2_"))
-    rep = {}
-    for n, f in enumerate(dofs):
-        rep[f.diff(t, 2)] = vdd[n]
-        rep[f.diff(t)] = vd[n]
+    rep = {f.diff(t, 2): vdd[n] for n, f in enumerate(dofs)}
+    rep |= {f.diff(t): vd[n] for n, f in enumerate(dofs)}
     rep[d1.diff(t)], rep[d2.diff(t)] = dd
     plain = {f: v[n] for n, f in enumerate(dofs)} | {d1: d[0], d2: d[1]}
 
@@ -393,6 +386,11 @@ def halfcar_equations() -> HalfCarEquations:
                 + I1 * th.diff(t, 2) / ell)
     return HalfCarEquations(residuals, M, C, K, -B, -D, f_g, F_v, F_vd, F_d, F_dd,
                             (F1, F2), inertial, dofs)
+
+
+def _vehicle_state() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """The half-car's ``v, v̇, v̈`` as plain symbols ``v1..v4, vd1..vd4, vdd1..vdd4``."""
+    return tuple(sp.Matrix(sp.symbols(f"{name}1:5")) for name in ("v", "vd", "vdd"))
 
 
 def _linear_part(eqs, symbols) -> tuple[sp.Matrix, list[sp.Expr]]:
@@ -451,9 +449,7 @@ def coupled_halfcar_blocks() -> CoupledBlocks:
     r = sp.symbols("r1 r2", real=True)
     dr = sp.symbols("dr1 dr2", real=True)
     qj, dqj = sp.symbols("q_j dq_j")
-    v = sp.Matrix(sp.symbols("v1:5"))
-    vd = sp.Matrix(sp.symbols("vd1:5"))
-    vdd = sp.Matrix(sp.symbols("vdd1:5"))
+    v, vd, vdd = _vehicle_state()
     d = sp.Matrix([phi_j[a] * qj + r[a] for a in range(2)])
     dd = sp.Matrix([phi_j[a] * dqj + V * dphi_j[a] * qj + V * dr[a] for a in range(2)])
     F = h.F_v * v + h.F_vd * vd + h.F_d * d + h.F_dd * dd

@@ -8,7 +8,7 @@ vbi.vehicles.derivation.fingerprint."""
 # ruff: noqa
 from numpy import array
 
-SOURCE_HASH = "2490ceaf9dade1f6f2134e796f3289be8e08cfcf29d1665e9ec652cc99faadbd"
+SOURCE_HASH = "0aff7afe514ab322074ac3e677d07f84484fb91cba0d562e145b69751d2ab3d9"
 
 # half-car
 def _ea29b146e384dd4b(p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11, p12, p13, p14, p15, p16, p17):

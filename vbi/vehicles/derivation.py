@@ -1,11 +1,7 @@
 """The equations of a described vehicle (:mod:`vbi.vehicles`), derived by SymPy from its
-energies (docs/MODEL.md section 3.4): :func:`derive_symbolic` writes Lagrange's equations;
-:func:`derive_parametric` takes M, C, K, gravity and the tyre map from them with every
-number of the description a symbol, once per structure (:func:`structure`); :func:`derive`
-evaluates them at a vehicle's numbers -- for the structures of the library from
-``vbi/vehicles/_generated.py`` (printed by ``python -m vbi.model.codegen``, no SymPy in the
-process) while that file matches this module's source. This module reads descriptions
-only through their fields: it imports nothing of :mod:`vbi.vehicles`.
+energies (docs/MODEL.md section 3.4): :func:`derive_symbolic` writes Lagrange's equations,
+:func:`derive_parametric` takes the matrices from them once per structure, :func:`derive`
+evaluates them at a vehicle's numbers. Descriptions are read only through their fields.
 """
 
 from __future__ import annotations
@@ -124,19 +120,22 @@ _FIELDS = {"bodies": ("mass", "pitch_inertia"),
            "hitches": ("front_position", "rear_position")}
 
 
+def _numbered(v: Vehicle):
+    """``(part, field name)`` of every number of a description, in the order of
+    :func:`numbers`."""
+    for b in v.bodies:
+        yield from ((b, f) for f in _FIELDS["bodies"])
+    for g in v.groups:
+        yield from ((g, f) for f in _FIELDS["groups"])
+        yield from ((t, f) for t in g.tyres for f in _FIELDS["tyres"])
+    for h in v.hitches:
+        yield from ((h, f) for f in _FIELDS["hitches"])
+
+
 def numbers(v: Vehicle) -> list[float]:
     """Every number of a description, in a fixed order: bodies, groups (each followed by
     its tyres), hitches."""
-    out = []
-    for b in v.bodies:
-        out += [getattr(b, f) for f in _FIELDS["bodies"]]
-    for g in v.groups:
-        out += [getattr(g, f) for f in _FIELDS["groups"]]
-        for t in g.tyres:
-            out += [getattr(t, f) for f in _FIELDS["tyres"]]
-    for h in v.hitches:
-        out += [getattr(h, f) for f in _FIELDS["hitches"]]
-    return out
+    return [getattr(part, f) for part, f in _numbered(v)]
 
 
 def _with_numbers(v: Vehicle, values) -> Vehicle:
@@ -184,25 +183,20 @@ def derive(v: Vehicle) -> VehicleEquations:
     ``vbi/vehicles/_generated.py`` (written by ``python -m vbi.model.codegen``, no SymPy in the
     process) while that file matches this module; otherwise they are derived in the
     process, once per structure (set ``VBI_DERIVE=1`` to always derive)."""
-    dofs, fn = _equations(structure(v))
-    values = numbers(v)
-    M, C, K, f_g, B = (np.array(a, dtype=float).reshape(np.shape(a)) for a in fn(*values))
-    k, c = (np.array([getattr(t, f) for t in v.tyres]) for f in ("stiffness", "damping"))
-    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B, k, c)
-    for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
-        a.setflags(write=False)
-    return out
+    return _evaluate(v, *_equations(structure(v)))
 
 
 def derive_numbers(v: Vehicle) -> VehicleEquations:
     """:func:`derive` with the equations derived in this process (the reference path),
     with the SymPy derivation attached (``symbolic``)."""
-    dofs, fn = _derived_function(structure(v))
-    M, C, K, f_g, B = (np.array(a, dtype=float) for a in fn(*numbers(v)))
-    tyres = v.tyres
-    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B,
-                           np.array([ty.stiffness for ty in tyres]),
-                           np.array([ty.damping for ty in tyres]), derive_symbolic(v))
+    return _evaluate(v, *_derived_function(structure(v)), derive_symbolic(v))
+
+
+def _evaluate(v: Vehicle, dofs, fn, symbolic=None) -> VehicleEquations:
+    """The equations ``fn`` of ``v``'s structure at its numbers, read-only."""
+    M, C, K, f_g, B = (np.array(a, dtype=float).reshape(np.shape(a)) for a in fn(*numbers(v)))
+    k, c = (np.array([getattr(t, f) for t in v.tyres]) for f in ("stiffness", "damping"))
+    out = VehicleEquations(dofs, M, C, K, f_g.ravel(), B, k, c, symbolic)
     for a in (out.M, out.C, out.K, out.f_g, out.B, out.k_tyre, out.c_tyre):
         a.setflags(write=False)
     return out
@@ -242,9 +236,8 @@ def derive_parametric(shape: Vehicle):
     symbols = [p if f else 0.0 for p, f in zip(params, flags, strict=True)]
     # masses, inertias, stiffnesses and dampers are positive: `> 0` tests stay decidable
     positive = {p: sp.Symbol(p.name, positive=True) for p in params}
-    kinds = [kind for kind in _order(shape)]
-    symbols = [positive[s] if s != 0.0 and k != "position" else s
-               for s, k in zip(symbols, kinds, strict=True)]
+    symbols = [positive[s] if s != 0.0 and "position" not in f else s
+               for s, (_, f) in zip(symbols, _numbered(shape), strict=True)]
     s = derive_symbolic(_with_numbers(shape, symbols))
     t = sp.Symbol("t")
     n = len(s.q)
@@ -269,15 +262,3 @@ def derive_parametric(shape: Vehicle):
     back = {v: k for k, v in positive.items()}
     exprs = [m.subs(back) for m in (coeffs(acc), coeffs(vel), coeffs(pos), f_g, B)]
     return tuple(str(qi.func) for qi in s.q), params, exprs
-
-
-def _order(v: Vehicle) -> list[str]:
-    """The field name of each number of :func:`numbers`."""
-    out = []
-    for _ in v.bodies:
-        out += _FIELDS["bodies"]
-    for g in v.groups:
-        out += _FIELDS["groups"]
-        out += _FIELDS["tyres"] * len(g.tyres)
-    out += _FIELDS["hitches"] * len(v.hitches)
-    return [("position" if "position" in f else f) for f in out]
