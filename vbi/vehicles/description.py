@@ -1,35 +1,20 @@
 """Planar vehicles from a description (``data/vehicles/*.toml``), their equations derived
 by SymPy from energies (docs/MODEL.md section 3.4).
 
-A vehicle is made of
-
-* **bodies**: rigid, with a mass and a pitch inertia; bounce ``z`` and, when the pitch
-  inertia is positive, pitch ``θ`` (nose up); a point ``ξ`` ahead of the centre of mass
-  moves by ``z + ξ θ``;
-* **hitches**: a point of a leading body on which a point of a trailing body rests (a fifth
-  wheel): the two points move together, which removes the trailing body's bounce;
-* **suspension groups**: an axle (bounce only) or a multi-axle group on a walking beam
-  (bounce and pitch), with a spring and damper to a point of its body (a group without a
-  body is a mass on its tyres alone: the sprung-mass model);
-* **tyres**: a spring and damper at a point of its group, in contact with the road or beam.
-
-Longitudinal positions ``ξ`` are in metres, positive forward, from the first body's centre
-of mass (a body's, a group's and a tyre's position is given relative to its parent).
-
-From the kinetic energy ``T``, the potential energy of springs and gravity ``U`` and the
-Rayleigh function ``D`` of the dampers, Lagrange's equations give
-``M q̈ + C q̇ + K q = f_g + Σ_a B_aᵀ (k_a d_a + c_a ḋ_a)``: ``q`` the independent DOFs,
-``B_a = ∂y_a/∂q`` the **tyre map** (``y_a`` the tyre point's displacement), ``d_a`` the
-height of road and beam under tyre ``a``. The tyre force, up on the vehicle and down on the
-beam, is ``F_a = k_a (d_a − y_a) + c_a (ḋ_a − ẏ_a)``. No vehicle's equations are typed by
-hand: every matrix comes from :func:`derive`.
+A vehicle is made of rigid **bodies** (bounce, and pitch when the pitch inertia is
+positive), **hitches** (a point of a trailing body resting on a point of a leading one),
+**suspension groups** (an axle, or a walking beam with pitch, sprung to a point of its body;
+without a body, a mass on its tyres) and **tyres** (a spring and damper at a point of their
+group). Longitudinal positions ``ξ`` are in metres, positive forward, each relative to its
+parent (the first body's centre of mass at 0). No vehicle's equations are typed by hand:
+every matrix comes from :func:`derive`.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -246,10 +231,8 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
                              _number(w, "rear_position", h["rear_position"])))
     aliases = _table(f"{where}: aliases", top.get("aliases", {}), {"parameters", "dofs"},
                      set())
-    params = _table(f"{where}: aliases.parameters", aliases.get("parameters", {}),
-                    set(aliases.get("parameters", {})), set())
-    dofs = _table(f"{where}: aliases.dofs", aliases.get("dofs", {}),
-                  set(aliases.get("dofs", {})), set())
+    params, dofs = (_table(f"{where}: aliases.{key}", aliases.get(key, {}),
+                           set(aliases.get(key, {})), set()) for key in ("parameters", "dofs"))
     vehicle = Vehicle(str(top["name"]), str(top.get("description", "")),
                       str(top.get("source", "")), tuple(bodies), tuple(groups),
                       tuple(hitches), tuple((str(k), str(p)) for k, p in params.items()),
@@ -294,11 +277,9 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
     """Refuse a description that is not a vehicle: names, references, positions within
     their parent, a pitch DOF without the supports to carry it, a mechanism."""
     names = [b.name for b in v.bodies]
-    if len(set(names)) != len(names):
-        raise VbiInputError(f"{where}: two bodies are named '{_repeated(names)}'")
-    gnames = [g.name for g in v.groups]
-    if len(set(gnames)) != len(gnames):
-        raise VbiInputError(f"{where}: two groups are named '{_repeated(gnames)}'")
+    for kind, listed in (("bodies", names), ("groups", [g.name for g in v.groups])):
+        if len(set(listed)) != len(listed):
+            raise VbiInputError(f"{where}: two {kind} are named '{_repeated(listed)}'")
     if not v.groups:
         raise VbiInputError(f"{where}: a vehicle needs at least one group with a tyre")
     for g in v.groups:
@@ -377,8 +358,6 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     """A validated copy of ``v`` with one number changed: ``path`` is ``part.field``
     (a body or group by name) or ``group.tyreK.field``, e.g. ``axle.stiffness``,
     ``body.mass``, ``rear axle.tyre1.damping``."""
-    from dataclasses import replace
-
     where = f"vehicle parameter '{v.name}.{path}'"
     field_name = path.split(".")[-1]
     number = _number(where, field_name, value)
