@@ -1,12 +1,9 @@
 """The derivation once per machine: the SymPy closed forms as generated NumPy code.
 
 Scope: every function the solver evaluates from the symbolic derivation -- the Galerkin
-coefficients of each beam model as functions of the mode indices and the beam constants,
-the mode shapes and their derivatives, the paper's half-car coupling blocks (which
-notebook 01 and the tests compare with the library's tyre map) -- is printed by
-SymPy's ``lambdify`` into ``vbi/model/_generated.py``, a module committed with the package (the
-pattern of pydy and sympy.physics code generation). A process then needs no SymPy at all
-and no derivation (about 2 s of SymPy per model otherwise).
+coefficients of each beam model, the mode shapes and their derivatives, the paper's half-car
+coupling blocks -- is printed by SymPy's ``lambdify`` into ``vbi/model/_generated.py``, a
+module committed with the package, so a process needs no SymPy and no derivation.
 
 The file is checked, not trusted:
 
@@ -150,11 +147,6 @@ def render() -> str:
     return "\n".join(header) + "\n" + "\n\n".join(bodies)
 
 
-def write(path: Path = GENERATED) -> Path:
-    path.write_text(render())
-    return path
-
-
 @cache
 def functions() -> types.SimpleNamespace | types.ModuleType:
     """The generated functions if ``vbi/model/_generated.py`` matches the derivation's source;
@@ -184,8 +176,6 @@ def render_vehicles() -> str:
     """The text of ``vbi/vehicles/_generated.py``: the equations of every library
     vehicle's structure as functions of its numbers (SymPy's lambdify), keyed by
     :func:`fingerprint`, with :func:`source_hash`."""
-    import inspect
-
     import sympy as sp
 
     from vbi.vehicles.derivation import derive_parametric, fingerprint, structure
@@ -199,9 +189,7 @@ def render_vehicles() -> str:
              "SymPy's lambdify, keyed by", 'vbi.vehicles.derivation.fingerprint."""', "",
              "# ruff: noqa", "from numpy import array", "",
              f'SOURCE_HASH = "{derivation_hash()}"', ""]
-    table = []
-    seen = set()
-
+    table, seen = [], set()
     for name in list_vehicles():
         v = load_vehicle(name)
         key = fingerprint(v)
@@ -225,13 +213,13 @@ def main(argv=None) -> int:
     text = render()
     vehicles = render_vehicles()
     if "--check" in argv:
-        same = GENERATED.exists() and GENERATED.read_text() == text
-        same_v = GENERATED_VEHICLES.exists() and GENERATED_VEHICLES.read_text() == vehicles
-        print("vbi/model/_generated.py is up to date" if same else
-              "vbi/model/_generated.py differs: run python -m vbi.model.codegen")
-        print("vbi/vehicles/_generated.py is up to date" if same_v else
-              "vbi/vehicles/_generated.py differs: run python -m vbi.model.codegen")
-        return 0 if same and same_v else 1
+        same = []
+        for name, path, new in (("model", GENERATED, text),
+                                ("vehicles", GENERATED_VEHICLES, vehicles)):
+            same.append(path.exists() and path.read_text() == new)
+            print(f"vbi/{name}/_generated.py " + ("is up to date" if same[-1] else
+                  "differs: run python -m vbi.model.codegen"))
+        return 0 if all(same) else 1
     GENERATED_VEHICLES.write_text(vehicles)
     GENERATED.write_text(text)
     print(f"wrote {GENERATED} ({len(text.splitlines())} lines)")
