@@ -46,10 +46,7 @@ def _spectrum(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     source = seed if lane == 0 else np.random.SeedSequence(seed, spawn_key=(lane,))
     rng = np.random.Generator(np.random.PCG64(source))
     phases = rng.uniform(0.0, 2.0 * np.pi, size=n_harmonics)
-    arrays = (n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
-    for a in arrays:
-        a.setflags(write=False)
-    return arrays
+    return _read_only(n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
 
 
 @lru_cache(maxsize=32)
@@ -58,10 +55,7 @@ def _weights(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     the slope is the real part of the second sum; read-only, one per road."""
     n, a, theta = _spectrum(Sn0, seed, n_harmonics, lane)
     c = a * np.exp(1j * theta)
-    cs = c * (2j * np.pi * n)
-    for v in (c, cs):
-        v.setflags(write=False)
-    return c, cs
+    return _read_only(c, c * (2j * np.pi * n))
 
 
 #: bytes of grid evaluations kept, least recently used first out
@@ -82,29 +76,16 @@ _LATTICE_OFFSET = 2**13
 
 @dataclass(frozen=True, eq=False)
 class RoadProfile:
-    """A seeded random road of roughness ``Sn0`` (m^3).
+    """A seeded random road of roughness ``Sn0`` (m^3)."""
 
-    Parameters
-    ----------
-    Sn0 : float
-        ``S(n0)`` in m^3 (>= 0; 0 is a smooth road). Table 1 gives the classes.
-    seed : int
-        Seed of the random phases (>= 0).
-    n_harmonics : int
-        Number of cosines ``N``.
-    lane : int
-        0 (the seed's own road) or k > 0: the k-th other lane of this seed, an
-        independent road (< 2^32).
-    lattice : bool
-        Read crossings on the millimetre lattice from the road's one evaluation there,
-        shared by every speed (True: a road crossed several times); False: transform each
-        crossing's own grid (a road crossed once). The two agree to rounding.
-    """
-
-    Sn0: float
-    seed: int = 0
-    n_harmonics: int = N_HARMONICS
+    Sn0: float  #: S(n0) in m^3 (>= 0; 0 is a smooth road); Table 1 gives the classes
+    seed: int = 0  #: seed of the random phases (>= 0)
+    n_harmonics: int = N_HARMONICS  #: number of cosines N
+    #: 0 (the seed's own road) or k in [1, 2^32): the k-th other lane, an independent road
     lane: int = 0
+    #: True: read crossings on the millimetre lattice from the road's one evaluation there,
+    #: shared by every speed (a road crossed several times); False: transform each
+    #: crossing's own grid (a road crossed once). The two agree to rounding.
     lattice: bool = True
     frequencies: np.ndarray = field(init=False, repr=False)
     amplitudes: np.ndarray = field(init=False, repr=False)
@@ -229,13 +210,8 @@ class RoadProfile:
             return r[index].reshape(shape), s[index].reshape(shape)
         key = (self.Sn0, self.seed, self.n_harmonics, self.lane, tuple(starts.tolist()),
                float(h), int(count), shape)
-        if key in _GRIDS:
-            _GRIDS.move_to_end(key)
-        else:
-            evaluate = self._on_grid if self.lattice else self._own_grid
-            _GRIDS[key] = evaluate(starts, float(h), int(count), shape)
-            _trim_grids()
-        r, s = _GRIDS[key]
+        evaluate = self._on_grid if self.lattice else self._own_grid
+        r, s = _cached(key, lambda: evaluate(starts, float(h), int(count), shape))
         return r.copy(), s.copy()
 
     @staticmethod
@@ -268,18 +244,14 @@ class RoadProfile:
         return r[lo - start:hi - start], s[lo - start:hi - start]
 
     def _lattice_block(self, b: int) -> tuple[np.ndarray, np.ndarray]:
-        key = ("lattice", self.Sn0, self.seed, self.n_harmonics, self.lane, b)
-        if key in _GRIDS:
-            _GRIDS.move_to_end(key)
-        else:
-            start = b * _LATTICE_BLOCK - _LATTICE_OFFSET
-            r, s = self._on_grid(np.array([start * LATTICE_STEP]), LATTICE_STEP,
-                                 _LATTICE_BLOCK, (_LATTICE_BLOCK,))
-            r.setflags(write=False)
-            s.setflags(write=False)
-            _GRIDS[key] = (r, s)
-            _trim_grids()
-        return _GRIDS[key]
+        def evaluate():
+            start = (b * _LATTICE_BLOCK - _LATTICE_OFFSET) * LATTICE_STEP
+            r, s = self._on_grid(np.array([start]), LATTICE_STEP, _LATTICE_BLOCK,
+                                 (_LATTICE_BLOCK,))
+            return _read_only(r, s)
+
+        return _cached(("lattice", self.Sn0, self.seed, self.n_harmonics, self.lane, b),
+                       evaluate)
 
     def _own_grid(self, starts, h, count, shape):
         """The grids of several ``starts`` from one transform of the coarsest grid
@@ -314,12 +286,24 @@ class RoadProfile:
         return self.height_and_slope(x)[0]
 
 
-def _trim_grids() -> None:
-    """Drop the least recently used grid evaluations beyond _GRID_CACHE_BYTES (the newest
-    one always stays)."""
+def _cached(key, evaluate):
+    """``_GRIDS[key]``, evaluated if absent; then the least recently used evaluations beyond
+    _GRID_CACHE_BYTES are dropped (the newest one always stays)."""
+    if key in _GRIDS:
+        _GRIDS.move_to_end(key)
+        return _GRIDS[key]
+    _GRIDS[key] = evaluate()
     while len(_GRIDS) > 1 and sum(r.nbytes + s.nbytes for r, s in
                                   _GRIDS.values()) > _GRID_CACHE_BYTES:
         _GRIDS.popitem(last=False)
+    return _GRIDS[key]
+
+
+def _read_only(*arrays):
+    """``arrays``, made read-only."""
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
 
 
 def _fast_length(n: int) -> int:
@@ -360,10 +344,7 @@ def _czt_plan(size: int, count: int, turns: float):
     kernel = np.zeros(length, dtype=complex)
     kernel[:count] = np.conj(chirp[:count])
     kernel[length - size + 1:] = np.conj(chirp[1:size])[::-1]
-    kernel = np.fft.fft(kernel)
-    for a in (chirp, kernel):
-        a.setflags(write=False)
-    return length, chirp, kernel
+    return (length, *_read_only(chirp, np.fft.fft(kernel)))
 
 
 def road_label(road: RoadProfile | None, seed: int, explicit: bool = False) -> tuple[str, float,
