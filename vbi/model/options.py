@@ -106,62 +106,34 @@ def check_damping(damping: object, damping_ratio: object = None,
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """How to integrate a crossing.
+    """How to integrate a crossing (each option as its field's comment says)."""
 
-    Parameters
-    ----------
-    model : {"linear", "local", "integrated"} or None
-        Beam model (docs/MODEL.md section 2). ``None`` (default) is the case's own:
-        ``"local"`` for ``table2`` and ``moving-force``; ``"linear"`` for the validation
-        cases ``moving-mass`` and ``moving-oscillator``.
-    damping : {"kelvin-voigt", "modal", "rayleigh"}
-        The beam's damping model (physics: :class:`vbi.model.galerkin.BeamConstants`);
-        ``"kelvin-voigt"`` (default, the paper's) from the case's ``eta``. Only the
-        ``table2`` and ``moving-force`` cases take the others.
-    damping_ratio : float or None
-        Damping ratio ζ (dimensionless, ``0 <= ζ < 1``) of ``"modal"`` and ``"rayleigh"``,
-        required by them; ``None`` (default) with ``"kelvin-voigt"``, which refuses it.
-    rayleigh_modes : (int, int) or None
-        The two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; ``None``
-        (default) is ``(1, 2)`` for ``"rayleigh"``; refused by the other models.
-    ics : {"zero", "static"}
-        Initial conditions (docs/MODEL.md section 5). Default ``"zero"`` as the paper.
-    n_modes : int
-        Number of sine modes, 1..50. Default 3 as the paper.
-    dt : float or None
-        Time step in s (> 0); ``None`` picks the case's converged default.
-    t_end : float or None
-        End time in s (``t = 0`` when the front load reaches the beam; it must be later
-        than the start, which is negative with an approach run-in); ``None``: per case.
-    road : {None, "none", "A", "B", "C", "D", "E"}
-        Road roughness. ``None`` (default): the case's own ``Sn0`` (Table 2: class B, as the
-        paper); ``"none"``: a smooth road; a letter: that class of Table 1.
-    seed : int
-        Seed of the road's random phases (>= 0); the same seed gives the same road.
-    unilateral : bool
-        Tyres cannot pull: contact force ``max(0, .)``, wheel free while airborne.
-    newton_tol : float
-        Newton-Raphson tolerance on the relative residual, > 0 and < 1.
-    newton_max_iter : int
-        Newton-Raphson iteration cap per step, >= 1.
-    max_steps : int
-        The most time steps one run may take (default :data:`MAX_STEPS`); a longer run is
-        refused before it starts, with the steps and memory it would need.
-    """
-
+    #: beam model of docs/MODEL.md section 2; None: the case's own ("local" for table2 and
+    #: moving-force, "linear" for the validation cases moving-mass and moving-oscillator)
     model: str | None = None
+    #: the beam's damping model (:class:`vbi.model.galerkin.BeamConstants`): "kelvin-voigt"
+    #: (the paper's, from the case's eta), or "modal" and "rayleigh" (table2 and moving-force)
     damping: str = "kelvin-voigt"
+    #: damping ratio ζ (0 <= ζ < 1) of "modal" and "rayleigh", required by them; refused by
+    #: "kelvin-voigt"
     damping_ratio: float | None = None
+    #: the two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; None: (1, 2)
     rayleigh_modes: tuple[int, int] | None = None
-    ics: str = "zero"
-    n_modes: int = 3
-    dt: float | None = None
+    ics: str = "zero"  #: initial conditions "zero" (the paper's) or "static" (MODEL.md sec. 5)
+    n_modes: int = 3  #: number of sine modes, 1..50 (3 as the paper)
+    dt: float | None = None  #: time step, s (> 0); None: the case's converged default
+    #: end time, s (t = 0 when the front load reaches the beam; later than the start, which
+    #: is negative with an approach run-in); None: per case
     t_end: float | None = None
+    #: road roughness: None, the case's own Sn0 (table2: class B); "none", a smooth road; a
+    #: letter "A".."E", that class of Table 1
     road: str | None = None
-    seed: int = 0
-    unilateral: bool = False
-    newton_tol: float = 1e-10
-    newton_max_iter: int = 30
+    seed: int = 0  #: seed of the road's random phases (>= 0): the same seed, the same road
+    unilateral: bool = False  #: tyres cannot pull: contact force max(0, .), free in the air
+    newton_tol: float = 1e-10  #: Newton-Raphson tolerance on the relative residual, in (0, 1)
+    newton_max_iter: int = 30  #: Newton-Raphson iteration cap per step, >= 1
+    #: the most time steps one run may take; a longer run is refused before it starts, with
+    #: the steps and memory it would need
     max_steps: int = MAX_STEPS
 
     def __post_init__(self) -> None:
@@ -175,30 +147,25 @@ class SolverOptions:
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
-        self._integer("n_modes", 1, f"an integer from 1 to {MAX_MODES}", MAX_MODES)
-        self._integer("seed", 0, "an integer >= 0")
+        self._convert("n_modes", to_integer, lambda n: 1 <= n <= MAX_MODES,
+                      f"an integer from 1 to {MAX_MODES}")
+        self._convert("seed", to_integer, lambda v: v >= 0, "an integer >= 0")
         if self.dt is not None:
-            dt = to_number("dt", self.dt)
-            if dt <= 0:
-                raise ParameterError("dt", self.dt, "a finite number of seconds > 0")
-            object.__setattr__(self, "dt", dt)
+            self._convert("dt", to_number, lambda v: v > 0, "a finite number of seconds > 0")
         if self.t_end is not None:
-            object.__setattr__(self, "t_end", to_number("t_end", self.t_end))
+            self._convert("t_end", to_number)
         if self.dt is not None and self.t_end is not None and 0 < self.t_end <= self.dt:
             raise ParameterError("dt", self.dt, f"smaller than t_end = {self.t_end:g} s")
-        tol = to_number("newton_tol", self.newton_tol)
-        if not 0 < tol < 1:
-            raise ParameterError("newton_tol", self.newton_tol, "a number in (0, 1)")
-        object.__setattr__(self, "newton_tol", tol)
-        self._integer("newton_max_iter", 1, "an integer >= 1")
+        self._convert("newton_tol", to_number, lambda v: 0 < v < 1, "a number in (0, 1)")
+        self._convert("newton_max_iter", to_integer, lambda v: v >= 1, "an integer >= 1")
         if not isinstance(self.unilateral, bool):
             raise ParameterError("unilateral", self.unilateral, "True or False")
-        self._integer("max_steps", 1, "an integer >= 1")
+        self._convert("max_steps", to_integer, lambda v: v >= 1, "an integer >= 1")
 
-    def _integer(self, name: str, low: int, allowed: str, high: float = math.inf) -> None:
-        """Store option ``name`` as an int, or raise unless ``low <= value <= high``."""
-        value = to_integer(name, getattr(self, name))
-        if not low <= value <= high:
+    def _convert(self, name: str, convert, ok=lambda v: True, allowed: str = "") -> None:
+        """Store option ``name`` converted by ``convert``, or raise unless ``ok(value)``."""
+        value = convert(name, getattr(self, name))
+        if not ok(value):
             raise ParameterError(name, getattr(self, name), allowed)
         object.__setattr__(self, name, value)
 
