@@ -1,23 +1,16 @@
 """NumPy arrays of the Galerkin system, generated from the SymPy derivation.
 
-Scope: turns the closed forms of :mod:`vbi.model.symbolic` (symbolic mode indices) into arrays
-for ``n`` modes, and the generated half-car coupling blocks into matrices for given contact
-positions. The closed forms come as NumPy functions from :mod:`vbi.model.codegen` (generated
-once per machine into ``vbi/model/_generated.py``; SymPy is not imported to run), the arrays are
-cached in memory. No coefficient is typed here.
+Scope: the closed forms of :mod:`vbi.model.symbolic` (as NumPy functions from
+:mod:`vbi.model.codegen`) evaluated for ``n`` modes, and the half-car coupling blocks for
+given contact positions; the arrays are cached in memory. No coefficient is typed here.
 
-Conventions (docs/MODEL.md sections 1-2): displacements positive upward; modes
-``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, ``i = 1..n``, mass-normalised so the modal mass
-matrix is the identity; modal equation of mode ``i``::
+Conventions (docs/MODEL.md sections 1-2): displacements positive upward; mass-normalised
+modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``; modal equation of mode ``i``::
 
     q̈_i + Σ_j C_ij q̇_j + Σ_j K_ij q_j + Σ_jkl K_ijkl q_j q_k q_l
         + Σ_jkl C_ijkl q_j q_k q̇_l = Σ_a −F_a φ_i(x_a)
 
-with ``K_ijkl`` symmetric in ``j, k, l`` and ``C_ijkl`` symmetric in ``j, k`` (``l``
-indexes the velocity). Array index 0 is mode 1.
-
-Damping (:class:`BeamConstants`): Kelvin-Voigt is projected from the PDE; the ``modal``
-and ``rayleigh`` models (modal assumptions) are built here too, with the other arrays.
+with ``K_ijkl`` symmetric in ``j, k, l``, ``C_ijkl`` in ``j, k``. Array index 0 is mode 1.
 """
 
 from __future__ import annotations
@@ -35,56 +28,33 @@ from vbi.model.params import Beam, G, HalfCar, check_rule, to_number
 
 @dataclass(frozen=True)
 class BeamConstants:
-    """The numbers a beam equation needs (SI units).
+    """The numbers a beam equation needs (SI units), with its damping model.
 
-    Parameters
-    ----------
-    L : float
-        Span, m (> 0).
-    rhoA : float
-        Mass per length, kg/m (> 0). For an equation already divided by ``ρA`` (Example 1)
-        use ``rhoA = 1`` and ``EI = EI/ρA``.
-    EI : float
-        Bending stiffness, N m^2 (> 0).
-    EA : float
-        Axial stiffness, N (>= 0; only the nonlinear models use it).
-    eta : float
-        Kelvin-Voigt constant, s (>= 0).
-    P : float
-        Axial compression, N (< P_cr = π² EI / L²; negative is tension).
-    c_d : float
-        External viscous damping per unit ρA, 1/s (>= 0): modal coefficient ``c_d``.
-    zeta : float
-        Modal damping ratio of every mode, in [0, 1): modal coefficient ``2 ζ ω_i``, with
-        ``ω_i`` the prestressed frequency. Not a PDE term: a modal assumption (Example 2),
-        added to the Kelvin-Voigt and ``c_d`` damping. Only with ``damping =
-        "kelvin-voigt"`` (the other models set the modal ratio themselves).
-    damping : {"kelvin-voigt", "modal", "rayleigh"}
-        Internal damping model (docs/MODEL.md section 2). ``"kelvin-voigt"`` (default, the
-        paper's): the PDE terms ``η EI w_xxxxt`` and ``η EA (...)_t`` projected, modal
-        coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``) plus the cubic ``C_ijkl``.
-        ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i = sqrt(K_ii)`` with prestress.
-        ``"rayleigh"``: ``C = a M + b K`` with the ratio ζ at the ``rayleigh_modes``, fitted
-        on the closed-form frequencies :meth:`omega` (any modes, kept or not). The last two
-        are modal assumptions: ``eta`` unused, ``C_ijkl = 0``; ``c_d`` is still added.
-    damping_ratio : float or None
-        ζ of ``"modal"`` and ``"rayleigh"``, in [0, 1) (required by them); ``None`` for
-        ``"kelvin-voigt"`` (refused with it).
-    rayleigh_modes : (int, int) or None
-        The two fitted modes of ``"rayleigh"`` (distinct, >= 1, stored sorted; ``None``
-        means ``(1, 2)``); ``None`` for the other models.
+    Damping (docs/MODEL.md section 2): ``"kelvin-voigt"`` (default, the paper's) projects the
+    PDE terms ``η EI w_xxxxt`` and ``η EA (...)_t``: modal coefficient ``η ω_i0²`` (``ω_i0² =
+    EI (iπ/L)⁴ / ρA``) plus the cubic ``C_ijkl``. ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i =
+    sqrt(K_ii)`` with prestress. ``"rayleigh"``: ``C = a M + b K`` with the ratio ζ at the
+    ``rayleigh_modes``, fitted on the closed-form frequencies :meth:`omega` (any modes, kept
+    or not). The last two are modal assumptions: ``eta`` unused, ``C_ijkl = 0``.
     """
 
-    L: float
+    L: float  #: span, m (> 0)
+    #: mass per length, kg/m (> 0); for an equation already divided by ρA (Example 1) use
+    #: rhoA = 1 and EI = EI/ρA
     rhoA: float
-    EI: float
-    EA: float = 0.0
-    eta: float = 0.0
-    P: float = 0.0
-    c_d: float = 0.0
+    EI: float  #: bending stiffness, N m^2 (> 0)
+    EA: float = 0.0  #: axial stiffness, N (>= 0; only the nonlinear models use it)
+    eta: float = 0.0  #: Kelvin-Voigt constant, s (>= 0)
+    P: float = 0.0  #: axial compression, N (< P_cr = π² EI / L²; negative is tension)
+    c_d: float = 0.0  #: external viscous damping per unit ρA, 1/s (>= 0): modal coefficient c_d
+    #: modal damping ratio of every mode, in [0, 1): modal coefficient 2 ζ ω_i (Example 2),
+    #: added to the Kelvin-Voigt and c_d damping; only with damping = "kelvin-voigt"
     zeta: float = 0.0
-    damping: str = "kelvin-voigt"
+    damping: str = "kelvin-voigt"  #: "kelvin-voigt", "modal" or "rayleigh"
+    #: ζ of "modal" and "rayleigh", in [0, 1), required by them; None for "kelvin-voigt"
     damping_ratio: float | None = None
+    #: the two fitted modes of "rayleigh" (distinct, >= 1, stored sorted; None means (1, 2));
+    #: None for the other models
     rayleigh_modes: tuple[int, int] | None = None
 
     def __post_init__(self):
@@ -178,29 +148,19 @@ def _full(value, shape):
 
 @dataclass(frozen=True, eq=False)
 class GalerkinSystem:
-    """Modal matrices and cubic tensors of one beam model with ``n_modes`` sine modes.
-
-    Attributes
-    ----------
-    mass, damping, stiffness : ndarray, shape (n, n)
-        Linear modal matrices (mass is the identity; damping is that of the beam's damping
-        model -- Kelvin-Voigt ``η ω_i0²``, or modal ``2 ζ ω_i``, or Rayleigh ``a + b ω_i²``,
-        see :class:`BeamConstants` -- plus external ``c_d`` and the extra modal ``2ζω_i`` of
-        ``BeamConstants.zeta``; stiffness ``ω_i²`` with prestress).
-    K3 : ndarray, shape (n, n, n, n)
-        Cubic stiffness, coefficient of ``q_j q_k q_l`` in row ``i``; zero for ``linear``.
-    C3 : ndarray, shape (n, n, n, n)
-        Cubic damping, coefficient of ``q_j q_k q̇_l`` in row ``i``; zero for ``linear``
-        and for the modal and Rayleigh damping models.
-    """
+    """Modal matrices and cubic tensors of one beam model with ``n_modes`` sine modes."""
 
     model: str
     n_modes: int
     beam: BeamConstants
-    mass: np.ndarray = field(repr=False)
+    mass: np.ndarray = field(repr=False)  #: (n, n), the identity
+    #: (n, n): the beam's damping model (:class:`BeamConstants`), plus c_d and 2 ζ ω_i
     damping: np.ndarray = field(repr=False)
-    stiffness: np.ndarray = field(repr=False)
+    stiffness: np.ndarray = field(repr=False)  #: (n, n), ω_i² with prestress
+    #: (n, n, n, n): coefficient of q_j q_k q_l in row i; zero for "linear"
     K3: np.ndarray = field(repr=False)
+    #: (n, n, n, n): coefficient of q_j q_k q̇_l in row i; zero for "linear" and for the
+    #: modal and Rayleigh damping models
     C3: np.ndarray = field(repr=False)
 
     @property
@@ -285,25 +245,13 @@ class GalerkinSystem:
 
 def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
                     c_d: float = 0.0, zeta: float = 0.0) -> GalerkinSystem:
-    """Arrays of the Galerkin system of ``model`` with ``n_modes`` modes.
+    """Arrays of the Galerkin system of ``model`` with ``n_modes`` modes (cached: the same
+    arguments return the same read-only :class:`GalerkinSystem`).
 
-    Parameters
-    ----------
-    model : {"linear", "local", "integrated"}
-        Beam model of docs/MODEL.md section 2.
-    n_modes : int
-        Number of sine modes, 1..50.
-    beam : BeamConstants or Beam
-        The beam, with its damping model; a :class:`~vbi.model.params.Beam` is converted with
-        ``c_d`` and ``zeta`` and Kelvin-Voigt damping (for another damping model give
-        ``BeamConstants.from_beam(beam, damping=..., damping_ratio=...)``).
-    c_d, zeta : float
-        External viscous damping (1/s) and modal damping ratio, used with a ``Beam``.
-
-    Returns
-    -------
-    GalerkinSystem
-        Cached: the same arguments return the same (read-only) object.
+    ``model`` is a beam model of docs/MODEL.md section 2, ``n_modes`` 1..50. ``beam`` is a
+    :class:`BeamConstants`, or a :class:`~vbi.model.params.Beam` converted with ``c_d``
+    (external viscous damping, 1/s), ``zeta`` (modal damping ratio) and Kelvin-Voigt damping
+    (for another model give ``BeamConstants.from_beam(beam, damping=..., ...)``).
     """
     check_choice("model", model, MODELS)
     if isinstance(n_modes, bool) or not isinstance(n_modes, int | np.integer) \
@@ -370,21 +318,11 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
                              tyre_scale=(1.0, 1.0)) -> CoupledMatrices:
     """Assemble the coupled matrices from the generated blocks.
 
-    Parameters
-    ----------
-    system : GalerkinSystem
-        The beam (its linear modal matrices are included; the cubic terms are not).
-    car : HalfCar
-    V : float
-        Speed, m/s (enters through the total rate ``ẇ + V w_x`` seen by a tyre).
-    x_contacts : (x1, x2)
-        Rear and front tyre positions, m; floats or arrays of one shape (e.g. per time step).
-        A tyre outside ``[0, L]`` is on the rigid approach: its mode values are zero.
-    road, road_slope : (r1, r2), (r1', r2')
-        Road height (m) and slope dr/dx under each tyre; same shapes as ``x_contacts``.
-    tyre_scale : (s1, s2)
-        Factor on each tyre's stiffness and damping; 0 is a wheel in the air (unilateral
-        contact), 1 the full tyre.
+    ``system``'s linear modal matrices are included, its cubic terms not. ``V``: speed, m/s
+    (in the total rate ``ẇ + V w_x`` a tyre sees). ``x_contacts``: rear and front tyre
+    positions, m, floats or arrays of one shape (a tyre outside ``[0, L]`` is on the rigid
+    approach); ``road``, ``road_slope``: height (m) and slope dr/dx under each tyre, of the
+    same shapes; ``tyre_scale``: factor on each tyre's stiffness and damping (0: in the air).
     """
     n = system.n_modes
     x1, x2 = (np.asarray(xa, dtype=float) for xa in x_contacts)
