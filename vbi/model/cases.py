@@ -70,11 +70,9 @@ def _read(name: str) -> tuple[dict, tuple[Entry, ...], tuple[Entry, ...]]:
         if not isinstance(content, dict):
             raise VbiInputError(f"{path}: top-level key '{table}' must be a table")
         for key, raw in content.items():
-            if isinstance(raw, dict):
-                value, unit, source = raw.get("value"), raw.get("unit", ""), raw.get("source", "")
-            else:
-                value, unit, source = raw, "", ""
-            entry = Entry(key, to_number(key, value), unit, source, table)
+            raw = raw if isinstance(raw, dict) else {"value": raw}
+            entry = Entry(key, to_number(key, raw.get("value")), raw.get("unit", ""),
+                          raw.get("source", ""), table)
             (documentation if table in _DOC_TABLES else inputs).append(entry)
     if "vehicle" in meta:  # the vehicle's numbers, under the names of its aliases
         from vbi.vehicles.description import alias_entries
