@@ -8,7 +8,7 @@ vbi.vehicles.derivation.fingerprint."""
 # ruff: noqa
 from numpy import array
 
-SOURCE_HASH = "0aff7afe514ab322074ac3e677d07f84484fb91cba0d562e145b69751d2ab3d9"
+SOURCE_HASH = "3a54410d7b04e23f76ff190c9de3a42d818032cff004f2bea68fe1741e21ef11"
 
 # half-car
 def _ea29b146e384dd4b(p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11, p12, p13, p14, p15, p16, p17):

@@ -77,12 +77,11 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
         if g.pitch_inertia > 0:
             gth[g.name] = sp.Function(f"theta_{_ident(g.name)}")(t)
             q.append(gth[g.name])
-    T = sum(sp.Rational(1, 2) * b.mass * z[b.name].diff(t) ** 2 for b in v.bodies)
-    T += sum(sp.Rational(1, 2) * b.pitch_inertia * th[b.name].diff(t) ** 2
-             for b in v.bodies if b.name in th)
-    T += sum(sp.Rational(1, 2) * g.mass * gz[g.name].diff(t) ** 2 for g in v.groups)
-    T += sum(sp.Rational(1, 2) * g.pitch_inertia * gth[g.name].diff(t) ** 2
-             for g in v.groups if g.name in gth)
+    inertia = [(b.mass, z[b.name]) for b in v.bodies]
+    inertia += [(b.pitch_inertia, th[b.name]) for b in v.bodies if b.name in th]
+    inertia += [(g.mass, gz[g.name]) for g in v.groups]
+    inertia += [(g.pitch_inertia, gth[g.name]) for g in v.groups if g.name in gth]
+    T = sum(sp.Rational(1, 2) * m * x.diff(t) ** 2 for m, x in inertia)
     U = sum(b.mass * gs * z[b.name] for b in v.bodies)
     U += sum(g.mass * gs * gz[g.name] for g in v.groups)
     D = sp.S.Zero

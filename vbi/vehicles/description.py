@@ -172,6 +172,11 @@ def _number(where: str, name: str, raw, rule: str = "finite") -> float:
     return value
 
 
+def _get(where: str, table: dict, key: str, rule: str = "finite") -> float:
+    """The number ``table[key]`` (0 when absent) by :func:`_number`."""
+    return _number(where, key, table.get(key, 0.0), rule)
+
+
 def _table(where: str, raw, allowed: set[str], required: set[str]) -> dict:
     if not isinstance(raw, dict):
         raise VbiInputError(f"{where}: expected a table, got {type(raw).__name__}")
@@ -194,9 +199,8 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
     for i, raw in enumerate(top.get("body", [])):
         w = f"{where}: body {i + 1}"
         b = _table(w, raw, {"name", "mass", "pitch_inertia"}, {"name", "mass"})
-        bodies.append(Body(str(b["name"]), _number(w, "mass", b["mass"], "positive"),
-                           _number(w, "pitch_inertia", b.get("pitch_inertia", 0.0),
-                                   "nonnegative")))
+        bodies.append(Body(str(b["name"]), _get(w, b, "mass", "positive"),
+                           _get(w, b, "pitch_inertia", "nonnegative")))
     groups = []
     for i, raw in enumerate(top["group"]):
         w = f"{where}: group {i + 1}"
@@ -207,28 +211,23 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
         for j, rt in enumerate(g["tyre"] if isinstance(g["tyre"], list) else [g["tyre"]]):
             wt = f"{wn}, tyre {j + 1}"
             t = _table(wt, rt, {"position", "stiffness", "damping"}, {"stiffness"})
-            tyres.append(Tyre(_number(wt, "position", t.get("position", 0.0)),
-                              _number(wt, "stiffness", t["stiffness"], "positive"),
-                              _number(wt, "damping", t.get("damping", 0.0), "nonnegative")))
+            tyres.append(Tyre(_get(wt, t, "position"), _get(wt, t, "stiffness", "positive"),
+                              _get(wt, t, "damping", "nonnegative")))
         has_body = "body" in g
         if has_body and "stiffness" not in g:
             raise VbiInputError(f"{wn}: a group on a body needs its suspension 'stiffness'")
         groups.append(Group(
-            str(g["name"]), str(g["body"]) if has_body else None,
-            _number(wn, "position", g.get("position", 0.0)),
-            _number(wn, "mass", g["mass"], "positive"),
-            _number(wn, "pitch_inertia", g.get("pitch_inertia", 0.0), "nonnegative"),
-            _number(wn, "stiffness", g.get("stiffness", 0.0),
-                    "positive" if has_body else "nonnegative"),
-            _number(wn, "damping", g.get("damping", 0.0), "nonnegative"), tuple(tyres)))
+            str(g["name"]), str(g["body"]) if has_body else None, _get(wn, g, "position"),
+            _get(wn, g, "mass", "positive"), _get(wn, g, "pitch_inertia", "nonnegative"),
+            _get(wn, g, "stiffness", "positive" if has_body else "nonnegative"),
+            _get(wn, g, "damping", "nonnegative"), tuple(tyres)))
     hitches = []
     for i, raw in enumerate(top.get("hitch", [])):
         w = f"{where}: hitch {i + 1}"
         h = _table(w, raw, {"front", "rear", "front_position", "rear_position"},
                    {"front", "rear", "front_position", "rear_position"})
-        hitches.append(Hitch(str(h["front"]), str(h["rear"]),
-                             _number(w, "front_position", h["front_position"]),
-                             _number(w, "rear_position", h["rear_position"])))
+        hitches.append(Hitch(str(h["front"]), str(h["rear"]), _get(w, h, "front_position"),
+                             _get(w, h, "rear_position")))
     aliases = _table(f"{where}: aliases", top.get("aliases", {}), {"parameters", "dofs"},
                      set())
     params, dofs = (_table(f"{where}: aliases.{key}", aliases.get(key, {}),
