@@ -14,7 +14,7 @@ def kdelta(a, b):
     return equal(a, b).astype(float)
 
 SYMPY_VERSION = "1.14.0"
-SOURCE_HASH = "a6808e74c82cec1f223df96ef902dcf6c4481d3038d9fa910ba54d6d2f4c12e9"
+SOURCE_HASH = "dcff640b6215a9607e46920507a8c5c918c1c77827e8bcb1cd9896461aebcb86"
 HALFCAR_LAYOUT = [('C_bb', (1, 1)), ('K_bb', (1, 1)), ('C_bv', (1, 4)), ('K_bv', (1, 4)), ('F_b', (1, 1)), ('C_vb', (4, 1)), ('K_vb', (4, 1)), ('M_vv', (4, 4)), ('C_vv', (4, 4)), ('K_vv', (4, 4)), ('F_v', (4, 1))]
 
 def linear_mass(i, j, L, rhoA, EI, EA, eta, P, c_d):

@@ -1,12 +1,9 @@
 """SymPy derivation of the Galerkin equations of the beam and of the half-car.
 
-Scope: docs/MODEL.md sections 2 and 3. The beam PDE is written as a SymPy expression in
-``w(x, t)`` for each beam model; :func:`project` substitutes the mass-normalised sine
-modes with *symbolic* mode indices and integrates the products of sines and cosines in
-closed form (product-to-sum, then ``∫_0^L cos(mπx/L) dx = L δ_m0``), so one derivation
-serves every number of modes. :func:`halfcar_equations` writes the free-body forces of
-docs/MODEL.md section 3 and extracts the vehicle matrices from them. Nothing here is on the
-solver's hot path: :mod:`vbi.model.galerkin` turns the results into NumPy arrays once.
+Scope: docs/MODEL.md sections 2 and 3. :func:`project` puts the sine modes with *symbolic*
+indices into the beam PDE of each model and integrates in closed form, so one derivation
+serves every number of modes; :func:`halfcar_equations` writes the half-car's free-body
+forces and extracts its matrices. Nothing here runs on the solver's hot path.
 
 Sign convention (docs/MODEL.md section 1): displacements positive upward; the beam equation is
 ``lhs(w) = f(x, t)`` with ``f = -F δ(x - x_c)`` for a downward wheel force ``F``.
@@ -68,14 +65,10 @@ def axial_force(model: str) -> sp.Expr:
 
 
 def beam_pde(model: str) -> sp.Expr:
-    """Left-hand side of the beam equation ``lhs = f(x, t)`` for ``model``.
-
-    ``ρA w_tt + ρA c_d w_t + EI w_xxxx + ηEI w_xxxxt − ∂/∂x (F_N w_x)``: transverse
-    equilibrium of an element whose axial force ``F_N`` (:func:`axial_force`) turns with
-    the slope ``w_x``. ``c_d`` is the external viscous damping of Example 1 (per unit
-    ``ρA``). For the uniform ``N(t)`` of the integrated model the last term is
-    ``−N w_xx``.
-    """
+    """Left-hand side of the beam equation ``lhs = f(x, t)`` for ``model``:
+    ``ρA w_tt + ρA c_d w_t + EI w_xxxx + ηEI w_xxxxt − ∂/∂x (F_N w_x)`` with ``F_N`` of
+    :func:`axial_force` (``−N w_xx`` for the integrated model's uniform ``N(t)``) and
+    ``c_d`` the external viscous damping of Example 1, per unit ``ρA``."""
     W = w(x, t)
     linear = (rhoA * W.diff(t, 2) + rhoA * c_d * W.diff(t) + EI * W.diff(x, 4)
               + eta * EI * W.diff(x, 4).diff(t))
@@ -100,11 +93,9 @@ def paper_eq18() -> sp.Expr:
 def integrate_modes(expr: sp.Expr, var: sp.Symbol = x) -> sp.Expr:
     """``∫_0^L expr d(var)`` for sums of products of ``sin``/``cos(mπ var/L)``, ``m`` integer.
 
-    Each product is turned into a sum of cosines (product-to-sum, SymPy's ``TR8``) and
-    ``∫_0^L cos(mπ var/L) d(var) = L δ_{m,0}`` for every integer ``m``; so the result is a
-    combination of Kronecker deltas of the (symbolic) mode indices. A leftover
-    ``sin(mπ var/L)`` (an odd number of sines in a product; never the case for the sine
-    modes of a simply supported beam) raises ``ValueError``.
+    Products become sums of cosines (SymPy's ``TR8``) and ``∫_0^L cos(mπ var/L) d(var) =
+    L δ_{m,0}``: a combination of Kronecker deltas of the mode indices. A leftover
+    ``sin(mπ var/L)`` raises ``ValueError``.
     """
     expr = sp.expand(expr.subs(var, L * theta / sp.pi))
     total = sp.S.Zero
@@ -179,23 +170,16 @@ class ModalForms:
 x_c = sp.Symbol("x_c", real=True)  #: position of a point force
 
 
-def _slot(name: str) -> sp.Function:
-    return sp.Function(f"q_{name}")
-
-
 def project(pde: sp.Expr, name: str = "custom") -> ModalForms:
     """Galerkin projection of the beam equation ``pde = f`` on the sine modes.
 
-    ``w(x, t)`` is replaced by ``φ_j q_j + φ_k q_k + φ_l q_l`` with symbolic indices (three
-    "slots"), derivatives are taken, integrals over the span evaluated in closed form, and
-    the result multiplied by ``φ_i`` and integrated. The coefficient of ``q_j`` alone
-    gives the linear matrices; the coefficient of ``q_j q_k q_l`` is the sum over all six
-    assignments of slots, i.e. 6 × the symmetric tensor; that of ``q_j q_k q̇_l`` is 2 × the
-    tensor symmetric in ``j, k``. Terms of any other kind (quadratic, velocity-squared)
-    are not part of the models and raise ``ValueError``.
+    ``w(x, t)`` becomes ``φ_j q_j + φ_k q_k + φ_l q_l`` (symbolic indices), the result is
+    multiplied by ``φ_i`` and integrated. The coefficient of ``q_j`` gives the linear
+    matrices, that of ``q_j q_k q_l`` 6 × the symmetric tensor, that of ``q_j q_k q̇_l``
+    2 × the tensor symmetric in ``j, k``; any other kind of term raises ``ValueError``.
     """
     X, T = sp.symbols("X T", real=True)
-    slots = {s: _slot(s.name) for s in (j, k, l)}
+    slots = {s: sp.Function(f"q_{s.name}") for s in (j, k, l)}
     trial = sum(mode_shape(s, X) * f(T) for s, f in slots.items())
     expr = _substitute(pde, sp.Lambda((X, T), trial))
 
@@ -228,22 +212,15 @@ def project(pde: sp.Expr, name: str = "custom") -> ModalForms:
 
     phi_i = mode_shape(i)
 
-    def proj(coefficient: sp.Expr) -> sp.Expr:
+    def proj(*factors: sp.Symbol, count: int = 1) -> sp.Expr:
+        """``∫ φ_i (coefficient of the monomial prod(factors)) / count``."""
+        coefficient = poly.coeff_monomial(tuple(1 if g in factors else 0 for g in all_q))
+        if count > 1:
+            coefficient = coefficient / count
         return sp.simplify(integrate_modes(sp.expand(phi_i * coefficient)))
 
-    mass = proj(_multi_coeff(poly, all_q, (ddqj,)))
-    damping = proj(_multi_coeff(poly, all_q, (dqj,)))
-    stiffness = proj(_multi_coeff(poly, all_q, (qj,)))
-    cubic_k = proj(_multi_coeff(poly, all_q, (qj, qk, ql)) / 6)
-    cubic_c = proj(_multi_coeff(poly, all_q, (qj, qk, dql)) / 2)
-    load = -mode_shape(i, x_c)
-    return ModalForms(name, mass, damping, stiffness, cubic_k, cubic_c, load)
-
-
-def _multi_coeff(poly: sp.Poly, gens, factors) -> sp.Expr:
-    """Coefficient of the monomial ``prod(factors)`` (each to the first power) in ``poly``."""
-    monom = tuple(1 if g in factors else 0 for g in gens)
-    return poly.coeff_monomial(monom)
+    return ModalForms(name, proj(ddqj), proj(dqj), proj(qj), proj(qj, qk, ql, count=6),
+                      proj(qj, qk, dql, count=2), -mode_shape(i, x_c))
 
 
 @cache
@@ -365,18 +342,9 @@ def halfcar_equations() -> HalfCarEquations:
     def flat(e):
         return sp.expand(e.subs(rep).subs(plain))
 
-    eqs = [flat(r) for r in residuals]
-    M, rest = _linear_part(eqs, vdd)
-    C, rest = _linear_part(rest, vd)
-    K, rest = _linear_part(rest, v)
-    B, rest = _linear_part(rest, d)
-    D, rest = _linear_part(rest, dd)
+    M, C, K, B, D, rest = _linear_parts([flat(r) for r in residuals], vdd, vd, v, d, dd)
     f_g = -sp.Matrix(rest)  # the residual's constant part moved to the right-hand side
-    forces = [flat(F) for F in (F1, F2)]
-    F_v, rest_f = _linear_part(forces, v)
-    F_vd, rest_f = _linear_part(rest_f, vd)
-    F_d, rest_f = _linear_part(rest_f, d)
-    F_dd, rest_f = _linear_part(rest_f, dd)
+    F_v, F_vd, F_d, F_dd, rest_f = _linear_parts([flat(F) for F in (F1, F2)], v, vd, d, dd)
     if any(sp.simplify(e) != 0 for e in rest_f):
         raise AssertionError("tyre forces are not linear in the vehicle state")
     ell = e1 + e2
@@ -393,12 +361,16 @@ def _vehicle_state() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     return tuple(sp.Matrix(sp.symbols(f"{name}1:5")) for name in ("v", "vd", "vdd"))
 
 
-def _linear_part(eqs, symbols) -> tuple[sp.Matrix, list[sp.Expr]]:
-    """Split each expression into (matrix of coefficients of ``symbols``) and the rest."""
-    A = sp.Matrix([[sp.expand(e).coeff(s) for s in symbols] for e in eqs])
-    rest = [sp.expand(e - sum(A[r, c] * s for c, s in enumerate(symbols)))
-            for r, e in enumerate(eqs)]
-    return A, rest
+def _linear_parts(eqs, *symbol_sets) -> tuple:
+    """The matrix of coefficients of each set of symbols in turn (each taken out of the
+    expressions before the next), then the rest."""
+    out = []
+    for symbols in symbol_sets:
+        A = sp.Matrix([[sp.expand(e).coeff(s) for s in symbols] for e in eqs])
+        eqs = [sp.expand(e - sum(A[r, c] * s for c, s in enumerate(symbols)))
+               for r, e in enumerate(eqs)]
+        out.append(A)
+    return (*out, eqs)
 
 
 # ------------------------------------------------------- the coupled vehicle-beam system
@@ -411,12 +383,10 @@ class CoupledBlocks:
     ``X = (q_1..q_n, u1, θ, u2, u3)``, generated from :func:`halfcar_equations` and the
     contact kinematics of docs/MODEL.md section 3, for symbolic beam row ``i`` / column ``j``.
 
-    At the rear (``a = 1``) and front (``a = 2``) tyre the beam deflection is
-    ``w(x_a) = Σ_j φ_j(x_a) q_j`` and its total rate ``Σ_j (φ_j(x_a) q̇_j + V φ_j'(x_a) q_j)``.
-    The expressions use the symbols ``phi_i{a}`` = φ_i(x_a), ``phi_j{a}`` = φ_j(x_a) and
-    ``dphi_j{a}`` = φ_j'(x_a) -- each already multiplied by ``H_a`` (zero while the wheel
-    is off the beam) -- and ``r{a}``, ``dr{a}`` = road height and slope dr/dx under the
-    tyre. Beam–beam blocks exclude the beam's own modal matrices (added separately).
+    Symbols, at the rear (``a = 1``) and front (``a = 2``) tyre: ``phi_i{a}`` = φ_i(x_a),
+    ``phi_j{a}`` = φ_j(x_a), ``dphi_j{a}`` = φ_j'(x_a) (zero while the wheel is off the
+    beam), ``r{a}``, ``dr{a}`` = road height and slope. Beam–beam blocks exclude the beam's
+    own modal matrices.
     """
 
     C_bb: sp.Expr  #: (i, j)
@@ -437,10 +407,9 @@ class CoupledBlocks:
 def coupled_halfcar_blocks() -> CoupledBlocks:
     """Generate the coupling of the half-car and the beam (see :class:`CoupledBlocks`).
 
-    The beam row ``i`` gains ``+Σ_a φ_i(x_a) F_a`` on its left-hand side (the downward tyre
-    force ``F_a`` enters ``f = −F_a δ(x − x_a)``); the tyre forces and the vehicle rows
-    are those of :func:`halfcar_equations` with ``d_a = w(x_a) + r(x_a)`` and
-    ``ḋ_a = ẇ(x_a) + V r'(x_a)``.
+    The beam row ``i`` gains ``+Σ_a φ_i(x_a) F_a``; the tyre forces and vehicle rows are
+    those of :func:`halfcar_equations` with ``d_a = w(x_a) + r(x_a)``, ``ḋ_a = ẇ(x_a) +
+    V r'(x_a)``.
     """
     h = halfcar_equations()
     phi_i = sp.symbols("phi_i1 phi_i2", real=True)
