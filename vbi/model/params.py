@@ -1,13 +1,10 @@
 """Parameter objects of the paper's cases, with validation.
 
-Scope: the four cases of docs/MODEL.md section 7 (``table2``, ``moving-force``, ``moving-mass``,
-``moving-oscillator``) as frozen dataclasses. Every leaf parameter has a unique name
-(the keys of ``data/cases/*.toml``, of ``--set NAME=VALUE`` and of keyword overrides),
-an SI unit and a rule; a value that breaks its rule raises :class:`ParameterError`
-naming the parameter, the value and what is allowed.
-
-Limits: only values are checked here; whether a simulation converges is the solver's
-business.
+Scope: the four cases of docs/MODEL.md section 7 as frozen dataclasses. Every leaf parameter
+has a unique name (the keys of ``data/cases/*.toml``, of ``--set NAME=VALUE`` and of keyword
+overrides), an SI unit, a rule and a supported range; a value outside them raises
+:class:`ParameterError` naming the parameter, the value and what is allowed. Only values are
+checked here; whether a simulation converges is the solver's business.
 """
 
 from __future__ import annotations
@@ -56,13 +53,8 @@ def param(unit: str, rule: str, doc: str, *, limits: tuple[float, float],
 
 
 def to_number(name: str, raw: object) -> float:
-    """Convert ``raw`` (a number or a numeric string) to a finite float, or raise.
-
-    Raises
-    ------
-    ParameterError
-        If ``raw`` is not a number (booleans are not numbers here) or is NaN/inf.
-    """
+    """Convert ``raw`` (a number or a numeric string) to a finite float, or raise
+    :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "a finite number", "got a boolean")
     if isinstance(raw, numbers.Real):  # Python and NumPy numbers
@@ -166,10 +158,8 @@ class Parameters:
         cls._check_names(values, what)
         missing = [k for k in cls.required_names() if k not in values]
         if missing:
-            raise VbiInputError(
-                f"{what}: missing parameter(s) {', '.join(missing)}; every one of "
-                f"{', '.join(cls.required_names())} must be given"
-            )
+            raise VbiInputError(f"{what}: missing parameter(s) {', '.join(missing)}; every one "
+                                f"of {', '.join(cls.required_names())} must be given")
         return cls._build(values)
 
     @classmethod
@@ -200,18 +190,13 @@ class Parameters:
         allowed = cls.names()
         for k in names:
             if k not in allowed:
-                raise unknown_name_error(k, allowed, what)
+                raise VbiInputError(f"unknown parameter '{k}' for {what}; allowed names: "
+                                    f"{', '.join(allowed)}")
 
 
 def _group_type(f: dataclasses.Field) -> type[Parameters] | None:
     t = f.type if isinstance(f.type, type) else _GROUPS.get(str(f.type))
     return t if isinstance(t, type) and issubclass(t, Parameters) else None
-
-
-def unknown_name_error(name: str, allowed, what: str) -> VbiInputError:
-    return VbiInputError(
-        f"unknown parameter '{name}' for {what}; allowed names: {', '.join(allowed)}"
-    )
 
 
 # --------------------------------------------------------------------------- groups
@@ -408,9 +393,9 @@ _ABSOLUTE = ("m1", "m2", "k", "c", "V")
 class MovingOscillatorCase(MovingLoad, Parameters):
     """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping.
 
-    The dimensionless groups (docs/MODEL.md section 7 reading) and a reference beam ``L, EI, rhoA``
-    define the case; ``m1, m2, k, c, V`` are derived from them (:meth:`absolute`) unless
-    given explicitly, in which case the given value wins.
+    The dimensionless groups (docs/MODEL.md section 7) and a reference beam ``L, EI, rhoA``
+    define the case; ``m1, m2, k, c, V`` given explicitly replace the derived ones
+    (:meth:`absolute`).
     """
 
     case_name: ClassVar[str] = "moving-oscillator"
