@@ -5,17 +5,10 @@ coefficients of each beam model, the mode shapes and their derivatives, the pape
 coupling blocks -- is printed by SymPy's ``lambdify`` into ``vbi/model/_generated.py``, a
 module committed with the package, so a process needs no SymPy and no derivation.
 
-The file is checked, not trusted:
-
-* its header records the SymPy version that wrote it and the SHA-256 of
-  ``vbi/model/symbolic.py``; if the derivation's source has changed since, :func:`functions`
-  warns once and derives in the process instead (regenerate with
-  ``python -m vbi.model.codegen``);
-* ``VBI_DERIVE=1`` forces the derivation in the process (the reference path);
-* tests regenerate the file and compare it with the committed one (exactly, with the
-  same SymPy version), and evaluate both paths on index grids (to 1e-13, any version).
-
-Nothing here is imported by ``import vbi``; SymPy is imported only to derive or generate.
+The file is checked, not trusted: its header records the SHA-256 of
+``vbi/model/symbolic.py``, and if the derivation's source has changed since, :func:`functions`
+warns once and derives in the process instead (as ``VBI_DERIVE=1`` always does); regenerate
+with ``python -m vbi.model.codegen``. SymPy is imported only to derive or generate.
 """
 
 from __future__ import annotations
