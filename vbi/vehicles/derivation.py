@@ -177,11 +177,9 @@ def source_hash() -> str:
 @cache
 def derive(v: Vehicle) -> VehicleEquations:
     """The numbers of ``M, C, K, f_g`` and the tyre map of ``v``: the equations of its
-    structure, derived once with every number a symbol (:func:`derive_parametric`),
-    evaluated at its numbers. For the structures of the library they come from
-    ``vbi/vehicles/_generated.py`` (written by ``python -m vbi.model.codegen``, no SymPy in the
-    process) while that file matches this module; otherwise they are derived in the
-    process, once per structure (set ``VBI_DERIVE=1`` to always derive)."""
+    structure (:func:`derive_parametric`) evaluated at its numbers, from
+    ``vbi/vehicles/_generated.py`` while that file matches this module, else derived in the
+    process once per structure (``VBI_DERIVE=1``: always derived)."""
     return _evaluate(v, *_equations(structure(v)))
 
 
