@@ -14,7 +14,7 @@ def kdelta(a, b):
     return equal(a, b).astype(float)
 
 SYMPY_VERSION = "1.14.0"
-SOURCE_HASH = "dcff640b6215a9607e46920507a8c5c918c1c77827e8bcb1cd9896461aebcb86"
+SOURCE_HASH = "deacd6f283b3ddda063dd96782ba26e4d6edaf0e0aaf075f91ea8a7bc825b998"
 HALFCAR_LAYOUT = [('C_bb', (1, 1)), ('K_bb', (1, 1)), ('C_bv', (1, 4)), ('K_bv', (1, 4)), ('F_b', (1, 1)), ('C_vb', (4, 1)), ('K_vb', (4, 1)), ('M_vv', (4, 4)), ('C_vv', (4, 4)), ('K_vv', (4, 4)), ('F_v', (4, 1))]
 
 def linear_mass(i, j, L, rhoA, EI, EA, eta, P, c_d):

@@ -2,12 +2,9 @@
 
 Scope: docs/MODEL.md sections 2 and 3. :func:`project` puts the sine modes with *symbolic*
 indices into the beam PDE of each model and integrates in closed form, so one derivation
-serves every number of modes; :func:`halfcar_equations` writes the half-car's free-body
-forces and extracts its matrices. Nothing here runs on the solver's hot path.
-
-Sign convention (docs/MODEL.md section 1): displacements positive upward; the beam equation is
-``lhs(w) = f(x, t)`` with ``f = -F δ(x - x_c)`` for a downward wheel force ``F``.
-Normalisation: ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, so ``∫ ρA φ_i φ_j dx = δ_ij``.
+serves every number of modes; :func:`halfcar_equations` derives the half-car's matrices.
+Signs (section 1): displacements positive upward, ``lhs(w) = f(x, t)`` with ``f = -F δ(x -
+x_c)`` for a downward wheel force ``F``; modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``.
 """
 
 from __future__ import annotations
@@ -47,12 +44,9 @@ def mode_shape(m, var=x):
 
 # --------------------------------------------------------------------------- the PDE
 def axial_force(model: str) -> sp.Expr:
-    """Axial force (tension positive) of each beam model (docs/MODEL.md section 2 table).
-
-    ``local``: ``F_N(x,t) = EA w_x²/2 + ηEA w_x w_xt − P`` (paper eq. 14);
-    ``integrated``: its average over the span, ``N(t) = (EA/2L)∫w_x² + (ηEA/L)∫w_x w_xt − P``;
-    ``linear``: ``−P``.
-    """
+    """Axial force (tension positive) of each beam model (docs/MODEL.md section 2 table):
+    ``local``: ``F_N(x,t) = EA w_x²/2 + ηEA w_x w_xt − P`` (paper eq. 14); ``integrated``:
+    its span average ``N(t) = (EA/2L)∫w_x² + (ηEA/L)∫w_x w_xt − P``; ``linear``: ``−P``."""
     check_model(model)
     if model == "linear":
         return -P
@@ -91,12 +85,9 @@ def paper_eq18() -> sp.Expr:
 
 # ------------------------------------------------------------ closed-form integration
 def integrate_modes(expr: sp.Expr, var: sp.Symbol = x) -> sp.Expr:
-    """``∫_0^L expr d(var)`` for sums of products of ``sin``/``cos(mπ var/L)``, ``m`` integer.
-
-    Products become sums of cosines (SymPy's ``TR8``) and ``∫_0^L cos(mπ var/L) d(var) =
-    L δ_{m,0}``: a combination of Kronecker deltas of the mode indices. A leftover
-    ``sin(mπ var/L)`` raises ``ValueError``.
-    """
+    """``∫_0^L expr d(var)`` for sums of products of ``sin``/``cos(mπ var/L)``, ``m`` integer:
+    products become cosines (``TR8``) and ``∫_0^L cos(mπ var/L) d(var) = L δ_{m,0}``; a
+    leftover ``sin`` raises ``ValueError``."""
     expr = sp.expand(expr.subs(var, L * theta / sp.pi))
     total = sp.S.Zero
     for term in sp.Add.make_args(expr):
@@ -149,14 +140,10 @@ def _substitute(expr: sp.Expr, trial: sp.Lambda) -> sp.Expr:
 # ------------------------------------------------------------------------ projection
 @dataclass(frozen=True)
 class ModalForms:
-    """Galerkin coefficients of one beam equation, for symbolic mode indices.
-
-    The modal equation of mode ``i`` is ``Σ_j (M_ij q̈_j + C_ij q̇_j + K_ij q_j)
-    + Σ_jkl K_ijkl q_j q_k q_l + Σ_jkl C_ijkl q_j q_k q̇_l = Q_i``, every coefficient an
-    expression in ``i, j, k, l`` and the beam parameters. The cubic tensors are the
-    symmetric representatives: ``K_ijkl`` symmetric in ``j, k, l``; ``C_ijkl`` symmetric
-    in ``j, k`` with ``l`` the index of the velocity.
-    """
+    """Galerkin coefficients of one beam equation, expressions in the mode indices ``i, j,
+    k, l`` and the beam parameters: the modal equation of mode ``i`` is ``Σ_j (M_ij q̈_j +
+    C_ij q̇_j + K_ij q_j) + Σ_jkl K_ijkl q_j q_k q_l + Σ_jkl C_ijkl q_j q_k q̇_l = Q_i``
+    (``K_ijkl`` symmetric in ``j, k, l``, ``C_ijkl`` in ``j, k``)."""
 
     name: str
     mass: sp.Expr  #: M_ij
@@ -171,13 +158,10 @@ x_c = sp.Symbol("x_c", real=True)  #: position of a point force
 
 
 def project(pde: sp.Expr, name: str = "custom") -> ModalForms:
-    """Galerkin projection of the beam equation ``pde = f`` on the sine modes.
-
-    ``w(x, t)`` becomes ``φ_j q_j + φ_k q_k + φ_l q_l`` (symbolic indices), the result is
-    multiplied by ``φ_i`` and integrated. The coefficient of ``q_j`` gives the linear
-    matrices, that of ``q_j q_k q_l`` 6 × the symmetric tensor, that of ``q_j q_k q̇_l``
-    2 × the tensor symmetric in ``j, k``; any other kind of term raises ``ValueError``.
-    """
+    """Galerkin projection of the beam equation ``pde = f`` on the sine modes: ``w`` becomes
+    ``φ_j q_j + φ_k q_k + φ_l q_l`` (symbolic indices), times ``φ_i``, integrated. The
+    coefficient of ``q_j q_k q_l`` is 6 × the symmetric tensor, that of ``q_j q_k q̇_l`` 2 ×
+    the tensor symmetric in ``j, k``; a term of any other kind raises ``ValueError``."""
     X, T = sp.symbols("X T", real=True)
     slots = {s: sp.Function(f"q_{s.name}") for s in (j, k, l)}
     trial = sum(mode_shape(s, X) * f(T) for s, f in slots.items())
@@ -232,7 +216,7 @@ def derive(model: str) -> ModalForms:
 # ------------------------------------------------------------- facts of docs/MODEL.md section 2
 def local_tensor_by_parts() -> sp.Expr:
     """``(EA/2)∫φ_i'φ_j'φ_k'φ_l' dx``: the local model's cubic tensor after integration by
-    parts (φ_i vanishes at both ends), in closed form."""
+    parts, in closed form."""
     dphi = [mode_shape(m).diff(x) for m in (i, j, k, l)]
     return sp.simplify(integrate_modes(sp.expand(EA / 2 * sp.Mul(*dphi))))
 
@@ -240,9 +224,7 @@ def local_tensor_by_parts() -> sp.Expr:
 def integrated_tensor_placement() -> tuple[sp.Expr, sp.Expr]:
     """The integrated model's tensors in the placement of docs/MODEL.md section 2,
     ``K_ijkl = (EA/2L)(∫φ_i'φ_j')(∫φ_k'φ_l')`` and ``C_ijkl = (ηEA/L)(∫φ_i'φ_j')(∫φ_k'φ_l')``
-    (``l`` the velocity index): the uniform force ``N(t)`` multiplies ``w_xx`` (giving the
-    ``i, j`` factor after integration by parts) and is itself a quadratic form in
-    ``k, l``."""
+    (``l`` the velocity index)."""
     def bilinear(a, b):
         return integrate_modes(sp.expand(mode_shape(a).diff(x) * mode_shape(b).diff(x)))
 
@@ -283,13 +265,9 @@ VEHICLE_PARAMETERS = (m1, I1, e1, e2, m2, m3, k1, k2, k3, k4, c1, c2, c3, c4, g)
 
 @dataclass(frozen=True)
 class HalfCarEquations:
-    """The half-car of docs/MODEL.md section 3, ``M v̈ + C v̇ + K v = B d + D ḋ + f_g``.
-
-    ``v = (u1, θ, u2, u3)``; ``d = (d1, d2)`` the road-plus-beam height under the rear and
-    front tyre, ``d_a = w(x_a, t) + r(x_a)``, and ``ḋ`` its total time derivative.
-    The tyre forces (up on the axle, down on the beam) are ``F = F_v v + F_vd v̇ + F_d d
-    + F_dd ḋ`` (rows rear, front).
-    """
+    """The half-car of docs/MODEL.md section 3, ``M v̈ + C v̇ + K v = B d + D ḋ + f_g``,
+    ``v = (u1, θ, u2, u3)``, ``d_a = w(x_a, t) + r(x_a)`` under the rear and front tyre; the
+    tyre forces (up on the axle) are ``F = F_v v + F_vd v̇ + F_d d + F_dd ḋ``."""
 
     residuals: tuple[sp.Expr, ...]  #: the four equations, each = 0
     M: sp.Matrix
@@ -309,13 +287,8 @@ class HalfCarEquations:
 
 @cache
 def halfcar_equations() -> HalfCarEquations:
-    """Write the free-body forces of docs/MODEL.md section 3 and extract the matrices.
-
-    Suspension ``S_r = k1 s_r + c1 ṡ_r``, ``s_r = u2 − (u1 − e1θ)``; ``S_f`` likewise with
-    ``k3, c3`` and ``u3 − (u1 + e2θ)``; tyres ``F1 = k2 δ1 + c2 δ̇1``, ``δ1 = d1 − u2``,
-    ``F2 = k4 δ2 + c4 δ̇2``, ``δ2 = d2 − u3``. Newton's second law for body bounce, body
-    pitch (moments about the centre of mass) and each axle, with gravity explicit.
-    """
+    """Write the free-body forces of docs/MODEL.md section 3 (suspensions, tyres, Newton's
+    second law for bounce, pitch and each axle, gravity explicit) and extract the matrices."""
     u1, th, u2, u3 = (sp.Function(n)(t) for n in ("u1", "theta", "u2", "u3"))
     d1, d2 = (sp.Function(n)(t) for n in ("d1", "d2"))
     s_r = u2 - (u1 - e1 * th)
@@ -379,14 +352,12 @@ V = sp.Symbol("V", positive=True)  #: vehicle speed
 
 @dataclass(frozen=True)
 class CoupledBlocks:
-    """Blocks of the coupled equations ``M Ẍ + C Ẋ + K X + N(q, q̇) = F`` for
-    ``X = (q_1..q_n, u1, θ, u2, u3)``, generated from :func:`halfcar_equations` and the
-    contact kinematics of docs/MODEL.md section 3, for symbolic beam row ``i`` / column ``j``.
+    """Blocks of the coupled equations ``M Ẍ + C Ẋ + K X + N(q, q̇) = F``, ``X = (q_1..q_n,
+    u1, θ, u2, u3)`` (docs/MODEL.md section 3), for symbolic beam row ``i`` / column ``j``.
 
-    Symbols, at the rear (``a = 1``) and front (``a = 2``) tyre: ``phi_i{a}`` = φ_i(x_a),
-    ``phi_j{a}`` = φ_j(x_a), ``dphi_j{a}`` = φ_j'(x_a) (zero while the wheel is off the
-    beam), ``r{a}``, ``dr{a}`` = road height and slope. Beam–beam blocks exclude the beam's
-    own modal matrices.
+    Symbols at the rear (``a = 1``) and front (``a = 2``) tyre: ``phi_i{a}`` = φ_i(x_a),
+    ``phi_j{a}`` = φ_j(x_a), ``dphi_j{a}`` = φ_j'(x_a) (zero off the beam), ``r{a}``,
+    ``dr{a}`` = road height and slope. Beam–beam blocks exclude the beam's modal matrices.
     """
 
     C_bb: sp.Expr  #: (i, j)
@@ -405,18 +376,11 @@ class CoupledBlocks:
 
 @cache
 def coupled_halfcar_blocks() -> CoupledBlocks:
-    """Generate the coupling of the half-car and the beam (see :class:`CoupledBlocks`).
-
-    The beam row ``i`` gains ``+Σ_a φ_i(x_a) F_a``; the tyre forces and vehicle rows are
-    those of :func:`halfcar_equations` with ``d_a = w(x_a) + r(x_a)``, ``ḋ_a = ẇ(x_a) +
-    V r'(x_a)``.
-    """
+    """Generate the coupling of the half-car and the beam (see :class:`CoupledBlocks`): the
+    beam row ``i`` gains ``+Σ_a φ_i(x_a) F_a``, the tyres see ``d_a = w(x_a) + r(x_a)``."""
     h = halfcar_equations()
-    phi_i = sp.symbols("phi_i1 phi_i2", real=True)
-    phi_j = sp.symbols("phi_j1 phi_j2", real=True)
-    dphi_j = sp.symbols("dphi_j1 dphi_j2", real=True)
-    r = sp.symbols("r1 r2", real=True)
-    dr = sp.symbols("dr1 dr2", real=True)
+    phi_i, phi_j, dphi_j, r, dr = (sp.symbols(f"{name}1 {name}2", real=True)
+                                   for name in ("phi_i", "phi_j", "dphi_j", "r", "dr"))
     qj, dqj = sp.symbols("q_j dq_j")
     v, vd, vdd = _vehicle_state()
     d = sp.Matrix([phi_j[a] * qj + r[a] for a in range(2)])

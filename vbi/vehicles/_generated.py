@@ -8,7 +8,7 @@ vbi.vehicles.derivation.fingerprint."""
 # ruff: noqa
 from numpy import array
 
-SOURCE_HASH = "2f789e376923a01c50d47608c3a75468b84950b6eebcbb53cf9d09fb0bf8a56b"
+SOURCE_HASH = "3b257cd43d77d72f098253950e6f670a98ae5d2d10b067b02fcf623d58fd9d21"
 
 # half-car
 def _ea29b146e384dd4b(p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11, p12, p13, p14, p15, p16, p17):

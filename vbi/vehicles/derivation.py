@@ -1,7 +1,6 @@
 """The equations of a described vehicle (:mod:`vbi.vehicles`), derived by SymPy from its
 energies (docs/MODEL.md section 3.4): :func:`derive_symbolic` writes Lagrange's equations,
-:func:`derive_parametric` takes the matrices from them once per structure, :func:`derive`
-evaluates them at a vehicle's numbers. Descriptions are read only through their fields.
+:func:`derive_parametric` takes the matrices once per structure, :func:`derive` evaluates them.
 """
 
 from __future__ import annotations
@@ -91,7 +90,7 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
         s = gz[g.name] - (z[g.body] + g.position * th.get(g.body, 0))
         U += sp.Rational(1, 2) * g.stiffness * s ** 2
         D += sp.Rational(1, 2) * g.damping * s.diff(t) ** 2
-    y, d = [], []
+    y = []
     for g in v.groups:
         for tyre in g.tyres:
             ya = gz[g.name] + tyre.position * gth.get(g.name, 0)
@@ -100,7 +99,6 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
             U += sp.Rational(1, 2) * tyre.stiffness * delta ** 2
             D += sp.Rational(1, 2) * tyre.damping * delta.diff(t) ** 2
             y.append(ya)
-            d.append(da)
     L = T - U
     eqs = tuple(sp.expand(L.diff(qi.diff(t)).diff(t) - L.diff(qi) + D.diff(qi.diff(t)))
                 for qi in q)
@@ -239,10 +237,8 @@ def derive_parametric(shape: Vehicle):
     t = sp.Symbol("t")
     n = len(s.q)
     acc, vel, pos = (sp.symbols(f"_{c}0:{n}") for c in "avx")
-    rep = {}
-    for i, qi in enumerate(s.q):
-        rep[qi.diff(t, 2)] = acc[i]
-        rep[qi.diff(t)] = vel[i]
+    rep = {qi.diff(t, 2): acc[i] for i, qi in enumerate(s.q)}
+    rep |= {qi.diff(t): vel[i] for i, qi in enumerate(s.q)}
     plain = {qi: pos[i] for i, qi in enumerate(s.q)}
     d_funcs = sorted({f for e in s.equations for f in e.atoms(sp.Function)
                       if str(f.func).startswith("d_")}, key=lambda f: int(str(f.func)[2:]))
