@@ -3,8 +3,7 @@
 Scope: the four cases of docs/MODEL.md section 7 as frozen dataclasses. Every leaf parameter
 has a unique name (the keys of ``data/cases/*.toml``, of ``--set NAME=VALUE`` and of keyword
 overrides), an SI unit, a rule and a supported range; a value outside them raises
-:class:`ParameterError` naming the parameter, the value and what is allowed. Only values are
-checked here; whether a simulation converges is the solver's business.
+:class:`ParameterError` naming the parameter, the value and what is allowed.
 """
 
 from __future__ import annotations
@@ -88,12 +87,8 @@ def check_limits(name: str, value: float, limits: tuple[float, float], unit: str
 
 
 class Parameters:
-    """Base of the validated parameter groups.
-
-    A subclass is a frozen dataclass whose fields are either leaf parameters (declared with
-    :func:`param`) or nested :class:`Parameters` groups. Leaf names are unique across the
-    whole tree, so a case can be overridden by flat names.
-    """
+    """Base of the validated parameter groups: frozen dataclasses whose fields are leaf
+    parameters (:func:`param`, names unique across the tree) or nested groups."""
 
     #: the case name of a case class ("table2", ...); empty for a component group
     case_name: ClassVar[str] = ""
@@ -174,14 +169,8 @@ class Parameters:
         return cls(**kwargs)
 
     def replace(self, **overrides: object):
-        """A validated copy with some parameters changed, by flat name.
-
-        Examples
-        --------
-        >>> from vbi import load_case
-        >>> load_case("table2").replace(V=25.0).V
-        25.0
-        """
+        """A validated copy with some parameters changed, by flat name
+        (``load_case("table2").replace(V=25.0)``)."""
         self._check_names(overrides, self.label())
         return type(self)._build({**self.values(), **overrides})
 
@@ -278,10 +267,8 @@ class HalfCar(Parameters):
     def static_axle_loads(self) -> tuple[float, float]:
         """Static (rear, front) axle loads F1s, F2s in N (docs/MODEL.md section 6)."""
         ell = self.wheelbase
-        return (
-            self.m2 * G + self.m1 * G * self.e2 / ell,
-            self.m3 * G + self.m1 * G * self.e1 / ell,
-        )
+        return (self.m2 * G + self.m1 * G * self.e2 / ell,
+                self.m3 * G + self.m1 * G * self.e1 / ell)
 
 
 _GROUPS: dict[str, type[Parameters]] = {"Beam": Beam, "HalfCar": HalfCar}
@@ -391,12 +378,9 @@ _ABSOLUTE = ("m1", "m2", "k", "c", "V")
 
 @dataclass(frozen=True)
 class MovingOscillatorCase(MovingLoad, Parameters):
-    """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping.
-
-    The dimensionless groups (docs/MODEL.md section 7) and a reference beam ``L, EI, rhoA``
-    define the case; ``m1, m2, k, c, V`` given explicitly replace the derived ones
-    (:meth:`absolute`).
-    """
+    """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping, defined
+    by the dimensionless groups of docs/MODEL.md section 7 on a reference beam ``L, EI,
+    rhoA``; ``m1, m2, k, c, V`` given explicitly replace the derived ones (:meth:`absolute`)."""
 
     case_name: ClassVar[str] = "moving-oscillator"
     own_damping: ClassVar[str] = "its modal damping ratio zeta (--set zeta=...)"
@@ -442,13 +426,9 @@ class MovingOscillatorCase(MovingLoad, Parameters):
         total = self.mu * self.rhoA * self.L
         m2 = total / (1.0 + self.unsprung_ratio)
         omega_v = self.kappa * self.omega1
-        return {
-            "m1": total - m2,
-            "m2": m2,
-            "k": m2 * omega_v**2,
-            "c": 2.0 * self.zeta_v * m2 * omega_v,
-            "V": self.alpha * self.omega1 * self.L / math.pi,
-        }
+        return {"m1": total - m2, "m2": m2, "k": m2 * omega_v**2,
+                "c": 2.0 * self.zeta_v * m2 * omega_v,
+                "V": self.alpha * self.omega1 * self.L / math.pi}
 
     def absolute(self) -> dict[str, float]:
         """The values the simulation uses: derived ones, replaced by any given explicitly."""
@@ -460,14 +440,10 @@ class MovingOscillatorCase(MovingLoad, Parameters):
         absolute value was overridden)."""
         a = self.absolute()
         omega_v = math.sqrt(a["k"] / a["m2"])
-        return {
-            "mu": (a["m1"] + a["m2"]) / (self.rhoA * self.L),
-            "alpha": math.pi * a["V"] / (self.omega1 * self.L),
-            "unsprung_ratio": a["m1"] / a["m2"],
-            "kappa": omega_v / self.omega1,
-            "zeta_v": a["c"] / (2.0 * a["m2"] * omega_v),
-            "zeta": self.zeta,
-        }
+        return {"mu": (a["m1"] + a["m2"]) / (self.rhoA * self.L),
+                "alpha": math.pi * a["V"] / (self.omega1 * self.L),
+                "unsprung_ratio": a["m1"] / a["m2"], "kappa": omega_v / self.omega1,
+                "zeta_v": a["c"] / (2.0 * a["m2"] * omega_v), "zeta": self.zeta}
 
     @property
     def D_st(self) -> float:
