@@ -1,11 +1,9 @@
 """NumPy arrays of the Galerkin system, generated from the SymPy derivation.
 
-Scope: the closed forms of :mod:`vbi.model.symbolic` (as NumPy functions from
-:mod:`vbi.model.codegen`) evaluated for ``n`` modes, and the half-car coupling blocks for
-given contact positions; the arrays are cached in memory. No coefficient is typed here.
-
-Conventions (docs/MODEL.md sections 1-2): displacements positive upward; mass-normalised
-modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``; modal equation of mode ``i``::
+Scope: the closed forms of :mod:`vbi.model.symbolic` (NumPy functions from
+:mod:`vbi.model.codegen`) evaluated for ``n`` modes and for given contact positions, cached
+in memory. Conventions (docs/MODEL.md sections 1-2): displacements positive upward;
+mass-normalised modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``; modal equation of mode ``i``::
 
     q̈_i + Σ_j C_ij q̇_j + Σ_j K_ij q_j + Σ_jkl K_ijkl q_j q_k q_l
         + Σ_jkl C_ijkl q_j q_k q̇_l = Σ_a −F_a φ_i(x_a)
@@ -17,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -226,16 +224,12 @@ class GalerkinSystem:
         dqd = ((Ct @ q).reshape(n * n, n) @ q).reshape(n, n)  # Σ_jk C_ijkl q_j q_k
         return T2 @ q + U2 @ q, 3.0 * T2 + 2.0 * U2, dqd
 
-    @property
+    @cached_property
     def _flat(self):
         """K3 and C3 reshaped for :meth:`cubic_terms` (computed once)."""
-        flat = self.__dict__.get("_flat_cache")
-        if flat is None:
-            n = self.n_modes
-            flat = (self.K3.reshape(n**3, n), self.C3.reshape(n**3, n),
-                    np.ascontiguousarray(self.C3.transpose(0, 3, 1, 2)).reshape(n**3, n))
-            object.__setattr__(self, "_flat_cache", flat)
-        return flat
+        n = self.n_modes
+        return (self.K3.reshape(n**3, n), self.C3.reshape(n**3, n),
+                np.ascontiguousarray(self.C3.transpose(0, 3, 1, 2)).reshape(n**3, n))
 
     def quartic_energy(self, q) -> float:
         """Stretching energy ``U = ¼ Σ K_ijkl q_i q_j q_k q_l`` (J), valid because
@@ -268,16 +262,14 @@ def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
     p = beam.symbol_values()
     I2, J2 = _grid(n, 2)
     I4, J4, K4, L4 = _grid(n, 4)
-    mass = _full(f["mass"](I2, J2, *p), (n, n))
-    stiffness = _full(f["stiffness"](I2, J2, *p), (n, n))
-    # from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0 then)
-    damping = _full(f["damping"](I2, J2, *p), (n, n))
+    # damping from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0)
+    mass, stiffness, damping = (_full(f[part](I2, J2, *p), (n, n))
+                                for part in ("mass", "stiffness", "damping"))
     if beam.damping != "kelvin-voigt":
         damping += beam.modal_damping(stiffness)
     if beam.zeta:
         damping += np.diag(2.0 * beam.zeta * np.sqrt(np.diag(stiffness)))
-    K3 = _full(f["K3"](I4, J4, K4, L4, *p), (n,) * 4)
-    C3 = _full(f["C3"](I4, J4, K4, L4, *p), (n,) * 4)
+    K3, C3 = (_full(f[part](I4, J4, K4, L4, *p), (n,) * 4) for part in ("K3", "C3"))
     for a in (mass, damping, stiffness, K3, C3):
         a.setflags(write=False)
     return GalerkinSystem(model, n, beam, mass, damping, stiffness, K3, C3)
@@ -288,9 +280,8 @@ def clear_caches() -> None:
     from vbi.model import codegen
     from vbi.model import symbolic as S
 
-    _build.cache_clear()
-    codegen.functions.cache_clear()
-    for fn in (S.derive, S.halfcar_equations, S.coupled_halfcar_blocks):
+    for fn in (_build, codegen.functions, S.derive, S.halfcar_equations,
+               S.coupled_halfcar_blocks):
         fn.cache_clear()
 
 
