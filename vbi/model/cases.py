@@ -1,9 +1,8 @@
 """The paper's cases as data files, and the loader that turns them into parameter objects.
 
-The files are ``data/cases/<name>.toml`` (a built wheel carries a copy in
-``vbi/_data``). Each value is written either as a number or as an inline table
-``{ value = ..., unit = "...", source = "..." }`` saying where it comes from. Tables
-named ``derived`` are documentation for the reader and are not inputs.
+The files are ``data/cases/<name>.toml``; each value is a number or an inline table
+``{ value = ..., unit = "...", source = "..." }``. Tables named ``derived`` are
+documentation for the reader, not inputs.
 """
 
 from __future__ import annotations
@@ -26,11 +25,7 @@ from vbi.model.params import (
 
 #: case name -> parameter class
 CASE_TYPES: dict[str, type[Parameters]] = {
-    "table2": Table2Case,
-    "moving-force": MovingForceCase,
-    "moving-mass": MovingMassCase,
-    "moving-oscillator": MovingOscillatorCase,
-}
+    c.case_name: c for c in (Table2Case, MovingForceCase, MovingMassCase, MovingOscillatorCase)}
 
 _DOC_TABLES = {"derived"}
 _META_KEYS = {"case", "description", "load_model", "vehicle"}
@@ -101,23 +96,11 @@ def list_cases() -> list[tuple[str, str]]:
 
 
 def load_case(name: str, **overrides: object) -> Parameters:
-    """The parameter object of case ``name``, with optional overrides by parameter name.
+    """The parameter object of case ``name`` (``"table2"``, ``"moving-force"``,
+    ``"moving-mass"``, ``"moving-oscillator"``), with optional ``overrides`` by their
+    docs/MODEL.md section 7 names, in SI units (numbers or numeric strings). An unknown case
+    or parameter name, or a value outside its range, raises :class:`~vbi.errors.VbiInputError`.
 
-    Parameters
-    ----------
-    name : {"table2", "moving-force", "moving-mass", "moving-oscillator"}
-    **overrides
-        Parameter values by their docs/MODEL.md section 7 names, in SI units; numbers or numeric
-        strings.
-
-    Raises
-    ------
-    VbiInputError
-        Unknown case or parameter name, or a value outside its allowed range
-        (:class:`~vbi.errors.ParameterError`, which names the parameter).
-
-    Examples
-    --------
     >>> load_case("table2", V=25).V
     25.0
     """

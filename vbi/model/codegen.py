@@ -1,14 +1,10 @@
 """The derivation once per machine: the SymPy closed forms as generated NumPy code.
 
-Scope: every function the solver evaluates from the symbolic derivation -- the Galerkin
-coefficients of each beam model, the mode shapes and their derivatives, the paper's half-car
-coupling blocks -- is printed by SymPy's ``lambdify`` into ``vbi/model/_generated.py``, a
-module committed with the package, so a process needs no SymPy and no derivation.
-
-The file is checked, not trusted: its header records the SHA-256 of
-``vbi/model/symbolic.py``, and if the derivation's source has changed since, :func:`functions`
-warns once and derives in the process instead (as ``VBI_DERIVE=1`` always does); regenerate
-with ``python -m vbi.model.codegen``. SymPy is imported only to derive or generate.
+Every function the solver evaluates from the symbolic derivation is printed by SymPy's
+``lambdify`` into the committed ``vbi/model/_generated.py``, so a process needs no SymPy. Its
+header records the SHA-256 of ``vbi/model/symbolic.py``: if that source has changed since,
+:func:`functions` warns once and derives in the process instead (as ``VBI_DERIVE=1`` always
+does); regenerate with ``python -m vbi.model.codegen``.
 """
 
 from __future__ import annotations
@@ -157,8 +153,7 @@ def functions() -> types.SimpleNamespace | types.ModuleType:
 
     warnings.warn("vbi/model/_generated.py does not match vbi/model/symbolic.py: deriving "
                   "with SymPy in this process (regenerate it: python -m vbi.model.codegen)",
-                  VbiWarning,
-                  stacklevel=2)
+                  VbiWarning, stacklevel=2)
     return derive_functions()
 
 

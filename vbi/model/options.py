@@ -1,8 +1,5 @@
 """Solver options (model, damping, initial conditions, modes, time step, road) with
-validation.
-
-The physics of each option is in docs/MODEL.md sections 2-5; this module only checks that the
-choice exists and the numbers make sense.
+validation: the physics of each option is in docs/MODEL.md sections 2-5.
 """
 
 from __future__ import annotations
@@ -19,20 +16,17 @@ from vbi.model.params import to_number
 
 #: Beam models of docs/MODEL.md section 2.
 MODELS = ("linear", "local", "integrated")
-#: Damping models of the beam (see :class:`vbi.model.galerkin.BeamConstants`): the paper's
-#: Kelvin-Voigt PDE term (default), a constant modal ratio, and Rayleigh damping.
+#: Damping models of the beam (:class:`vbi.model.galerkin.BeamConstants`), the paper's first.
 DAMPING_MODELS = ("kelvin-voigt", "modal", "rayleigh")
 #: The two modes at which Rayleigh damping has the given ratio when none are asked for.
 DEFAULT_RAYLEIGH_MODES = (1, 2)
 #: Initial conditions of docs/MODEL.md section 5.
 INITIAL_CONDITIONS = ("zero", "static")
 #: Default cap on the time steps of one run (``max_steps``): 1000 s of a crossing at the
-#: default 1 ms step, about 0.2 GB of histories for the half-car with 3 modes and 5 s of
-#: compiled integration. The paper's longest run (Fig. 12 at 5 m/s) takes 5 279 steps.
+#: default 1 ms step (the paper's longest run, Fig. 12 at 5 m/s, takes 5 279 steps).
 MAX_STEPS = 1_000_000
-#: Largest number of Galerkin modes accepted. Sine modes to 50 resolve wavelengths of
-#: L/25 -- far below anything a vehicle on a beam excites -- and keep the cubic tensor
-#: (n^4 entries) under 50 MB.
+#: Largest number of Galerkin modes accepted: wavelengths to L/25, far below anything a
+#: vehicle excites, and a cubic tensor (n^4 entries) under 50 MB.
 MAX_MODES = 50
 
 

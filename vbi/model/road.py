@@ -3,12 +3,10 @@
 ``r(x) = Σ_k a_k cos(2π n_k x + θ_k)`` with ``a_k = sqrt(2 S(n_k) Δn)``, ``S(n) = S(n0)
 (n/n0)^-2``, ``n0 = 0.1`` cycle/m, ``n_k`` the midpoints of ``N`` equal bands of ``[n_min,
 n_max] = [0.01, 10]`` cycle/m, and phases ``θ_k`` uniform on ``[0, 2π)`` drawn from NumPy's
-PCG64 generator with the given seed -- the same seed gives the same road on every machine;
-a ``lane`` k > 0 is the road of the seed's k-th spawned stream. On a uniform grid of points
-(the wheel positions of a constant-speed crossing) the sum is evaluated exactly by a chirp
-z-transform (Bluestein's algorithm on NumPy's FFT), or read from the road's evaluation on
-its millimetre lattice (:data:`LATTICE_STEP`). Heights in m, positive up; ``x`` is the
-position along the road in m (the beam starts at 0).
+PCG64 generator with the given seed (the same road on every machine). On a uniform grid
+the sum is evaluated exactly by a chirp z-transform, or read from the road's evaluation on
+its millimetre lattice. Heights in m, positive up; ``x`` along the road in m (the beam
+starts at 0).
 """
 
 from __future__ import annotations
@@ -61,12 +59,10 @@ def _weights(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
 #: bytes of grid evaluations kept, least recently used first out
 _GRID_CACHE_BYTES = 64 * 2**20
 _GRIDS: OrderedDict = OrderedDict()
-#: spacing of a road's shared lattice, m: a grid ``x0 + m h`` with ``h`` a whole number of
-#: millimetres and ``x0`` on a whole millimetre is read from the road evaluated on the
-#: lattice (once per road in a process) instead of being transformed on its own
+#: spacing of a road's shared lattice, m: a grid ``x0 + m h`` with ``h`` and ``x0`` on whole
+#: millimetres is read from the road's one evaluation on the lattice
 LATTICE_STEP = 1e-3
-#: the longest stretch of road kept on the lattice, m (1.6 MB for height and slope of
-#: 100 m): longer grids are transformed on their own
+#: the longest stretch of road kept on the lattice, m: longer grids are transformed alone
 LATTICE_MAX_SPAN = 200.0
 #: the lattice is evaluated in blocks of this many points (98.3 m), block 0 from
 #: x = -_LATTICE_OFFSET mm: a table2 crossing fits in one
@@ -107,10 +103,9 @@ class RoadProfile:
             raise ParameterError("lattice", self.lattice, "True or False")
         n, amplitudes, phases = _spectrum(Sn0, int(self.seed), int(self.n_harmonics),
                                           int(self.lane))
-        object.__setattr__(self, "Sn0", Sn0)
-        object.__setattr__(self, "frequencies", n)
-        object.__setattr__(self, "amplitudes", amplitudes)
-        object.__setattr__(self, "phases", phases)
+        for name, value in (("Sn0", Sn0), ("frequencies", n), ("amplitudes", amplitudes),
+                            ("phases", phases)):
+            object.__setattr__(self, name, value)
 
     @classmethod
     def from_class(cls, road_class: str, seed: int = 0, **kw) -> RoadProfile:
@@ -122,9 +117,8 @@ class RoadProfile:
 
     @property
     def repeat_length(self) -> float:
-        """``1/Δn``, m: shifted by this length every cosine gains the same phase, so the
-        profile recurs up to that shift (exactly periodic only if ``n_min/Δn − 1/2`` is an
-        integer); no wheel path here comes close to it."""
+        """``1/Δn``, m: shifted by this length every cosine gains the same phase (the
+        profile recurs up to that shift; no wheel path here comes close to it)."""
         return self.n_harmonics / (N_MAX - N_MIN)
 
     def height_and_slope(self, x, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
@@ -190,14 +184,9 @@ class RoadProfile:
         return height, slope
 
     def on_grid(self, x0, h: float, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """``r`` and ``dr/dx`` at ``x_m = x0 + m h``, ``m = 0..count-1`` (m, m/m).
-
-        ``x0`` may be a sequence of starts (e.g. one per wheel): the results then have
-        shape ``(len(x0), count)``. ``Σ_k a_k e^{i(2π n_k x_m + θ_k)}`` with
-        ``n_k = n_1 + (k-1)Δn`` is a chirp z-transform in ``k``: ``Σ_k c_k w^{km}``,
-        ``w = e^{2πiΔn h}``, ``c_k = a_k e^{i(2π n_k x0 + θ_k)}``, times ``e^{2πi n_1 h m}``;
-        one transform serves every start, height and slope.
-        """
+        """``r`` and ``dr/dx`` at ``x_m = x0 + m h``, ``m = 0..count-1`` (m, m/m); for a
+        sequence of starts ``x0`` (one per wheel) of shape ``(len(x0), count)``. The sum is
+        a chirp z-transform in ``k``: ``Σ_k c_k w^{km}``, ``w = e^{2πiΔn h}``."""
         starts = np.atleast_1d(np.asarray(x0, dtype=float))
         shape = (count,) if np.ndim(x0) == 0 else (starts.size, count)
         if self.Sn0 == 0.0 or count == 0:
@@ -232,9 +221,8 @@ class RoadProfile:
 
     def _lattice(self, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray]:
         """Height and slope at the lattice points ``i = lo .. hi - 1`` (``x = i
-        LATTICE_STEP``), read-only. The lattice is evaluated in fixed blocks, each by its
-        own transform and cached: a point's value never depends on which crossings came
-        first (a sweep in any order, on any executor, gives the same numbers)."""
+        LATTICE_STEP``), read-only, from fixed cached blocks: a point's value never depends
+        on which crossings came first."""
         first = (lo + _LATTICE_OFFSET) // _LATTICE_BLOCK
         last = (hi - 1 + _LATTICE_OFFSET) // _LATTICE_BLOCK
         parts = [self._lattice_block(int(b)) for b in range(first, last + 1)]
@@ -255,9 +243,8 @@ class RoadProfile:
 
     def _own_grid(self, starts, h, count, shape):
         """The grids of several ``starts`` from one transform of the coarsest grid
-        ``min(starts) + j h/q`` holding them all (their offsets whole multiples of ``h/q``,
-        q <= 64: a vehicle's tyres, a whole number of millimetres apart, at a speed of whole
-        centimetres per step), when that is less work than a transform per start."""
+        ``min(starts) + j h/q`` (q <= 64) holding them all, when that is less work than a
+        transform per start."""
         size = self.frequencies.size
         offsets = (starts - starts.min()) / h
         for q in range(1, 65) if starts.size > 1 else ():
@@ -307,8 +294,7 @@ def _read_only(*arrays):
 
 
 def _fast_length(n: int) -> int:
-    """The least 2^a 3^b 5^c >= n (NumPy's FFT is fastest on such lengths: 36 000 for the
-    35 768 of a 3 s crossing, against 65 536 for the next power of two)."""
+    """The least 2^a 3^b 5^c >= n (NumPy's FFT is fastest on such lengths)."""
     best = 1 << (n - 1).bit_length()
     p5 = 1
     while p5 < best:
