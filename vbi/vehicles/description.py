@@ -1,13 +1,10 @@
 """Planar vehicles from a description (``data/vehicles/*.toml``), their equations derived
 by SymPy from energies (docs/MODEL.md section 3.4).
 
-A vehicle is made of rigid **bodies** (bounce, and pitch when the pitch inertia is
-positive), **hitches** (a point of a trailing body resting on a point of a leading one),
-**suspension groups** (an axle, or a walking beam with pitch, sprung to a point of its body;
-without a body, a mass on its tyres) and **tyres** (a spring and damper at a point of their
-group). Longitudinal positions ``ξ`` are in metres, positive forward, each relative to its
-parent (the first body's centre of mass at 0). No vehicle's equations are typed by hand:
-every matrix comes from :func:`derive`.
+A vehicle is made of **bodies**, **hitches**, **suspension groups** and **tyres** (section
+3.4 says what each is). Longitudinal positions ``ξ`` are in metres, positive forward, each
+relative to its parent (the first body's centre of mass at 0). Every matrix comes from
+:func:`derive`.
 """
 
 from __future__ import annotations
@@ -24,12 +21,10 @@ from vbi.common import data_dir
 from vbi.errors import VbiInputError
 from vbi.vehicles.derivation import VehicleEquations, derive
 
-#: where the library's descriptions live (a built wheel carries a copy in vbi/_data)
-_FOLDER = "vehicles"
-
 
 def vehicles_dir() -> Path:
-    return data_dir() / _FOLDER
+    """Where the library's descriptions live (a built wheel carries a copy in vbi/_data)."""
+    return data_dir() / "vehicles"
 
 
 @dataclass(frozen=True)
@@ -282,27 +277,28 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
     if not v.groups:
         raise VbiInputError(f"{where}: a vehicle needs at least one group with a tyre")
     for g in v.groups:
+        at, n = f"{where}: group '{g.name}'", len(g.tyres)
         if g.body is not None and g.body not in names:
-            raise VbiInputError(f"{where}: group '{g.name}' is on body '{g.body}', which is "
-                                f"not one of the bodies ({', '.join(names) or 'none'})")
+            raise VbiInputError(f"{at} is on body '{g.body}', which is not one of the bodies "
+                                f"({', '.join(names) or 'none'})")
         if g.body is None and v.bodies:
-            raise VbiInputError(f"{where}: group '{g.name}' has no body; only a vehicle "
-                                f"without bodies (a sprung mass) may have such groups")
-        if not g.tyres:
-            raise VbiInputError(f"{where}: group '{g.name}' has no tyre")
+            raise VbiInputError(f"{at} has no body; only a vehicle without bodies (a sprung "
+                                f"mass) may have such groups")
+        if not n:
+            raise VbiInputError(f"{at} has no tyre")
         spread = max(abs(t.position) for t in g.tyres)
-        if len(g.tyres) == 1 and g.tyres[0].position != 0.0:
-            raise VbiInputError(f"{where}: group '{g.name}': a single tyre sits at the "
-                                f"group's centre (position 0), not {g.tyres[0].position:g} m")
-        if len(g.tyres) > 1 and not g.pitch_inertia > 0:
-            raise VbiInputError(f"{where}: group '{g.name}' has {len(g.tyres)} tyres on a "
-                                f"walking beam: give it a pitch_inertia > 0")
-        if len(g.tyres) > 1 and spread > 3.0:
-            raise VbiInputError(f"{where}: group '{g.name}': a tyre {spread:g} m from the "
-                                f"group's centre is outside a walking beam (at most 3 m)")
-        if len(g.tyres) == 1 and g.pitch_inertia > 0:
-            raise VbiInputError(f"{where}: group '{g.name}' has one tyre and a pitch "
-                                f"inertia: a single axle has no pitch DOF (set it to 0)")
+        if n == 1 and g.tyres[0].position != 0.0:
+            raise VbiInputError(f"{at}: a single tyre sits at the group's centre (position 0), "
+                                f"not {g.tyres[0].position:g} m")
+        if n > 1 and not g.pitch_inertia > 0:
+            raise VbiInputError(f"{at} has {n} tyres on a walking beam: give it a "
+                                f"pitch_inertia > 0")
+        if n > 1 and spread > 3.0:
+            raise VbiInputError(f"{at}: a tyre {spread:g} m from the group's centre is outside "
+                                f"a walking beam (at most 3 m)")
+        if n == 1 and g.pitch_inertia > 0:
+            raise VbiInputError(f"{at} has one tyre and a pitch inertia: a single axle has no "
+                                f"pitch DOF (set it to 0)")
     trailing = {h.rear for h in v.hitches}
     for h in v.hitches:
         for name in (h.front, h.rear):
