@@ -1,30 +1,21 @@
 """NumPy arrays of the Galerkin system, generated from the SymPy derivation.
 
-Scope: turns the closed forms of :mod:`vbi.model.symbolic` (symbolic mode indices) into arrays
-for ``n`` modes, and the generated half-car coupling blocks into matrices for given contact
-positions. The closed forms come as NumPy functions from :mod:`vbi.model.codegen` (generated
-once per machine into ``vbi/model/_generated.py``; SymPy is not imported to run), the arrays are
-cached in memory. No coefficient is typed here.
-
-Conventions (docs/MODEL.md sections 1-2): displacements positive upward; modes
-``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, ``i = 1..n``, mass-normalised so the modal mass
-matrix is the identity; modal equation of mode ``i``::
+Scope: the closed forms of :mod:`vbi.model.symbolic` (NumPy functions from
+:mod:`vbi.model.codegen`) evaluated for ``n`` modes and for given contact positions, cached
+in memory. Conventions (docs/MODEL.md sections 1-2): displacements positive upward;
+mass-normalised modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``; modal equation of mode ``i``::
 
     q̈_i + Σ_j C_ij q̇_j + Σ_j K_ij q_j + Σ_jkl K_ijkl q_j q_k q_l
         + Σ_jkl C_ijkl q_j q_k q̇_l = Σ_a −F_a φ_i(x_a)
 
-with ``K_ijkl`` symmetric in ``j, k, l`` and ``C_ijkl`` symmetric in ``j, k`` (``l``
-indexes the velocity). Array index 0 is mode 1.
-
-Damping (:class:`BeamConstants`): Kelvin-Voigt is projected from the PDE; the ``modal``
-and ``rayleigh`` models (modal assumptions) are built here too, with the other arrays.
+with ``K_ijkl`` symmetric in ``j, k, l``, ``C_ijkl`` in ``j, k``. Array index 0 is mode 1.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -35,73 +26,42 @@ from vbi.model.params import Beam, G, HalfCar, check_rule, to_number
 
 @dataclass(frozen=True)
 class BeamConstants:
-    """The numbers a beam equation needs (SI units).
+    """The numbers a beam equation needs (SI units), with its damping model.
 
-    Parameters
-    ----------
-    L : float
-        Span, m (> 0).
-    rhoA : float
-        Mass per length, kg/m (> 0). For an equation already divided by ``ρA`` (Example 1)
-        use ``rhoA = 1`` and ``EI = EI/ρA``.
-    EI : float
-        Bending stiffness, N m^2 (> 0).
-    EA : float
-        Axial stiffness, N (>= 0; only the nonlinear models use it).
-    eta : float
-        Kelvin-Voigt constant, s (>= 0).
-    P : float
-        Axial compression, N (< P_cr = π² EI / L²; negative is tension).
-    c_d : float
-        External viscous damping per unit ρA, 1/s (>= 0): modal coefficient ``c_d``.
-    zeta : float
-        Modal damping ratio of every mode, in [0, 1): modal coefficient ``2 ζ ω_i``, with
-        ``ω_i`` the prestressed frequency. Not a PDE term: a modal assumption (Example 2),
-        added to the Kelvin-Voigt and ``c_d`` damping. Only with ``damping =
-        "kelvin-voigt"`` (the other models set the modal ratio themselves).
-    damping : {"kelvin-voigt", "modal", "rayleigh"}
-        Internal damping model. ``"kelvin-voigt"`` (default, the paper's): the PDE terms
-        ``η EI w_xxxxt`` and ``η EA (...)_t`` of docs/MODEL.md section 2, projected: modal
-        coefficient ``η ω_i0²`` (``ω_i0² = EI (iπ/L)⁴ / ρA``, no prestress), i.e. the
-        ratio ``η ω_i0² / (2 ω_i)``, growing like ``i²`` and, at fixed ``η``, like
-        ``1/L²``; plus the cubic damping ``C_ijkl`` of the nonlinear models (``2 η K_ijkl``
-        for ``local``). ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i = sqrt(K_ii)`` the
-        prestressed frequency, the ratio ζ in every mode. ``"rayleigh"``: ``C = a M + b K``
-        (``M = I``, ``K`` the linear stiffness with prestress), ``a = 2ζ ω_i ω_j / (ω_i +
-        ω_j)``, ``b = 2ζ / (ω_i + ω_j)``: the ratio ``a/(2ω) + bω/2`` is exactly ζ at the
-        ``rayleigh_modes`` ``(i, j)``, below it between them, above it outside. The fit
-        uses the closed-form frequencies :meth:`omega`, so it does not depend on the modes
-        kept (fewer than ``j`` modes is allowed: the same damping in the modes kept).
-        ``"modal"`` and ``"rayleigh"`` are modal assumptions, not PDE terms: ``eta`` is
-        not used, and the cubic (nonlinear Kelvin-Voigt) damping ``C_ijkl`` is zero; the
-        cubic stiffness is unchanged and ``c_d`` (a PDE term) is still added.
-    damping_ratio : float or None
-        ζ of ``"modal"`` and ``"rayleigh"``, in [0, 1) (required by them); ``None`` for
-        ``"kelvin-voigt"`` (refused with it).
-    rayleigh_modes : (int, int) or None
-        The two fitted modes of ``"rayleigh"`` (distinct, >= 1, stored sorted; ``None``
-        means ``(1, 2)``); ``None`` for the other models.
+    Damping (docs/MODEL.md section 2): ``"kelvin-voigt"`` (default, the paper's) projects the
+    PDE terms ``η EI w_xxxxt`` and ``η EA (...)_t``: modal coefficient ``η ω_i0²`` (``ω_i0² =
+    EI (iπ/L)⁴ / ρA``) plus the cubic ``C_ijkl``. ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i =
+    sqrt(K_ii)`` with prestress. ``"rayleigh"``: ``C = a M + b K`` with the ratio ζ at the
+    ``rayleigh_modes``, fitted on the closed-form frequencies :meth:`omega` (any modes, kept
+    or not). The last two are modal assumptions: ``eta`` unused, ``C_ijkl = 0``.
     """
 
-    L: float
+    L: float  #: span, m (> 0)
+    #: mass per length, kg/m (> 0); for an equation already divided by ρA (Example 1) use
+    #: rhoA = 1 and EI = EI/ρA
     rhoA: float
-    EI: float
-    EA: float = 0.0
-    eta: float = 0.0
-    P: float = 0.0
-    c_d: float = 0.0
+    EI: float  #: bending stiffness, N m^2 (> 0)
+    EA: float = 0.0  #: axial stiffness, N (>= 0; only the nonlinear models use it)
+    eta: float = 0.0  #: Kelvin-Voigt constant, s (>= 0)
+    P: float = 0.0  #: axial compression, N (< P_cr = π² EI / L²; negative is tension)
+    c_d: float = 0.0  #: external viscous damping per unit ρA, 1/s (>= 0): modal coefficient c_d
+    #: modal damping ratio of every mode, in [0, 1): modal coefficient 2 ζ ω_i (Example 2),
+    #: added to the Kelvin-Voigt and c_d damping; only with damping = "kelvin-voigt"
     zeta: float = 0.0
-    damping: str = "kelvin-voigt"
+    damping: str = "kelvin-voigt"  #: "kelvin-voigt", "modal" or "rayleigh"
+    #: ζ of "modal" and "rayleigh", in [0, 1), required by them; None for "kelvin-voigt"
     damping_ratio: float | None = None
+    #: the two fitted modes of "rayleigh" (distinct, >= 1, stored sorted; None means (1, 2));
+    #: None for the other models
     rayleigh_modes: tuple[int, int] | None = None
 
     def __post_init__(self):
         rules = {"L": "positive", "rhoA": "positive", "EI": "positive", "EA": "nonnegative",
-                 "eta": "nonnegative", "c_d": "nonnegative", "zeta": "unit_interval"}
-        for name in ("L", "rhoA", "EI", "EA", "eta", "P", "c_d", "zeta"):
+                 "eta": "nonnegative", "P": None, "c_d": "nonnegative", "zeta": "unit_interval"}
+        for name, rule in rules.items():
             value = to_number(name, getattr(self, name))
-            if name in rules:
-                check_rule(name, value, rules[name])
+            if rule:
+                check_rule(name, value, rule)
             object.__setattr__(self, name, value)
         P_cr = math.pi**2 * self.EI / self.L**2
         if self.P >= P_cr:
@@ -161,20 +121,18 @@ class BeamConstants:
         return (self.L, self.rhoA, self.EI, self.EA, eta, self.P, self.c_d)
 
 
-def _lambdified(model: str):
-    """The closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
-    from vbi.model.codegen import PARTS, functions
-
-    f = functions()
-    return {part: getattr(f, f"{model}_{part}") for part in PARTS}
-
-
-def _mode_functions():
-    """φ_i(x), φ_i'(x), φ_i''(x) as functions of (i, x, L, rhoA)."""
+def _functions():
+    """The generated (or derived) functions of :mod:`vbi.model.codegen`."""
     from vbi.model.codegen import functions
 
-    f = functions()
-    return f.mode_d0, f.mode_d1, f.mode_d2
+    return functions()
+
+
+def _lambdified(model: str):
+    """The closed forms of ``model``: functions of (i, j[, k, l], parameters)."""
+    from vbi.model.codegen import PARTS
+
+    return {part: getattr(_functions(), f"{model}_{part}") for part in PARTS}
 
 
 def _grid(n: int, dims: int):
@@ -188,29 +146,19 @@ def _full(value, shape):
 
 @dataclass(frozen=True, eq=False)
 class GalerkinSystem:
-    """Modal matrices and cubic tensors of one beam model with ``n_modes`` sine modes.
-
-    Attributes
-    ----------
-    mass, damping, stiffness : ndarray, shape (n, n)
-        Linear modal matrices (mass is the identity; damping is that of the beam's damping
-        model -- Kelvin-Voigt ``η ω_i0²``, or modal ``2 ζ ω_i``, or Rayleigh ``a + b ω_i²``,
-        see :class:`BeamConstants` -- plus external ``c_d`` and the extra modal ``2ζω_i`` of
-        ``BeamConstants.zeta``; stiffness ``ω_i²`` with prestress).
-    K3 : ndarray, shape (n, n, n, n)
-        Cubic stiffness, coefficient of ``q_j q_k q_l`` in row ``i``; zero for ``linear``.
-    C3 : ndarray, shape (n, n, n, n)
-        Cubic damping, coefficient of ``q_j q_k q̇_l`` in row ``i``; zero for ``linear``
-        and for the modal and Rayleigh damping models.
-    """
+    """Modal matrices and cubic tensors of one beam model with ``n_modes`` sine modes."""
 
     model: str
     n_modes: int
     beam: BeamConstants
-    mass: np.ndarray = field(repr=False)
+    mass: np.ndarray = field(repr=False)  #: (n, n), the identity
+    #: (n, n): the beam's damping model (:class:`BeamConstants`), plus c_d and 2 ζ ω_i
     damping: np.ndarray = field(repr=False)
-    stiffness: np.ndarray = field(repr=False)
+    stiffness: np.ndarray = field(repr=False)  #: (n, n), ω_i² with prestress
+    #: (n, n, n, n): coefficient of q_j q_k q_l in row i; zero for "linear"
     K3: np.ndarray = field(repr=False)
+    #: (n, n, n, n): coefficient of q_j q_k q̇_l in row i; zero for "linear" and for the
+    #: modal and Rayleigh damping models
     C3: np.ndarray = field(repr=False)
 
     @property
@@ -231,7 +179,7 @@ class GalerkinSystem:
     def _modes(self, x, order: int) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         i = np.arange(1, self.n_modes + 1, dtype=float)
-        f = _mode_functions()[order]
+        f = getattr(_functions(), f"mode_d{order}")  # φ_i and its derivatives, (i, x, L, rhoA)
         return _full(f(i, x[..., None], self.beam.L, self.beam.rhoA), (*x.shape, self.n_modes))
 
     def phi(self, x) -> np.ndarray:
@@ -276,16 +224,12 @@ class GalerkinSystem:
         dqd = ((Ct @ q).reshape(n * n, n) @ q).reshape(n, n)  # Σ_jk C_ijkl q_j q_k
         return T2 @ q + U2 @ q, 3.0 * T2 + 2.0 * U2, dqd
 
-    @property
+    @cached_property
     def _flat(self):
         """K3 and C3 reshaped for :meth:`cubic_terms` (computed once)."""
-        flat = self.__dict__.get("_flat_cache")
-        if flat is None:
-            n = self.n_modes
-            flat = (self.K3.reshape(n**3, n), self.C3.reshape(n**3, n),
-                    np.ascontiguousarray(self.C3.transpose(0, 3, 1, 2)).reshape(n**3, n))
-            object.__setattr__(self, "_flat_cache", flat)
-        return flat
+        n = self.n_modes
+        return (self.K3.reshape(n**3, n), self.C3.reshape(n**3, n),
+                np.ascontiguousarray(self.C3.transpose(0, 3, 1, 2)).reshape(n**3, n))
 
     def quartic_energy(self, q) -> float:
         """Stretching energy ``U = ¼ Σ K_ijkl q_i q_j q_k q_l`` (J), valid because
@@ -295,25 +239,13 @@ class GalerkinSystem:
 
 def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
                     c_d: float = 0.0, zeta: float = 0.0) -> GalerkinSystem:
-    """Arrays of the Galerkin system of ``model`` with ``n_modes`` modes.
+    """Arrays of the Galerkin system of ``model`` with ``n_modes`` modes (cached: the same
+    arguments return the same read-only :class:`GalerkinSystem`).
 
-    Parameters
-    ----------
-    model : {"linear", "local", "integrated"}
-        Beam model of docs/MODEL.md section 2.
-    n_modes : int
-        Number of sine modes, 1..50.
-    beam : BeamConstants or Beam
-        The beam, with its damping model; a :class:`~vbi.model.params.Beam` is converted with
-        ``c_d`` and ``zeta`` and Kelvin-Voigt damping (for another damping model give
-        ``BeamConstants.from_beam(beam, damping=..., damping_ratio=...)``).
-    c_d, zeta : float
-        External viscous damping (1/s) and modal damping ratio, used with a ``Beam``.
-
-    Returns
-    -------
-    GalerkinSystem
-        Cached: the same arguments return the same (read-only) object.
+    ``model`` is a beam model of docs/MODEL.md section 2, ``n_modes`` 1..50. ``beam`` is a
+    :class:`BeamConstants`, or a :class:`~vbi.model.params.Beam` converted with ``c_d``
+    (external viscous damping, 1/s), ``zeta`` (modal damping ratio) and Kelvin-Voigt damping
+    (for another model give ``BeamConstants.from_beam(beam, damping=..., ...)``).
     """
     check_choice("model", model, MODELS)
     if isinstance(n_modes, bool) or not isinstance(n_modes, int | np.integer) \
@@ -330,16 +262,14 @@ def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
     p = beam.symbol_values()
     I2, J2 = _grid(n, 2)
     I4, J4, K4, L4 = _grid(n, 4)
-    mass = _full(f["mass"](I2, J2, *p), (n, n))
-    stiffness = _full(f["stiffness"](I2, J2, *p), (n, n))
-    # from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0 then)
-    damping = _full(f["damping"](I2, J2, *p), (n, n))
+    # damping from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0)
+    mass, stiffness, damping = (_full(f[part](I2, J2, *p), (n, n))
+                                for part in ("mass", "stiffness", "damping"))
     if beam.damping != "kelvin-voigt":
         damping += beam.modal_damping(stiffness)
     if beam.zeta:
         damping += np.diag(2.0 * beam.zeta * np.sqrt(np.diag(stiffness)))
-    K3 = _full(f["K3"](I4, J4, K4, L4, *p), (n,) * 4)
-    C3 = _full(f["C3"](I4, J4, K4, L4, *p), (n,) * 4)
+    K3, C3 = (_full(f[part](I4, J4, K4, L4, *p), (n,) * 4) for part in ("K3", "C3"))
     for a in (mass, damping, stiffness, K3, C3):
         a.setflags(write=False)
     return GalerkinSystem(model, n, beam, mass, damping, stiffness, K3, C3)
@@ -350,19 +280,9 @@ def clear_caches() -> None:
     from vbi.model import codegen
     from vbi.model import symbolic as S
 
-    _build.cache_clear()
-    codegen.functions.cache_clear()
-    for fn in (S.derive, S.halfcar_equations, S.coupled_halfcar_blocks):
+    for fn in (_build, codegen.functions, S.derive, S.halfcar_equations,
+               S.coupled_halfcar_blocks):
         fn.cache_clear()
-
-
-def _halfcar_kernel():
-    """One function returning every element of every coupling block of
-    :func:`vbi.model.symbolic.coupled_halfcar_blocks`, and the layout of the blocks."""
-    from vbi.model.codegen import functions
-
-    f = functions()
-    return f.HALFCAR_LAYOUT, f.halfcar_blocks
 
 
 def halfcar_values(car: HalfCar) -> tuple[float, ...]:
@@ -389,21 +309,11 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
                              tyre_scale=(1.0, 1.0)) -> CoupledMatrices:
     """Assemble the coupled matrices from the generated blocks.
 
-    Parameters
-    ----------
-    system : GalerkinSystem
-        The beam (its linear modal matrices are included; the cubic terms are not).
-    car : HalfCar
-    V : float
-        Speed, m/s (enters through the total rate ``ẇ + V w_x`` seen by a tyre).
-    x_contacts : (x1, x2)
-        Rear and front tyre positions, m; floats or arrays of one shape (e.g. per time step).
-        A tyre outside ``[0, L]`` is on the rigid approach: its mode values are zero.
-    road, road_slope : (r1, r2), (r1', r2')
-        Road height (m) and slope dr/dx under each tyre; same shapes as ``x_contacts``.
-    tyre_scale : (s1, s2)
-        Factor on each tyre's stiffness and damping; 0 is a wheel in the air (unilateral
-        contact), 1 the full tyre.
+    ``system``'s linear modal matrices are included, its cubic terms not. ``V``: speed, m/s
+    (in the total rate ``ẇ + V w_x`` a tyre sees). ``x_contacts``: rear and front tyre
+    positions, m, floats or arrays of one shape (a tyre outside ``[0, L]`` is on the rigid
+    approach); ``road``, ``road_slope``: height (m) and slope dr/dx under each tyre, of the
+    same shapes; ``tyre_scale``: factor on each tyre's stiffness and damping (0: in the air).
     """
     n = system.n_modes
     x1, x2 = (np.asarray(xa, dtype=float) for xa in x_contacts)
@@ -414,7 +324,8 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
         on = ((xa >= 0.0) & (xa <= L)).astype(float)[..., None]
         phi.append(on * system.phi(xa))
         dphi.append(on * system.dphi(xa))
-    layout, kernel = _halfcar_kernel()
+    # every element of every block of vbi.model.symbolic.coupled_halfcar_blocks, in one call
+    layout, kernel = _functions().HALFCAR_LAYOUT, _functions().halfcar_blocks
     vals = list(halfcar_values(car))
     s1, s2 = (np.asarray(s, dtype=float)[..., None, None] for s in tyre_scale)
     vals[7], vals[11] = car.k2 * s1, car.c2 * s1  # k2, c2
@@ -432,9 +343,7 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
         at[name] = slice(pos, pos + rows * cols)
         pos += rows * cols
     N = n + 4
-    M = np.zeros((*shape, N, N))
-    C = np.zeros_like(M)
-    K = np.zeros_like(M)
+    M, C, K = (np.zeros((*shape, N, N)) for _ in range(3))
     F = np.zeros((*shape, N))
     M[..., :n, :n] = system.mass
     C[..., :n, :n] = system.damping + E[at["C_bb"]][0]

@@ -1,8 +1,5 @@
 """Solver options (model, damping, initial conditions, modes, time step, road) with
-validation.
-
-The physics of each option is in docs/MODEL.md sections 2-5; this module only checks that the
-choice exists and the numbers make sense.
+validation: the physics of each option is in docs/MODEL.md sections 2-5.
 """
 
 from __future__ import annotations
@@ -19,20 +16,17 @@ from vbi.model.params import to_number
 
 #: Beam models of docs/MODEL.md section 2.
 MODELS = ("linear", "local", "integrated")
-#: Damping models of the beam (see :class:`vbi.model.galerkin.BeamConstants`): the paper's
-#: Kelvin-Voigt PDE term (default), a constant modal ratio, and Rayleigh damping.
+#: Damping models of the beam (:class:`vbi.model.galerkin.BeamConstants`), the paper's first.
 DAMPING_MODELS = ("kelvin-voigt", "modal", "rayleigh")
 #: The two modes at which Rayleigh damping has the given ratio when none are asked for.
 DEFAULT_RAYLEIGH_MODES = (1, 2)
 #: Initial conditions of docs/MODEL.md section 5.
 INITIAL_CONDITIONS = ("zero", "static")
 #: Default cap on the time steps of one run (``max_steps``): 1000 s of a crossing at the
-#: default 1 ms step, about 0.2 GB of histories for the half-car with 3 modes and 5 s of
-#: compiled integration. The paper's longest run (Fig. 12 at 5 m/s) takes 5 279 steps.
+#: default 1 ms step (the paper's longest run, Fig. 12 at 5 m/s, takes 5 279 steps).
 MAX_STEPS = 1_000_000
-#: Largest number of Galerkin modes accepted. Sine modes to 50 resolve wavelengths of
-#: L/25 -- far below anything a vehicle on a beam excites -- and keep the cubic tensor
-#: (n^4 entries) under 50 MB.
+#: Largest number of Galerkin modes accepted: wavelengths to L/25, far below anything a
+#: vehicle excites, and a cubic tensor (n^4 entries) under 50 MB.
 MAX_MODES = 50
 
 
@@ -51,74 +45,53 @@ def check_damping(damping: object, damping_ratio: object = None,
                   ) -> tuple[str, float | None, tuple[int, int] | None]:
     """Validate a damping model with its parameters; returns them normalised.
 
-    Parameters
-    ----------
-    damping : {"kelvin-voigt", "modal", "rayleigh"}
-        The damping model (:data:`DAMPING_MODELS`).
-    damping_ratio : float or None
-        Damping ratio ζ, dimensionless, in [0, 1): required for ``"modal"`` and
-        ``"rayleigh"``, refused for ``"kelvin-voigt"`` (whose damping is set by ``eta``; a
-        ratio would be silently ignored).
-    rayleigh_modes : (int, int) or None
-        The two distinct modes (numbers >= 1) at which Rayleigh damping has the ratio ζ;
-        ``None`` means :data:`DEFAULT_RAYLEIGH_MODES` for ``"rayleigh"``. Refused for the
-        other models (it would be ignored).
-
-    Returns
-    -------
-    (damping, damping_ratio, rayleigh_modes)
-        ``damping_ratio`` a float (``None`` for Kelvin-Voigt); ``rayleigh_modes`` a sorted
-        tuple of two ints for Rayleigh, ``None`` otherwise.
-
-    Raises
-    ------
-    ParameterError
-        Naming the parameter, its value and what is allowed.
+    ``damping_ratio`` ζ (dimensionless, in [0, 1)) is required by ``"modal"`` and
+    ``"rayleigh"`` and refused by ``"kelvin-voigt"`` (whose damping is set by ``eta``);
+    ``rayleigh_modes`` are the two distinct modes (>= 1) where Rayleigh damping has the
+    ratio ζ (``None``: :data:`DEFAULT_RAYLEIGH_MODES`), refused by the other models.
+    Returns ``(damping, damping_ratio, rayleigh_modes)``: the ratio a float or ``None``, the
+    modes a sorted pair of ints or ``None``. Raises :class:`ParameterError`.
     """
     if not isinstance(damping, str) or damping not in DAMPING_MODELS:
         raise ParameterError("damping", damping, "one of " + ", ".join(
             f"'{m}'" for m in DAMPING_MODELS), "the beam's damping model")
-    if damping == "kelvin-voigt":
-        if damping_ratio is not None:
-            raise ParameterError(
-                "damping_ratio", damping_ratio, "None (not given) with damping = "
-                "'kelvin-voigt'", "the Kelvin-Voigt damping is set by the beam's eta; a "
-                "ratio would be ignored: use damping = 'modal' or 'rayleigh' with it")
-        if rayleigh_modes is not None:
-            raise ParameterError("rayleigh_modes", rayleigh_modes, "None (not given) with "
-                                 "damping = 'kelvin-voigt'", "only Rayleigh damping uses it")
-        return damping, None, None
+    ratio = None
     allowed = "a finite number in [0, 1)"
-    if damping_ratio is None:
+    if damping == "kelvin-voigt" and damping_ratio is not None:
+        raise ParameterError(
+            "damping_ratio", damping_ratio, "None (not given) with damping = "
+            "'kelvin-voigt'", "the Kelvin-Voigt damping is set by the beam's eta; a "
+            "ratio would be ignored: use damping = 'modal' or 'rayleigh' with it")
+    if damping != "kelvin-voigt" and damping_ratio is None:
         raise ParameterError("damping_ratio", None, f"{allowed} with damping = '{damping}'",
                              "the modal and Rayleigh models need the damping ratio zeta "
                              "(--zeta on the command line)")
-    try:
-        ratio = to_number("damping_ratio", damping_ratio)
-    except ParameterError as exc:
-        raise ParameterError("damping_ratio", damping_ratio, allowed, exc.reason) from None
-    if not 0 <= ratio < 1:
-        raise ParameterError("damping_ratio", damping_ratio, allowed,
-                             "a damping ratio of 1 or more is critically damped or "
-                             "overdamped" if ratio >= 1 else "a negative ratio feeds energy "
-                             "into the beam")
-    if damping == "modal":
+    if damping != "kelvin-voigt":
+        try:
+            ratio = to_number("damping_ratio", damping_ratio)
+        except ParameterError as exc:
+            raise ParameterError("damping_ratio", damping_ratio, allowed, exc.reason) from None
+        if not 0 <= ratio < 1:
+            raise ParameterError("damping_ratio", damping_ratio, allowed,
+                                 "a damping ratio of 1 or more is critically damped or "
+                                 "overdamped" if ratio >= 1 else "a negative ratio feeds "
+                                 "energy into the beam")
+    if damping != "rayleigh":
         if rayleigh_modes is not None:
             raise ParameterError("rayleigh_modes", rayleigh_modes, "None (not given) with "
-                                 "damping = 'modal'", "only Rayleigh damping uses it")
+                                 f"damping = '{damping}'", "only Rayleigh damping uses it")
         return damping, ratio, None
     if rayleigh_modes is None:
         return damping, ratio, DEFAULT_RAYLEIGH_MODES
     modes_allowed = "two distinct integers >= 1, e.g. (1, 2)"
-    if isinstance(rayleigh_modes, str | bytes) or not isinstance(rayleigh_modes, Iterable):
-        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
-    raw = tuple(rayleigh_modes)
-    if len(raw) != 2:
-        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
+    iterable = isinstance(rayleigh_modes, Iterable) and not isinstance(rayleigh_modes,
+                                                                        str | bytes)
     try:
-        modes = tuple(to_integer("rayleigh_modes", m) for m in raw)
+        modes = tuple(to_integer("rayleigh_modes", m) for m in rayleigh_modes) if iterable else ()
     except ParameterError:
-        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed) from None
+        modes = ()
+    if len(modes) != 2:
+        raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
     if min(modes) < 1 or modes[0] == modes[1]:
         raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed,
                              "a Rayleigh fit needs two different modes")
@@ -127,71 +100,34 @@ def check_damping(damping: object, damping_ratio: object = None,
 
 @dataclass(frozen=True)
 class SolverOptions:
-    """How to integrate a crossing.
+    """How to integrate a crossing (each option as its field's comment says)."""
 
-    Parameters
-    ----------
-    model : {"linear", "local", "integrated"} or None
-        Beam model (docs/MODEL.md section 2). ``None`` (default) is the case's own: ``"local"``, the
-        paper's nonlinear model, for ``table2`` and ``moving-force``; ``"linear"`` for the
-        validation cases ``moving-mass`` and ``moving-oscillator``, whose beams the paper
-        defines without an axial stiffness.
-    damping : {"kelvin-voigt", "modal", "rayleigh"}
-        The beam's damping model (see :class:`vbi.model.galerkin.BeamConstants` for the physics).
-        ``"kelvin-voigt"`` (default, the paper's): the internal damping ``η EI w_xxxxt``
-        and its nonlinear ``η EA`` terms, from the case's ``eta``; its modal damping ratio
-        ``η ω_i0² / (2 ω_i)`` grows like ``1/L²`` at fixed ``η``. ``"modal"``: the ratio
-        ``damping_ratio`` in every mode. ``"rayleigh"``: ``C = a M + b K`` with the ratio
-        ``damping_ratio`` at the two ``rayleigh_modes``. The modal and Rayleigh models are
-        modal assumptions, not PDE terms: they ignore ``eta`` and have no cubic
-        (Kelvin-Voigt ``η EA``) damping. Only the ``table2`` and ``moving-force`` cases
-        take them; the validation cases have their own damping.
-    damping_ratio : float or None
-        Damping ratio ζ (dimensionless, ``0 <= ζ < 1``) of ``"modal"`` and ``"rayleigh"``,
-        required by them; ``None`` (default) with ``"kelvin-voigt"``, which refuses it.
-    rayleigh_modes : (int, int) or None
-        The two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; ``None``
-        (default) is ``(1, 2)`` for ``"rayleigh"``; refused by the other models. The
-        fit uses the beam's prestressed frequencies from the closed form, so the modes
-        need not be among the ``n_modes`` kept.
-    ics : {"zero", "static"}
-        Initial conditions (docs/MODEL.md section 5). Default ``"zero"`` as the paper.
-    n_modes : int
-        Number of sine modes, 1..50. Default 3 as the paper.
-    dt : float or None
-        Time step in s (> 0); ``None`` picks the case's converged default.
-    t_end : float or None
-        End time in s (``t = 0`` when the front load reaches the beam; it must be later
-        than the start, which is negative with an approach run-in); ``None``: per case.
-    road : {None, "none", "A", "B", "C", "D", "E"}
-        Road roughness. ``None`` (default): the case's own ``Sn0`` (Table 2: class B, as the
-        paper); ``"none"``: a smooth road; a letter: that class of Table 1.
-    seed : int
-        Seed of the road's random phases (>= 0); the same seed gives the same road.
-    unilateral : bool
-        Tyres cannot pull: contact force ``max(0, .)``, wheel free while airborne.
-    newton_tol : float
-        Newton-Raphson tolerance on the relative residual, > 0 and < 1.
-    newton_max_iter : int
-        Newton-Raphson iteration cap per step, >= 1.
-    max_steps : int
-        The most time steps one run may take (default :data:`MAX_STEPS`); a longer run is
-        refused before it starts, with the steps and memory it would need.
-    """
-
+    #: beam model of docs/MODEL.md section 2; None: the case's own ("local" for table2 and
+    #: moving-force, "linear" for the validation cases moving-mass and moving-oscillator)
     model: str | None = None
+    #: the beam's damping model (:class:`vbi.model.galerkin.BeamConstants`): "kelvin-voigt"
+    #: (the paper's, from the case's eta), or "modal" and "rayleigh" (table2 and moving-force)
     damping: str = "kelvin-voigt"
+    #: damping ratio ζ (0 <= ζ < 1) of "modal" and "rayleigh", required by them; refused by
+    #: "kelvin-voigt"
     damping_ratio: float | None = None
+    #: the two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; None: (1, 2)
     rayleigh_modes: tuple[int, int] | None = None
-    ics: str = "zero"
-    n_modes: int = 3
-    dt: float | None = None
+    ics: str = "zero"  #: initial conditions "zero" (the paper's) or "static" (MODEL.md sec. 5)
+    n_modes: int = 3  #: number of sine modes, 1..50 (3 as the paper)
+    dt: float | None = None  #: time step, s (> 0); None: the case's converged default
+    #: end time, s (t = 0 when the front load reaches the beam; later than the start, which
+    #: is negative with an approach run-in); None: per case
     t_end: float | None = None
+    #: road roughness: None, the case's own Sn0 (table2: class B); "none", a smooth road; a
+    #: letter "A".."E", that class of Table 1
     road: str | None = None
-    seed: int = 0
-    unilateral: bool = False
-    newton_tol: float = 1e-10
-    newton_max_iter: int = 30
+    seed: int = 0  #: seed of the road's random phases (>= 0): the same seed, the same road
+    unilateral: bool = False  #: tyres cannot pull: contact force max(0, .), free in the air
+    newton_tol: float = 1e-10  #: Newton-Raphson tolerance on the relative residual, in (0, 1)
+    newton_max_iter: int = 30  #: Newton-Raphson iteration cap per step, >= 1
+    #: the most time steps one run may take; a longer run is refused before it starts, with
+    #: the steps and memory it would need
     max_steps: int = MAX_STEPS
 
     def __post_init__(self) -> None:
@@ -205,37 +141,27 @@ class SolverOptions:
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
-        n = to_integer("n_modes", self.n_modes)
-        if not 1 <= n <= MAX_MODES:
-            raise ParameterError("n_modes", self.n_modes, f"an integer from 1 to {MAX_MODES}")
-        object.__setattr__(self, "n_modes", n)
-        seed = to_integer("seed", self.seed)
-        if seed < 0:
-            raise ParameterError("seed", self.seed, "an integer >= 0")
-        object.__setattr__(self, "seed", seed)
+        self._convert("n_modes", to_integer, lambda n: 1 <= n <= MAX_MODES,
+                      f"an integer from 1 to {MAX_MODES}")
+        self._convert("seed", to_integer, lambda v: v >= 0, "an integer >= 0")
         if self.dt is not None:
-            dt = to_number("dt", self.dt)
-            if dt <= 0:
-                raise ParameterError("dt", self.dt, "a finite number of seconds > 0")
-            object.__setattr__(self, "dt", dt)
+            self._convert("dt", to_number, lambda v: v > 0, "a finite number of seconds > 0")
         if self.t_end is not None:
-            object.__setattr__(self, "t_end", to_number("t_end", self.t_end))
+            self._convert("t_end", to_number)
         if self.dt is not None and self.t_end is not None and 0 < self.t_end <= self.dt:
             raise ParameterError("dt", self.dt, f"smaller than t_end = {self.t_end:g} s")
-        tol = to_number("newton_tol", self.newton_tol)
-        if not 0 < tol < 1:
-            raise ParameterError("newton_tol", self.newton_tol, "a number in (0, 1)")
-        object.__setattr__(self, "newton_tol", tol)
-        it = to_integer("newton_max_iter", self.newton_max_iter)
-        if it < 1:
-            raise ParameterError("newton_max_iter", self.newton_max_iter, "an integer >= 1")
-        object.__setattr__(self, "newton_max_iter", it)
+        self._convert("newton_tol", to_number, lambda v: 0 < v < 1, "a number in (0, 1)")
+        self._convert("newton_max_iter", to_integer, lambda v: v >= 1, "an integer >= 1")
         if not isinstance(self.unilateral, bool):
             raise ParameterError("unilateral", self.unilateral, "True or False")
-        steps = to_integer("max_steps", self.max_steps)
-        if steps < 1:
-            raise ParameterError("max_steps", self.max_steps, "an integer >= 1")
-        object.__setattr__(self, "max_steps", steps)
+        self._convert("max_steps", to_integer, lambda v: v >= 1, "an integer >= 1")
+
+    def _convert(self, name: str, convert, ok=lambda v: True, allowed: str = "") -> None:
+        """Store option ``name`` converted by ``convert``, or raise unless ``ok(value)``."""
+        value = convert(name, getattr(self, name))
+        if not ok(value):
+            raise ParameterError(name, getattr(self, name), allowed)
+        object.__setattr__(self, name, value)
 
     def replace(self, **changes) -> SolverOptions:
         """A validated copy with some options changed; an unknown name is an input error."""
@@ -273,18 +199,14 @@ def to_integer(name: str, raw: object) -> int:
     if isinstance(raw, int | np.integer):
         return int(raw)
     if isinstance(raw, str):
-        text = raw.strip()
         try:
-            return int(text)
+            return int(raw.strip())
         except ValueError:
             pass
-        value = to_number(name, raw)
-        if value != math.floor(value) or abs(value) >= _EXACT:
-            raise ParameterError(name, raw, "an integer, written as one (e.g. 7)")
-        return int(value)
     value = to_number(name, raw)
     if value != math.floor(value) or abs(value) >= _EXACT:
-        raise ParameterError(name, raw, "an exact integer")
+        raise ParameterError(name, raw, "an integer, written as one (e.g. 7)"
+                             if isinstance(raw, str) else "an exact integer")
     return int(value)
 
 
@@ -298,10 +220,7 @@ def parse_values(name: str, text: str) -> list:
     text = text.strip()
     if name in NAMED_OPTIONS:
         values = [v.strip() for v in text.split(",") if v.strip()]
-        if not values:
-            raise VbiInputError(f"--values for '{name}': no values in '{text}'")
-        return values
-    if ":" in text:
+    elif ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
             raise VbiInputError(f"--values for '{name}': expected A:B:STEP, got '{text}'")
@@ -314,7 +233,8 @@ def parse_values(name: str, text: str) -> list:
         if count > 100_000:
             raise VbiInputError(f"--values for '{name}': {count} values is too many")
         return [a + i * step for i in range(count)]
-    values = [to_number(name, p) for p in text.split(",") if p.strip()]
+    else:
+        values = [to_number(name, p) for p in text.split(",") if p.strip()]
     if not values:
         raise VbiInputError(f"--values for '{name}': no values in '{text}'")
     return values

@@ -1,13 +1,9 @@
 """Parameter objects of the paper's cases, with validation.
 
-Scope: the four cases of docs/MODEL.md section 7 (``table2``, ``moving-force``, ``moving-mass``,
-``moving-oscillator``) as frozen dataclasses. Every leaf parameter has a unique name
-(the keys of ``data/cases/*.toml``, of ``--set NAME=VALUE`` and of keyword overrides),
-an SI unit and a rule; a value that breaks its rule raises :class:`ParameterError`
-naming the parameter, the value and what is allowed.
-
-Limits: only values are checked here; whether a simulation converges is the solver's
-business.
+Scope: the four cases of docs/MODEL.md section 7 as frozen dataclasses. Every leaf parameter
+has a unique name (the keys of ``data/cases/*.toml``, of ``--set NAME=VALUE`` and of keyword
+overrides), an SI unit, a rule and a supported range; a value outside them raises
+:class:`ParameterError` naming the parameter, the value and what is allowed.
 """
 
 from __future__ import annotations
@@ -52,19 +48,12 @@ def param(unit: str, rule: str, doc: str, *, limits: tuple[float, float],
     """A dataclass field for a physical parameter (SI ``unit``, validation ``rule``, and the
     supported range ``limits = (lo, hi)``, inclusive, in which the model is meaningful)."""
     meta = {"unit": unit, "rule": rule, "doc": doc, "optional": optional, "limits": limits}
-    if optional:
-        return field(default=None, metadata=meta)
-    return field(metadata=meta)
+    return field(default=None, metadata=meta) if optional else field(metadata=meta)
 
 
 def to_number(name: str, raw: object) -> float:
-    """Convert ``raw`` (a number or a numeric string) to a finite float, or raise.
-
-    Raises
-    ------
-    ParameterError
-        If ``raw`` is not a number (booleans are not numbers here) or is NaN/inf.
-    """
+    """Convert ``raw`` (a number or a numeric string) to a finite float, or raise
+    :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "a finite number", "got a boolean")
     if isinstance(raw, numbers.Real):  # Python and NumPy numbers
@@ -98,12 +87,8 @@ def check_limits(name: str, value: float, limits: tuple[float, float], unit: str
 
 
 class Parameters:
-    """Base of the validated parameter groups.
-
-    A subclass is a frozen dataclass whose fields are either leaf parameters (declared with
-    :func:`param`) or nested :class:`Parameters` groups. Leaf names are unique across the
-    whole tree, so a case can be overridden by flat names.
-    """
+    """Base of the validated parameter groups: frozen dataclasses whose fields are leaf
+    parameters (:func:`param`, names unique across the tree) or nested groups."""
 
     #: the case name of a case class ("table2", ...); empty for a component group
     case_name: ClassVar[str] = ""
@@ -157,10 +142,7 @@ class Parameters:
         out: dict[str, float | None] = {}
         for f in fields(self):
             v = getattr(self, f.name)
-            if isinstance(v, Parameters):
-                out.update(v.values())
-            else:
-                out[f.name] = v
+            out.update(v.values() if isinstance(v, Parameters) else {f.name: v})
         return out
 
     # ---------------------------------------------------------------- construction
@@ -168,16 +150,11 @@ class Parameters:
     def from_values(cls, values: Mapping[str, object], *, what: str = ""):
         """Build from a flat ``{name: value}`` mapping; unknown or missing names raise."""
         what = what or cls.label()
-        allowed = cls.names()
-        unknown = [k for k in values if k not in allowed]
-        if unknown:
-            raise unknown_name_error(unknown[0], allowed, what)
+        cls._check_names(values, what)
         missing = [k for k in cls.required_names() if k not in values]
         if missing:
-            raise VbiInputError(
-                f"{what}: missing parameter(s) {', '.join(missing)}; every one of "
-                f"{', '.join(cls.required_names())} must be given"
-            )
+            raise VbiInputError(f"{what}: missing parameter(s) {', '.join(missing)}; every one "
+                                f"of {', '.join(cls.required_names())} must be given")
         return cls._build(values)
 
     @classmethod
@@ -192,30 +169,23 @@ class Parameters:
         return cls(**kwargs)
 
     def replace(self, **overrides: object):
-        """A validated copy with some parameters changed, by flat name.
-
-        Examples
-        --------
-        >>> from vbi import load_case
-        >>> load_case("table2").replace(V=25.0).V
-        25.0
-        """
-        allowed = self.names()
-        for k in overrides:
-            if k not in allowed:
-                raise unknown_name_error(k, allowed, self.label())
+        """A validated copy with some parameters changed, by flat name
+        (``load_case("table2").replace(V=25.0)``)."""
+        self._check_names(overrides, self.label())
         return type(self)._build({**self.values(), **overrides})
+
+    @classmethod
+    def _check_names(cls, names, what: str) -> None:
+        allowed = cls.names()
+        for k in names:
+            if k not in allowed:
+                raise VbiInputError(f"unknown parameter '{k}' for {what}; allowed names: "
+                                    f"{', '.join(allowed)}")
 
 
 def _group_type(f: dataclasses.Field) -> type[Parameters] | None:
     t = f.type if isinstance(f.type, type) else _GROUPS.get(str(f.type))
     return t if isinstance(t, type) and issubclass(t, Parameters) else None
-
-
-def unknown_name_error(name: str, allowed, what: str) -> VbiInputError:
-    return VbiInputError(
-        f"unknown parameter '{name}' for {what}; allowed names: {', '.join(allowed)}"
-    )
 
 
 # --------------------------------------------------------------------------- groups
@@ -297,10 +267,8 @@ class HalfCar(Parameters):
     def static_axle_loads(self) -> tuple[float, float]:
         """Static (rear, front) axle loads F1s, F2s in N (docs/MODEL.md section 6)."""
         ell = self.wheelbase
-        return (
-            self.m2 * G + self.m1 * G * self.e2 / ell,
-            self.m3 * G + self.m1 * G * self.e1 / ell,
-        )
+        return (self.m2 * G + self.m1 * G * self.e2 / ell,
+                self.m3 * G + self.m1 * G * self.e1 / ell)
 
 
 _GROUPS: dict[str, type[Parameters]] = {"Beam": Beam, "HalfCar": HalfCar}
@@ -308,9 +276,8 @@ _GROUPS: dict[str, type[Parameters]] = {"Beam": Beam, "HalfCar": HalfCar}
 
 # --------------------------------------------------------------------------- cases
 class MovingLoad:
-    """What the moving-load cases share: a run lasts the crossing ``L/V`` (Figs. 4 and 6
-    end when the load leaves the beam) in steps of 1 ms, or ``L/V / 2000`` if shorter (the
-    oscillator at the paper's speed crosses its reference beam in 0.38 s)."""
+    """What the cases share; for a moving load a run lasts the crossing ``L/V`` (Figs. 4 and
+    6 end when the load leaves the beam) in steps of 1 ms, or ``L/V / 2000`` if shorter."""
 
     vehicle_dofs: ClassVar[int] = 0
     #: a validation case keeps its beam linear and its own damping (named here); ``None``:
@@ -335,7 +302,7 @@ class MovingLoad:
 
 
 @dataclass(frozen=True)
-class Table2Case(Parameters):
+class Table2Case(MovingLoad, Parameters):
     """Table 2: the half-car crossing the prestressed Kelvin-Voigt beam (Figs. 7-12)."""
 
     case_name: ClassVar[str] = "table2"
@@ -348,39 +315,27 @@ class Table2Case(Parameters):
 
     #: the DOFs its vehicle adds to the beam's modes (for the memory estimate of a run)
     vehicle_dofs: ClassVar[int] = 4
-    own_damping: ClassVar[str | None] = None  #: as MovingLoad.own_damping
     on_road: ClassVar[bool] = True  #: as MovingLoad.on_road
 
     @property
     def span(self) -> float:
         return self.beam.L
 
-    @property
-    def speed(self) -> float:
-        return self.V
-
     def default_t_end(self) -> float:
         """3 s, the duration of Fig. 7."""
         return 3.0
 
     def default_dt(self) -> float:
-        """1 ms. Measured (class B road and smooth, linear and local, V = 15 m/s): against
-        dt = 1/6 ms the peaks of midspan deflection, body displacement and impact factor
-        change by less than 5e-5 relative, the midspan acceleration peak by 1e-3
-        (``tests/test_solver.py`` checks dt against dt/2). The beam's third mode (23 Hz)
-        has 43 steps per period."""
+        """1 ms, converged (``tests/test_solver.py`` checks dt against dt/2); the beam's
+        third mode (23 Hz) has 43 steps per period."""
         return 1e-3
 
     def check_relations(self) -> None:
         ell, L = self.vehicle.wheelbase, self.beam.L
         if ell >= L:
-            raise ParameterError(
-                "e1+e2",
-                ell,
-                f"shorter than the span L = {L:g} m",
-                "the paper's half-car has both axles on the beam together; a wheelbase "
-                "as long as the span is two separate crossings",
-            )
+            raise ParameterError("e1+e2", ell, f"shorter than the span L = {L:g} m",
+                                 "the paper's half-car has both axles on the beam together; "
+                                 "a wheelbase as long as the span is two separate crossings")
 
 
 @dataclass(frozen=True)
@@ -423,12 +378,9 @@ _ABSOLUTE = ("m1", "m2", "k", "c", "V")
 
 @dataclass(frozen=True)
 class MovingOscillatorCase(MovingLoad, Parameters):
-    """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping.
-
-    The dimensionless groups (docs/MODEL.md section 7 reading) and a reference beam ``L, EI, rhoA``
-    define the case; ``m1, m2, k, c, V`` are derived from them (:meth:`absolute`) unless
-    given explicitly, in which case the given value wins.
-    """
+    """Example 2 (Fig. 6): two-mass oscillator on a linear beam with modal damping, defined
+    by the dimensionless groups of docs/MODEL.md section 7 on a reference beam ``L, EI,
+    rhoA``; ``m1, m2, k, c, V`` given explicitly replace the derived ones (:meth:`absolute`)."""
 
     case_name: ClassVar[str] = "moving-oscillator"
     own_damping: ClassVar[str] = "its modal damping ratio zeta (--set zeta=...)"
@@ -474,35 +426,24 @@ class MovingOscillatorCase(MovingLoad, Parameters):
         total = self.mu * self.rhoA * self.L
         m2 = total / (1.0 + self.unsprung_ratio)
         omega_v = self.kappa * self.omega1
-        return {
-            "m1": total - m2,
-            "m2": m2,
-            "k": m2 * omega_v**2,
-            "c": 2.0 * self.zeta_v * m2 * omega_v,
-            "V": self.alpha * self.omega1 * self.L / math.pi,
-        }
+        return {"m1": total - m2, "m2": m2, "k": m2 * omega_v**2,
+                "c": 2.0 * self.zeta_v * m2 * omega_v,
+                "V": self.alpha * self.omega1 * self.L / math.pi}
 
     def absolute(self) -> dict[str, float]:
         """The values the simulation uses: derived ones, replaced by any given explicitly."""
-        out = self.derived()
-        for name in _ABSOLUTE:
-            if getattr(self, name) is not None:
-                out[name] = getattr(self, name)
-        return out
+        given = {name: getattr(self, name) for name in _ABSOLUTE}
+        return self.derived() | {k: v for k, v in given.items() if v is not None}
 
     def effective_groups(self) -> dict[str, float]:
         """The dimensionless groups of :meth:`absolute` (they differ from the inputs when an
         absolute value was overridden)."""
         a = self.absolute()
         omega_v = math.sqrt(a["k"] / a["m2"])
-        return {
-            "mu": (a["m1"] + a["m2"]) / (self.rhoA * self.L),
-            "alpha": math.pi * a["V"] / (self.omega1 * self.L),
-            "unsprung_ratio": a["m1"] / a["m2"],
-            "kappa": omega_v / self.omega1,
-            "zeta_v": a["c"] / (2.0 * a["m2"] * omega_v),
-            "zeta": self.zeta,
-        }
+        return {"mu": (a["m1"] + a["m2"]) / (self.rhoA * self.L),
+                "alpha": math.pi * a["V"] / (self.omega1 * self.L),
+                "unsprung_ratio": a["m1"] / a["m2"], "kappa": omega_v / self.omega1,
+                "zeta_v": a["c"] / (2.0 * a["m2"] * omega_v), "zeta": self.zeta}
 
     @property
     def D_st(self) -> float:

@@ -3,22 +3,12 @@
 ``r(x) = Σ_k a_k cos(2π n_k x + θ_k)`` with ``a_k = sqrt(2 S(n_k) Δn)``, ``S(n) = S(n0)
 (n/n0)^-2``, ``n0 = 0.1`` cycle/m, ``n_k`` the midpoints of ``N`` equal bands of ``[n_min,
 n_max] = [0.01, 10]`` cycle/m, and phases ``θ_k`` uniform on ``[0, 2π)`` drawn from NumPy's
-PCG64 generator with the given seed -- the same seed gives the same road on every machine.
-A ``lane`` k > 0 of a seed is another road, drawn from the seed's k-th spawned stream
-(``SeedSequence(seed, spawn_key=(k,))``): independent of every seed's own road, so lanes of
-a sweep over seeds never repeat one another's roads. Shifted by ``1/Δn`` m every cosine
-gains the same phase ``2π(n_min/Δn − 1/2)``, so the profile comes back to itself only in
-its spectrum (exactly periodic when that number is an integer); the default ``N`` makes
-``1/Δn`` 3.3 km, far longer than any wheel path here. On a uniform grid of points (the
-wheel positions of a constant-speed crossing) the sum is evaluated exactly by a chirp
-z-transform (Bluestein's algorithm on NumPy's FFT), in O((N + M) log(N + M)) operations.
-The phases of a seed and the grid values of a crossing are kept in small in-process caches.
-A crossing whose wheel positions fall on the road's millimetre lattice (every integer speed
-in m/s at dt = 1 ms, from a start on a whole millimetre) reads them from one evaluation of
-the road on that lattice, shared by every speed and model of a sweep over the same road
-(:data:`LATTICE_STEP`); a road that one run crosses (``lattice=False``, what a sweep over
-seeds at one speed uses) is transformed on that run's own grid instead. Heights in m,
-positive up; ``x`` is the position along the road in m (the beam starts at 0).
+PCG64 generator with the given seed (the same road on every machine); a ``lane`` k > 0 is
+the seed's k-th spawned stream, an independent road. On a uniform grid the sum is evaluated
+exactly by a chirp z-transform: read from the road's one evaluation on its millimetre
+lattice (shared by every integer speed at dt = 1 ms), or, for a road one run crosses
+(``lattice=False``), on that run's own grid. Heights in m, positive up; ``x`` along the
+road in m (the beam starts at 0).
 """
 
 from __future__ import annotations
@@ -35,9 +25,8 @@ from vbi.model.params import check_limits, check_rule, to_number
 
 N0 = 0.1  #: reference spatial frequency, cycle/m
 N_MIN, N_MAX = 0.01, 10.0  #: band of the sum, cycle/m
-#: Default number of harmonics: they are Δn = (n_max - n_min)/N apart, so the profile
-#: recurs (up to one phase shift common to every cosine) only after 1/Δn = 3.3 km, far
-#: longer than any wheel path here (at most a few hundred metres).
+#: Default number of harmonics: the profile recurs (up to one common phase shift) only
+#: after 1/Δn = 3.3 km, far longer than any wheel path here.
 N_HARMONICS = 32_768
 #: supported S(n0), m^3 (as the case parameter ``Sn0``; Table 1's roughest class has 0.004)
 SN0_LIMITS = (0.0, 1.0)
@@ -57,10 +46,7 @@ def _spectrum(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     source = seed if lane == 0 else np.random.SeedSequence(seed, spawn_key=(lane,))
     rng = np.random.Generator(np.random.PCG64(source))
     phases = rng.uniform(0.0, 2.0 * np.pi, size=n_harmonics)
-    arrays = (n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
-    for a in arrays:
-        a.setflags(write=False)
-    return arrays
+    return _read_only(n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
 
 
 @lru_cache(maxsize=32)
@@ -69,59 +55,35 @@ def _weights(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     the slope is the real part of the second sum; read-only, one per road."""
     n, a, theta = _spectrum(Sn0, seed, n_harmonics, lane)
     c = a * np.exp(1j * theta)
-    cs = c * (2j * np.pi * n)
-    for v in (c, cs):
-        v.setflags(write=False)
-    return c, cs
+    return _read_only(c, c * (2j * np.pi * n))
 
 
-#: bytes of grid evaluations kept, least recently used first out: a crossing's grid is
-#: ~0.1-0.4 MB, so a sweep over 81 speeds for one road keeps every speed's grid and its
-#: second model (impact_sweep runs the models one after the other) reuses all of them
+#: bytes of grid evaluations kept, least recently used first out
 _GRID_CACHE_BYTES = 64 * 2**20
 _GRIDS: OrderedDict = OrderedDict()
-#: spacing of a road's shared lattice, m: a grid ``x0 + m h`` with ``h`` a whole number of
-#: millimetres and ``x0`` on a whole millimetre is read from the road evaluated on the
-#: lattice (once per road in a process) instead of being transformed on its own
+#: spacing of a road's shared lattice, m: a grid ``x0 + m h`` with ``h`` and ``x0`` on whole
+#: millimetres is read from the road's one evaluation on the lattice
 LATTICE_STEP = 1e-3
-#: the longest stretch of road kept on the lattice, m (1.6 MB for height and slope of
-#: 100 m): longer grids are transformed on their own
+#: the longest stretch of road kept on the lattice, m: longer grids are transformed alone
 LATTICE_MAX_SPAN = 200.0
-#: the lattice is evaluated in blocks of this many points (98.3 m; with the 32 768
-#: harmonics a transform of 2^17 points, ~20 ms), block 0 from x = -_LATTICE_OFFSET mm:
-#: a table2 crossing (rear wheel from -4.3 m, front wheel to 60 m in 3 s at 20 m/s) fits
-#: in one
+#: the lattice is evaluated in blocks of this many points (98.3 m), block 0 from
+#: x = -_LATTICE_OFFSET mm: a table2 crossing fits in one
 _LATTICE_BLOCK = 3 * 2**15
 _LATTICE_OFFSET = 2**13
 
 
 @dataclass(frozen=True, eq=False)
 class RoadProfile:
-    """A seeded random road of roughness ``Sn0`` (m^3).
+    """A seeded random road of roughness ``Sn0`` (m^3)."""
 
-    Parameters
-    ----------
-    Sn0 : float
-        ``S(n0)`` in m^3 (>= 0; 0 is a smooth road). Table 1 gives the classes.
-    seed : int
-        Seed of the random phases (>= 0).
-    n_harmonics : int
-        Number of cosines ``N``.
-    lane : int
-        0 (the seed's own road) or k > 0: the k-th other lane of this seed, an
-        independent road (< 2^32).
-    lattice : bool
-        Read crossings on the millimetre lattice from the road's one evaluation there,
-        shared by every speed (True: for a road crossed several times); False: transform
-        each crossing's own grid, its tyres' grids merged where they fit one (a road
-        crossed once, as in a Monte Carlo study at one speed: ~10x less work). The two
-        agree to rounding.
-    """
-
-    Sn0: float
-    seed: int = 0
-    n_harmonics: int = N_HARMONICS
+    Sn0: float  #: S(n0) in m^3 (>= 0; 0 is a smooth road); Table 1 gives the classes
+    seed: int = 0  #: seed of the random phases (>= 0)
+    n_harmonics: int = N_HARMONICS  #: number of cosines N
+    #: 0 (the seed's own road) or k in [1, 2^32): the k-th other lane, an independent road
     lane: int = 0
+    #: True: read crossings on the millimetre lattice from the road's one evaluation there,
+    #: shared by every speed (a road crossed several times); False: transform each
+    #: crossing's own grid (a road crossed once). The two agree to rounding.
     lattice: bool = True
     frequencies: np.ndarray = field(init=False, repr=False)
     amplitudes: np.ndarray = field(init=False, repr=False)
@@ -143,10 +105,9 @@ class RoadProfile:
             raise ParameterError("lattice", self.lattice, "True or False")
         n, amplitudes, phases = _spectrum(Sn0, int(self.seed), int(self.n_harmonics),
                                           int(self.lane))
-        object.__setattr__(self, "Sn0", Sn0)
-        object.__setattr__(self, "frequencies", n)
-        object.__setattr__(self, "amplitudes", amplitudes)
-        object.__setattr__(self, "phases", phases)
+        for name, value in (("Sn0", Sn0), ("frequencies", n), ("amplitudes", amplitudes),
+                            ("phases", phases)):
+            object.__setattr__(self, name, value)
 
     @classmethod
     def from_class(cls, road_class: str, seed: int = 0, **kw) -> RoadProfile:
@@ -158,9 +119,8 @@ class RoadProfile:
 
     @property
     def repeat_length(self) -> float:
-        """``1/Δn``, m: shifted by this length every cosine gains the same phase, so the
-        profile recurs up to that shift (exactly periodic only if ``n_min/Δn − 1/2`` is an
-        integer); no wheel path here comes close to it."""
+        """``1/Δn``, m: shifted by this length every cosine gains the same phase (the
+        profile recurs up to that shift; no wheel path here comes close to it)."""
         return self.n_harmonics / (N_MAX - N_MIN)
 
     def height_and_slope(self, x, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
@@ -181,10 +141,8 @@ class RoadProfile:
     def at_points(self, x) -> tuple[np.ndarray, np.ndarray]:
         """``r(x)`` (m) and ``dr/dx`` at a few points ``x`` (m, any shape): the sum of
         :meth:`height_and_slope` with each harmonic's ``e^{2πi n_k x}`` factored as
-        ``e^{2πi n_1 x} e^{2πi j Δn x} e^{2πi m B Δn x}`` (``k = mB + j``, B = 256),
-        two short tables of exponentials instead of one per harmonic: ~3x faster, within
-        rounding of the direct sum (tests/test_road.py). For the odd point off a grid,
-        such as the end of a run that is not a whole number of time steps."""
+        ``e^{2πi n_1 x} e^{2πi j Δn x} e^{2πi m B Δn x}`` (``k = mB + j``, B = 256), within
+        rounding of the direct sum. For the odd point off a grid (the end of a run)."""
         x = np.asarray(x, dtype=float)
         flat = x.ravel()
         if self.Sn0 == 0.0 or flat.size == 0:
@@ -205,9 +163,8 @@ class RoadProfile:
     def interpolated(self, x) -> tuple[np.ndarray, np.ndarray]:
         """``r`` and ``dr/dx`` at any points ``x`` (m) within LATTICE_MAX_SPAN of each
         other, by cubic Hermite interpolation between the millimetre lattice's exact heights
-        and slopes: for points that no grid holds (a vehicle changing speed). Within
-        ~1e-8 of the direct sum in height and ~1e-6 in slope, relative to their largest
-        values (the shortest wave, 0.1 m, spans 100 lattice steps; tests/test_road.py)."""
+        and slopes: for points that no grid holds (a vehicle changing speed); relative error
+        ~1e-8 in height and ~1e-6 in slope."""
         x = np.asarray(x, dtype=float)
         if self.Sn0 == 0.0 or x.size == 0:
             return np.zeros(x.shape), np.zeros(x.shape)
@@ -229,14 +186,9 @@ class RoadProfile:
         return height, slope
 
     def on_grid(self, x0, h: float, count: int) -> tuple[np.ndarray, np.ndarray]:
-        """``r`` and ``dr/dx`` at ``x_m = x0 + m h``, ``m = 0..count-1`` (m, m/m).
-
-        ``x0`` may be a sequence of starts (e.g. one per wheel): the results then have
-        shape ``(len(x0), count)``. ``Σ_k a_k e^{i(2π n_k x_m + θ_k)}`` with
-        ``n_k = n_1 + (k-1)Δn`` is a chirp z-transform in ``k``: ``Σ_k c_k w^{km}``,
-        ``w = e^{2πiΔn h}``, ``c_k = a_k e^{i(2π n_k x0 + θ_k)}``, times ``e^{2πi n_1 h m}``;
-        one transform serves every start, height and slope.
-        """
+        """``r`` and ``dr/dx`` at ``x_m = x0 + m h``, ``m = 0..count-1`` (m, m/m); for a
+        sequence of starts ``x0`` (one per wheel) of shape ``(len(x0), count)``. The sum is
+        a chirp z-transform in ``k``: ``Σ_k c_k w^{km}``, ``w = e^{2πiΔn h}``."""
         starts = np.atleast_1d(np.asarray(x0, dtype=float))
         shape = (count,) if np.ndim(x0) == 0 else (starts.size, count)
         if self.Sn0 == 0.0 or count == 0:
@@ -249,13 +201,8 @@ class RoadProfile:
             return r[index].reshape(shape), s[index].reshape(shape)
         key = (self.Sn0, self.seed, self.n_harmonics, self.lane, tuple(starts.tolist()),
                float(h), int(count), shape)
-        if key in _GRIDS:
-            _GRIDS.move_to_end(key)
-        else:
-            evaluate = self._on_grid if self.lattice else self._own_grid
-            _GRIDS[key] = evaluate(starts, float(h), int(count), shape)
-            _trim_grids()
-        r, s = _GRIDS[key]
+        evaluate = self._on_grid if self.lattice else self._own_grid
+        r, s = _cached(key, lambda: evaluate(starts, float(h), int(count), shape))
         return r.copy(), s.copy()
 
     @staticmethod
@@ -276,9 +223,8 @@ class RoadProfile:
 
     def _lattice(self, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray]:
         """Height and slope at the lattice points ``i = lo .. hi - 1`` (``x = i
-        LATTICE_STEP``), read-only. The lattice is evaluated in fixed blocks, each by its
-        own transform and cached: a point's value never depends on which crossings came
-        first (a sweep in any order, on any executor, gives the same numbers)."""
+        LATTICE_STEP``), read-only, from fixed cached blocks: a point's value never depends
+        on which crossings came first."""
         first = (lo + _LATTICE_OFFSET) // _LATTICE_BLOCK
         last = (hi - 1 + _LATTICE_OFFSET) // _LATTICE_BLOCK
         parts = [self._lattice_block(int(b)) for b in range(first, last + 1)]
@@ -288,24 +234,19 @@ class RoadProfile:
         return r[lo - start:hi - start], s[lo - start:hi - start]
 
     def _lattice_block(self, b: int) -> tuple[np.ndarray, np.ndarray]:
-        key = ("lattice", self.Sn0, self.seed, self.n_harmonics, self.lane, b)
-        if key in _GRIDS:
-            _GRIDS.move_to_end(key)
-        else:
-            start = b * _LATTICE_BLOCK - _LATTICE_OFFSET
-            r, s = self._on_grid(np.array([start * LATTICE_STEP]), LATTICE_STEP,
-                                 _LATTICE_BLOCK, (_LATTICE_BLOCK,))
-            r.setflags(write=False)
-            s.setflags(write=False)
-            _GRIDS[key] = (r, s)
-            _trim_grids()
-        return _GRIDS[key]
+        def evaluate():
+            start = (b * _LATTICE_BLOCK - _LATTICE_OFFSET) * LATTICE_STEP
+            r, s = self._on_grid(np.array([start]), LATTICE_STEP, _LATTICE_BLOCK,
+                                 (_LATTICE_BLOCK,))
+            return _read_only(r, s)
+
+        return _cached(("lattice", self.Sn0, self.seed, self.n_harmonics, self.lane, b),
+                       evaluate)
 
     def _own_grid(self, starts, h, count, shape):
         """The grids of several ``starts`` from one transform of the coarsest grid
-        ``min(starts) + j h/q`` holding them all (their offsets whole multiples of ``h/q``,
-        q <= 64: a vehicle's tyres, a whole number of millimetres apart, at a speed of whole
-        centimetres per step), when that is less work than a transform per start."""
+        ``min(starts) + j h/q`` (q <= 64) holding them all, when that is less work than a
+        transform per start."""
         size = self.frequencies.size
         offsets = (starts - starts.min()) / h
         for q in range(1, 65) if starts.size > 1 else ():
@@ -334,18 +275,28 @@ class RoadProfile:
         return self.height_and_slope(x)[0]
 
 
-
-def _trim_grids() -> None:
-    """Drop the least recently used grid evaluations beyond _GRID_CACHE_BYTES (the newest
-    one always stays)."""
+def _cached(key, evaluate):
+    """``_GRIDS[key]``, evaluated if absent; then the least recently used evaluations beyond
+    _GRID_CACHE_BYTES are dropped (the newest one always stays)."""
+    if key in _GRIDS:
+        _GRIDS.move_to_end(key)
+        return _GRIDS[key]
+    _GRIDS[key] = evaluate()
     while len(_GRIDS) > 1 and sum(r.nbytes + s.nbytes for r, s in
                                   _GRIDS.values()) > _GRID_CACHE_BYTES:
         _GRIDS.popitem(last=False)
+    return _GRIDS[key]
+
+
+def _read_only(*arrays):
+    """``arrays``, made read-only."""
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
 
 
 def _fast_length(n: int) -> int:
-    """The least 2^a 3^b 5^c >= n (NumPy's FFT is fastest on such lengths: 36 000 for the
-    35 768 of a 3 s crossing, against 65 536 for the next power of two)."""
+    """The least 2^a 3^b 5^c >= n (NumPy's FFT is fastest on such lengths)."""
     best = 1 << (n - 1).bit_length()
     p5 = 1
     while p5 < best:
@@ -363,10 +314,7 @@ def _fast_length(n: int) -> int:
 def _czt(c: np.ndarray, count: int, turns: float) -> np.ndarray:
     """``X[..., m] = Σ_k c[..., k] w^{k m}``, ``w = e^{2πi·turns}``, ``m = 0..count-1``, by
     Bluestein's algorithm (``k m = (k² + m² − (m − k)²)/2``: a convolution, done with
-    NumPy's FFT). scipy.signal.CZT computes the same; importing scipy.signal costs a fresh
-    process about 0.7 s, more than the whole crossing (benchmarks/RESULTS.md), so the
-    transform is written here and checked against the direct sum of harmonics
-    (tests/test_road.py)."""
+    NumPy's FFT; as scipy.signal.CZT, without the cost of importing scipy.signal)."""
     size = c.shape[-1]
     length, chirp, kernel = _czt_plan(size, count, float(turns))
     spectrum = np.fft.fft(c * chirp[:size], n=length, axis=-1) * kernel
@@ -384,10 +332,7 @@ def _czt_plan(size: int, count: int, turns: float):
     kernel = np.zeros(length, dtype=complex)
     kernel[:count] = np.conj(chirp[:count])
     kernel[length - size + 1:] = np.conj(chirp[1:size])[::-1]
-    kernel = np.fft.fft(kernel)
-    for a in (chirp, kernel):
-        a.setflags(write=False)
-    return length, chirp, kernel
+    return (length, *_read_only(chirp, np.fft.fft(kernel)))
 
 
 def road_label(road: RoadProfile | None, seed: int, explicit: bool = False) -> tuple[str, float,

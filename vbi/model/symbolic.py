@@ -1,20 +1,15 @@
 """SymPy derivation of the Galerkin equations of the beam and of the half-car.
 
-Scope: docs/MODEL.md sections 2 and 3. The beam PDE is written as a SymPy expression in
-``w(x, t)`` for each beam model; :func:`project` substitutes the mass-normalised sine
-modes with *symbolic* mode indices and integrates the products of sines and cosines in
-closed form (product-to-sum, then ``∫_0^L cos(mπx/L) dx = L δ_m0``), so one derivation
-serves every number of modes. :func:`halfcar_equations` writes the free-body forces of
-docs/MODEL.md section 3 and extracts the vehicle matrices from them. Nothing here is on the
-solver's hot path: :mod:`vbi.model.galerkin` turns the results into NumPy arrays once.
-
-Sign convention (docs/MODEL.md section 1): displacements positive upward; the beam equation is
-``lhs(w) = f(x, t)`` with ``f = -F δ(x - x_c)`` for a downward wheel force ``F``.
-Normalisation: ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``, so ``∫ ρA φ_i φ_j dx = δ_ij``.
+Scope: docs/MODEL.md sections 2 and 3. :func:`project` puts the sine modes with *symbolic*
+indices into the beam PDE of each model and integrates in closed form, so one derivation
+serves every number of modes; :func:`halfcar_equations` derives the half-car's matrices.
+Signs (section 1): displacements positive upward, ``lhs(w) = f(x, t)`` with ``f = -F δ(x -
+x_c)`` for a downward wheel force ``F``; modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``.
 """
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from functools import cache
 
@@ -49,12 +44,9 @@ def mode_shape(m, var=x):
 
 # --------------------------------------------------------------------------- the PDE
 def axial_force(model: str) -> sp.Expr:
-    """Axial force (tension positive) of each beam model (docs/MODEL.md section 2 table).
-
-    ``local``: ``F_N(x,t) = EA w_x²/2 + ηEA w_x w_xt − P`` (paper eq. 14);
-    ``integrated``: its average over the span, ``N(t) = (EA/2L)∫w_x² + (ηEA/L)∫w_x w_xt − P``;
-    ``linear``: ``−P``.
-    """
+    """Axial force (tension positive) of each beam model (docs/MODEL.md section 2 table):
+    ``local``: ``F_N(x,t) = EA w_x²/2 + ηEA w_x w_xt − P`` (paper eq. 14); ``integrated``:
+    its span average ``N(t) = (EA/2L)∫w_x² + (ηEA/L)∫w_x w_xt − P``; ``linear``: ``−P``."""
     check_model(model)
     if model == "linear":
         return -P
@@ -67,14 +59,10 @@ def axial_force(model: str) -> sp.Expr:
 
 
 def beam_pde(model: str) -> sp.Expr:
-    """Left-hand side of the beam equation ``lhs = f(x, t)`` for ``model``.
-
-    ``ρA w_tt + ρA c_d w_t + EI w_xxxx + ηEI w_xxxxt − ∂/∂x (F_N w_x)``: transverse
-    equilibrium of an element whose axial force ``F_N`` (:func:`axial_force`) turns with
-    the slope ``w_x``. ``c_d`` is the external viscous damping of Example 1 (per unit
-    ``ρA``). For the uniform ``N(t)`` of the integrated model the last term is
-    ``−N w_xx``.
-    """
+    """Left-hand side of the beam equation ``lhs = f(x, t)`` for ``model``:
+    ``ρA w_tt + ρA c_d w_t + EI w_xxxx + ηEI w_xxxxt − ∂/∂x (F_N w_x)`` with ``F_N`` of
+    :func:`axial_force` (``−N w_xx`` for the integrated model's uniform ``N(t)``) and
+    ``c_d`` the external viscous damping of Example 1, per unit ``ρA``."""
     W = w(x, t)
     linear = (rhoA * W.diff(t, 2) + rhoA * c_d * W.diff(t) + EI * W.diff(x, 4)
               + eta * EI * W.diff(x, 4).diff(t))
@@ -97,14 +85,9 @@ def paper_eq18() -> sp.Expr:
 
 # ------------------------------------------------------------ closed-form integration
 def integrate_modes(expr: sp.Expr, var: sp.Symbol = x) -> sp.Expr:
-    """``∫_0^L expr d(var)`` for sums of products of ``sin``/``cos(mπ var/L)``, ``m`` integer.
-
-    Each product is turned into a sum of cosines (product-to-sum, SymPy's ``TR8``) and
-    ``∫_0^L cos(mπ var/L) d(var) = L δ_{m,0}`` for every integer ``m``; so the result is a
-    combination of Kronecker deltas of the (symbolic) mode indices. A leftover
-    ``sin(mπ var/L)`` (an odd number of sines in a product; never the case for the sine
-    modes of a simply supported beam) raises ``ValueError``.
-    """
+    """``∫_0^L expr d(var)`` for sums of products of ``sin``/``cos(mπ var/L)``, ``m`` integer:
+    products become cosines (``TR8``) and ``∫_0^L cos(mπ var/L) d(var) = L δ_{m,0}``; a
+    leftover ``sin`` raises ``ValueError``."""
     expr = sp.expand(expr.subs(var, L * theta / sp.pi))
     total = sp.S.Zero
     for term in sp.Add.make_args(expr):
@@ -157,14 +140,10 @@ def _substitute(expr: sp.Expr, trial: sp.Lambda) -> sp.Expr:
 # ------------------------------------------------------------------------ projection
 @dataclass(frozen=True)
 class ModalForms:
-    """Galerkin coefficients of one beam equation, for symbolic mode indices.
-
-    The modal equation of mode ``i`` is ``Σ_j (M_ij q̈_j + C_ij q̇_j + K_ij q_j)
-    + Σ_jkl K_ijkl q_j q_k q_l + Σ_jkl C_ijkl q_j q_k q̇_l = Q_i``, every coefficient an
-    expression in ``i, j, k, l`` and the beam parameters. The cubic tensors are the
-    symmetric representatives: ``K_ijkl`` symmetric in ``j, k, l``; ``C_ijkl`` symmetric
-    in ``j, k`` with ``l`` the index of the velocity.
-    """
+    """Galerkin coefficients of one beam equation, expressions in the mode indices ``i, j,
+    k, l`` and the beam parameters: the modal equation of mode ``i`` is ``Σ_j (M_ij q̈_j +
+    C_ij q̇_j + K_ij q_j) + Σ_jkl K_ijkl q_j q_k q_l + Σ_jkl C_ijkl q_j q_k q̇_l = Q_i``
+    (``K_ijkl`` symmetric in ``j, k, l``, ``C_ijkl`` in ``j, k``)."""
 
     name: str
     mass: sp.Expr  #: M_ij
@@ -178,23 +157,13 @@ class ModalForms:
 x_c = sp.Symbol("x_c", real=True)  #: position of a point force
 
 
-def _slot(name: str) -> sp.Function:
-    return sp.Function(f"q_{name}")
-
-
 def project(pde: sp.Expr, name: str = "custom") -> ModalForms:
-    """Galerkin projection of the beam equation ``pde = f`` on the sine modes.
-
-    ``w(x, t)`` is replaced by ``φ_j q_j + φ_k q_k + φ_l q_l`` with symbolic indices (three
-    "slots"), derivatives are taken, integrals over the span evaluated in closed form, and
-    the result multiplied by ``φ_i`` and integrated. The coefficient of ``q_j`` alone
-    gives the linear matrices; the coefficient of ``q_j q_k q_l`` is the sum over all six
-    assignments of slots, i.e. 6 × the symmetric tensor; that of ``q_j q_k q̇_l`` is 2 × the
-    tensor symmetric in ``j, k``. Terms of any other kind (quadratic, velocity-squared)
-    are not part of the models and raise ``ValueError``.
-    """
+    """Galerkin projection of the beam equation ``pde = f`` on the sine modes: ``w`` becomes
+    ``φ_j q_j + φ_k q_k + φ_l q_l`` (symbolic indices), times ``φ_i``, integrated. The
+    coefficient of ``q_j q_k q_l`` is 6 × the symmetric tensor, that of ``q_j q_k q̇_l`` 2 ×
+    the tensor symmetric in ``j, k``; a term of any other kind raises ``ValueError``."""
     X, T = sp.symbols("X T", real=True)
-    slots = {s: _slot(s.name) for s in (j, k, l)}
+    slots = {s: sp.Function(f"q_{s.name}") for s in (j, k, l)}
     trial = sum(mode_shape(s, X) * f(T) for s, f in slots.items())
     expr = _substitute(pde, sp.Lambda((X, T), trial))
 
@@ -227,22 +196,15 @@ def project(pde: sp.Expr, name: str = "custom") -> ModalForms:
 
     phi_i = mode_shape(i)
 
-    def proj(coefficient: sp.Expr) -> sp.Expr:
+    def proj(*factors: sp.Symbol, count: int = 1) -> sp.Expr:
+        """``∫ φ_i (coefficient of the monomial prod(factors)) / count``."""
+        coefficient = poly.coeff_monomial(tuple(1 if g in factors else 0 for g in all_q))
+        if count > 1:
+            coefficient = coefficient / count
         return sp.simplify(integrate_modes(sp.expand(phi_i * coefficient)))
 
-    mass = proj(_multi_coeff(poly, all_q, (ddqj,)))
-    damping = proj(_multi_coeff(poly, all_q, (dqj,)))
-    stiffness = proj(_multi_coeff(poly, all_q, (qj,)))
-    cubic_k = proj(_multi_coeff(poly, all_q, (qj, qk, ql)) / 6)
-    cubic_c = proj(_multi_coeff(poly, all_q, (qj, qk, dql)) / 2)
-    load = -mode_shape(i, x_c)
-    return ModalForms(name, mass, damping, stiffness, cubic_k, cubic_c, load)
-
-
-def _multi_coeff(poly: sp.Poly, gens, factors) -> sp.Expr:
-    """Coefficient of the monomial ``prod(factors)`` (each to the first power) in ``poly``."""
-    monom = tuple(1 if g in factors else 0 for g in gens)
-    return poly.coeff_monomial(monom)
+    return ModalForms(name, proj(ddqj), proj(dqj), proj(qj), proj(qj, qk, ql, count=6),
+                      proj(qj, qk, dql, count=2), -mode_shape(i, x_c))
 
 
 @cache
@@ -254,7 +216,7 @@ def derive(model: str) -> ModalForms:
 # ------------------------------------------------------------- facts of docs/MODEL.md section 2
 def local_tensor_by_parts() -> sp.Expr:
     """``(EA/2)∫φ_i'φ_j'φ_k'φ_l' dx``: the local model's cubic tensor after integration by
-    parts (φ_i vanishes at both ends), in closed form."""
+    parts, in closed form."""
     dphi = [mode_shape(m).diff(x) for m in (i, j, k, l)]
     return sp.simplify(integrate_modes(sp.expand(EA / 2 * sp.Mul(*dphi))))
 
@@ -262,9 +224,7 @@ def local_tensor_by_parts() -> sp.Expr:
 def integrated_tensor_placement() -> tuple[sp.Expr, sp.Expr]:
     """The integrated model's tensors in the placement of docs/MODEL.md section 2,
     ``K_ijkl = (EA/2L)(∫φ_i'φ_j')(∫φ_k'φ_l')`` and ``C_ijkl = (ηEA/L)(∫φ_i'φ_j')(∫φ_k'φ_l')``
-    (``l`` the velocity index): the uniform force ``N(t)`` multiplies ``w_xx`` (giving the
-    ``i, j`` factor after integration by parts) and is itself a quadratic form in
-    ``k, l``."""
+    (``l`` the velocity index)."""
     def bilinear(a, b):
         return integrate_modes(sp.expand(mode_shape(a).diff(x) * mode_shape(b).diff(x)))
 
@@ -290,13 +250,9 @@ def stretching_energy(model: str, n: int) -> tuple[sp.Expr, sp.Expr, tuple[sp.Sy
 def tensor_quartic_form(expr: sp.Expr, q) -> sp.Expr:
     """``Σ_ijkl K_ijkl q_i q_j q_k q_l`` for a closed-form tensor ``expr`` and concrete
     ``q``."""
-    n = len(q)
     total = sp.S.Zero
-    for a in range(1, n + 1):
-        for b in range(1, n + 1):
-            for c in range(1, n + 1):
-                for d in range(1, n + 1):
-                    total += expr.subs({i: a, j: b, k: c, l: d}) * q[a-1] * q[b-1] * q[c-1] * q[d-1]
+    for a, b, c, d in itertools.product(range(1, len(q) + 1), repeat=4):
+        total += expr.subs({i: a, j: b, k: c, l: d}) * q[a-1] * q[b-1] * q[c-1] * q[d-1]
     return sp.expand(total)
 
 
@@ -309,13 +265,9 @@ VEHICLE_PARAMETERS = (m1, I1, e1, e2, m2, m3, k1, k2, k3, k4, c1, c2, c3, c4, g)
 
 @dataclass(frozen=True)
 class HalfCarEquations:
-    """The half-car of docs/MODEL.md section 3, ``M v̈ + C v̇ + K v = B d + D ḋ + f_g``.
-
-    ``v = (u1, θ, u2, u3)``; ``d = (d1, d2)`` the road-plus-beam height under the rear and
-    front tyre, ``d_a = w(x_a, t) + r(x_a)``, and ``ḋ`` its total time derivative.
-    The tyre forces (up on the axle, down on the beam) are ``F = F_v v + F_vd v̇ + F_d d
-    + F_dd ḋ`` (rows rear, front).
-    """
+    """The half-car of docs/MODEL.md section 3, ``M v̈ + C v̇ + K v = B d + D ḋ + f_g``,
+    ``v = (u1, θ, u2, u3)``, ``d_a = w(x_a, t) + r(x_a)`` under the rear and front tyre; the
+    tyre forces (up on the axle) are ``F = F_v v + F_vd v̇ + F_d d + F_dd ḋ``."""
 
     residuals: tuple[sp.Expr, ...]  #: the four equations, each = 0
     M: sp.Matrix
@@ -335,13 +287,8 @@ class HalfCarEquations:
 
 @cache
 def halfcar_equations() -> HalfCarEquations:
-    """Write the free-body forces of docs/MODEL.md section 3 and extract the matrices.
-
-    Suspension ``S_r = k1 s_r + c1 ṡ_r``, ``s_r = u2 − (u1 − e1θ)``; ``S_f`` likewise with
-    ``k3, c3`` and ``u3 − (u1 + e2θ)``; tyres ``F1 = k2 δ1 + c2 δ̇1``, ``δ1 = d1 − u2``,
-    ``F2 = k4 δ2 + c4 δ̇2``, ``δ2 = d2 − u3``. Newton's second law for body bounce, body
-    pitch (moments about the centre of mass) and each axle, with gravity explicit.
-    """
+    """Write the free-body forces of docs/MODEL.md section 3 (suspensions, tyres, Newton's
+    second law for bounce, pitch and each axle, gravity explicit) and extract the matrices."""
     u1, th, u2, u3 = (sp.Function(n)(t) for n in ("u1", "theta", "u2", "u3"))
     d1, d2 = (sp.Function(n)(t) for n in ("d1", "d2"))
     s_r = u2 - (u1 - e1 * th)
@@ -357,33 +304,20 @@ def halfcar_equations() -> HalfCarEquations:
         m3 * u3.diff(t, 2) - (-S_f + F2 - m3 * g),
     )
     dofs = (u1, th, u2, u3)
-    v = sp.Matrix(sp.symbols("v1:5"))
-    vd = sp.Matrix(sp.symbols("vd1:5"))
-    vdd = sp.Matrix(sp.symbols("vdd1:5"))
+    v, vd, vdd = _vehicle_state()
     d = sp.Matrix(sp.symbols("d1_ d2_"))
     dd = sp.Matrix(sp.symbols("dd1_ dd2_"))
-    rep = {}
-    for n, f in enumerate(dofs):
-        rep[f.diff(t, 2)] = vdd[n]
-        rep[f.diff(t)] = vd[n]
+    rep = {f.diff(t, 2): vdd[n] for n, f in enumerate(dofs)}
+    rep |= {f.diff(t): vd[n] for n, f in enumerate(dofs)}
     rep[d1.diff(t)], rep[d2.diff(t)] = dd
     plain = {f: v[n] for n, f in enumerate(dofs)} | {d1: d[0], d2: d[1]}
 
     def flat(e):
         return sp.expand(e.subs(rep).subs(plain))
 
-    eqs = [flat(r) for r in residuals]
-    M, rest = _linear_part(eqs, vdd)
-    C, rest = _linear_part(rest, vd)
-    K, rest = _linear_part(rest, v)
-    B, rest = _linear_part(rest, d)
-    D, rest = _linear_part(rest, dd)
+    M, C, K, B, D, rest = _linear_parts([flat(r) for r in residuals], vdd, vd, v, d, dd)
     f_g = -sp.Matrix(rest)  # the residual's constant part moved to the right-hand side
-    forces = [flat(F) for F in (F1, F2)]
-    F_v, rest_f = _linear_part(forces, v)
-    F_vd, rest_f = _linear_part(rest_f, vd)
-    F_d, rest_f = _linear_part(rest_f, d)
-    F_dd, rest_f = _linear_part(rest_f, dd)
+    F_v, F_vd, F_d, F_dd, rest_f = _linear_parts([flat(F) for F in (F1, F2)], v, vd, d, dd)
     if any(sp.simplify(e) != 0 for e in rest_f):
         raise AssertionError("tyre forces are not linear in the vehicle state")
     ell = e1 + e2
@@ -395,12 +329,21 @@ def halfcar_equations() -> HalfCarEquations:
                             (F1, F2), inertial, dofs)
 
 
-def _linear_part(eqs, symbols) -> tuple[sp.Matrix, list[sp.Expr]]:
-    """Split each expression into (matrix of coefficients of ``symbols``) and the rest."""
-    A = sp.Matrix([[sp.expand(e).coeff(s) for s in symbols] for e in eqs])
-    rest = [sp.expand(e - sum(A[r, c] * s for c, s in enumerate(symbols)))
-            for r, e in enumerate(eqs)]
-    return A, rest
+def _vehicle_state() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """The half-car's ``v, v̇, v̈`` as plain symbols ``v1..v4, vd1..vd4, vdd1..vdd4``."""
+    return tuple(sp.Matrix(sp.symbols(f"{name}1:5")) for name in ("v", "vd", "vdd"))
+
+
+def _linear_parts(eqs, *symbol_sets) -> tuple:
+    """The matrix of coefficients of each set of symbols in turn (each taken out of the
+    expressions before the next), then the rest."""
+    out = []
+    for symbols in symbol_sets:
+        A = sp.Matrix([[sp.expand(e).coeff(s) for s in symbols] for e in eqs])
+        eqs = [sp.expand(e - sum(A[r, c] * s for c, s in enumerate(symbols)))
+               for r, e in enumerate(eqs)]
+        out.append(A)
+    return (*out, eqs)
 
 
 # ------------------------------------------------------- the coupled vehicle-beam system
@@ -409,16 +352,12 @@ V = sp.Symbol("V", positive=True)  #: vehicle speed
 
 @dataclass(frozen=True)
 class CoupledBlocks:
-    """Blocks of the coupled equations ``M Ẍ + C Ẋ + K X + N(q, q̇) = F`` for
-    ``X = (q_1..q_n, u1, θ, u2, u3)``, generated from :func:`halfcar_equations` and the
-    contact kinematics of docs/MODEL.md section 3, for symbolic beam row ``i`` / column ``j``.
+    """Blocks of the coupled equations ``M Ẍ + C Ẋ + K X + N(q, q̇) = F``, ``X = (q_1..q_n,
+    u1, θ, u2, u3)`` (docs/MODEL.md section 3), for symbolic beam row ``i`` / column ``j``.
 
-    At the rear (``a = 1``) and front (``a = 2``) tyre the beam deflection is
-    ``w(x_a) = Σ_j φ_j(x_a) q_j`` and its total rate ``Σ_j (φ_j(x_a) q̇_j + V φ_j'(x_a) q_j)``.
-    The expressions use the symbols ``phi_i{a}`` = φ_i(x_a), ``phi_j{a}`` = φ_j(x_a) and
-    ``dphi_j{a}`` = φ_j'(x_a) -- each already multiplied by ``H_a`` (zero while the wheel
-    is off the beam) -- and ``r{a}``, ``dr{a}`` = road height and slope dr/dx under the
-    tyre. Beam–beam blocks exclude the beam's own modal matrices (added separately).
+    Symbols at the rear (``a = 1``) and front (``a = 2``) tyre: ``phi_i{a}`` = φ_i(x_a),
+    ``phi_j{a}`` = φ_j(x_a), ``dphi_j{a}`` = φ_j'(x_a) (zero off the beam), ``r{a}``,
+    ``dr{a}`` = road height and slope. Beam–beam blocks exclude the beam's modal matrices.
     """
 
     C_bb: sp.Expr  #: (i, j)
@@ -437,23 +376,13 @@ class CoupledBlocks:
 
 @cache
 def coupled_halfcar_blocks() -> CoupledBlocks:
-    """Generate the coupling of the half-car and the beam (see :class:`CoupledBlocks`).
-
-    The beam row ``i`` gains ``+Σ_a φ_i(x_a) F_a`` on its left-hand side (the downward tyre
-    force ``F_a`` enters ``f = −F_a δ(x − x_a)``); the tyre forces and the vehicle rows
-    are those of :func:`halfcar_equations` with ``d_a = w(x_a) + r(x_a)`` and
-    ``ḋ_a = ẇ(x_a) + V r'(x_a)``.
-    """
+    """Generate the coupling of the half-car and the beam (see :class:`CoupledBlocks`): the
+    beam row ``i`` gains ``+Σ_a φ_i(x_a) F_a``, the tyres see ``d_a = w(x_a) + r(x_a)``."""
     h = halfcar_equations()
-    phi_i = sp.symbols("phi_i1 phi_i2", real=True)
-    phi_j = sp.symbols("phi_j1 phi_j2", real=True)
-    dphi_j = sp.symbols("dphi_j1 dphi_j2", real=True)
-    r = sp.symbols("r1 r2", real=True)
-    dr = sp.symbols("dr1 dr2", real=True)
+    phi_i, phi_j, dphi_j, r, dr = (sp.symbols(f"{name}1 {name}2", real=True)
+                                   for name in ("phi_i", "phi_j", "dphi_j", "r", "dr"))
     qj, dqj = sp.symbols("q_j dq_j")
-    v = sp.Matrix(sp.symbols("v1:5"))
-    vd = sp.Matrix(sp.symbols("vd1:5"))
-    vdd = sp.Matrix(sp.symbols("vdd1:5"))
+    v, vd, vdd = _vehicle_state()
     d = sp.Matrix([phi_j[a] * qj + r[a] for a in range(2)])
     dd = sp.Matrix([phi_j[a] * dqj + V * dphi_j[a] * qj + V * dr[a] for a in range(2)])
     F = h.F_v * v + h.F_vd * vd + h.F_d * d + h.F_dd * dd

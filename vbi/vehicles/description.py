@@ -1,35 +1,17 @@
 """Planar vehicles from a description (``data/vehicles/*.toml``), their equations derived
 by SymPy from energies (docs/MODEL.md section 3.4).
 
-A vehicle is made of
-
-* **bodies**: rigid, with a mass and a pitch inertia; bounce ``z`` and, when the pitch
-  inertia is positive, pitch ``θ`` (nose up); a point ``ξ`` ahead of the centre of mass
-  moves by ``z + ξ θ``;
-* **hitches**: a point of a leading body on which a point of a trailing body rests (a fifth
-  wheel): the two points move together, which removes the trailing body's bounce;
-* **suspension groups**: an axle (bounce only) or a multi-axle group on a walking beam
-  (bounce and pitch), with a spring and damper to a point of its body (a group without a
-  body is a mass on its tyres alone: the sprung-mass model);
-* **tyres**: a spring and damper at a point of its group, in contact with the road or beam.
-
-Longitudinal positions ``ξ`` are in metres, positive forward, from the first body's centre
-of mass (a body's, a group's and a tyre's position is given relative to its parent).
-
-From the kinetic energy ``T``, the potential energy of springs and gravity ``U`` and the
-Rayleigh function ``D`` of the dampers, Lagrange's equations give
-``M q̈ + C q̇ + K q = f_g + Σ_a B_aᵀ (k_a d_a + c_a ḋ_a)``: ``q`` the independent DOFs,
-``B_a = ∂y_a/∂q`` the **tyre map** (``y_a`` the tyre point's displacement), ``d_a`` the
-height of road and beam under tyre ``a``. The tyre force, up on the vehicle and down on the
-beam, is ``F_a = k_a (d_a − y_a) + c_a (ḋ_a − ẏ_a)``. No vehicle's equations are typed by
-hand: every matrix comes from :func:`derive`.
+A vehicle is made of **bodies**, **hitches**, **suspension groups** and **tyres** (section
+3.4 says what each is). Longitudinal positions ``ξ`` are in metres, positive forward, each
+relative to its parent (the first body's centre of mass at 0). Every matrix comes from
+:func:`derive`.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -39,12 +21,10 @@ from vbi.common import data_dir
 from vbi.errors import VbiInputError
 from vbi.vehicles.derivation import VehicleEquations, derive
 
-#: where the library's descriptions live (a built wheel carries a copy in vbi/_data)
-_FOLDER = "vehicles"
-
 
 def vehicles_dir() -> Path:
-    return data_dir() / _FOLDER
+    """Where the library's descriptions live (a built wheel carries a copy in vbi/_data)."""
+    return data_dir() / "vehicles"
 
 
 @dataclass(frozen=True)
@@ -187,6 +167,11 @@ def _number(where: str, name: str, raw, rule: str = "finite") -> float:
     return value
 
 
+def _get(where: str, table: dict, key: str, rule: str = "finite") -> float:
+    """The number ``table[key]`` (0 when absent) by :func:`_number`."""
+    return _number(where, key, table.get(key, 0.0), rule)
+
+
 def _table(where: str, raw, allowed: set[str], required: set[str]) -> dict:
     if not isinstance(raw, dict):
         raise VbiInputError(f"{where}: expected a table, got {type(raw).__name__}")
@@ -209,9 +194,8 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
     for i, raw in enumerate(top.get("body", [])):
         w = f"{where}: body {i + 1}"
         b = _table(w, raw, {"name", "mass", "pitch_inertia"}, {"name", "mass"})
-        bodies.append(Body(str(b["name"]), _number(w, "mass", b["mass"], "positive"),
-                           _number(w, "pitch_inertia", b.get("pitch_inertia", 0.0),
-                                   "nonnegative")))
+        bodies.append(Body(str(b["name"]), _get(w, b, "mass", "positive"),
+                           _get(w, b, "pitch_inertia", "nonnegative")))
     groups = []
     for i, raw in enumerate(top["group"]):
         w = f"{where}: group {i + 1}"
@@ -222,34 +206,27 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
         for j, rt in enumerate(g["tyre"] if isinstance(g["tyre"], list) else [g["tyre"]]):
             wt = f"{wn}, tyre {j + 1}"
             t = _table(wt, rt, {"position", "stiffness", "damping"}, {"stiffness"})
-            tyres.append(Tyre(_number(wt, "position", t.get("position", 0.0)),
-                              _number(wt, "stiffness", t["stiffness"], "positive"),
-                              _number(wt, "damping", t.get("damping", 0.0), "nonnegative")))
+            tyres.append(Tyre(_get(wt, t, "position"), _get(wt, t, "stiffness", "positive"),
+                              _get(wt, t, "damping", "nonnegative")))
         has_body = "body" in g
         if has_body and "stiffness" not in g:
             raise VbiInputError(f"{wn}: a group on a body needs its suspension 'stiffness'")
         groups.append(Group(
-            str(g["name"]), str(g["body"]) if has_body else None,
-            _number(wn, "position", g.get("position", 0.0)),
-            _number(wn, "mass", g["mass"], "positive"),
-            _number(wn, "pitch_inertia", g.get("pitch_inertia", 0.0), "nonnegative"),
-            _number(wn, "stiffness", g.get("stiffness", 0.0),
-                    "positive" if has_body else "nonnegative"),
-            _number(wn, "damping", g.get("damping", 0.0), "nonnegative"), tuple(tyres)))
+            str(g["name"]), str(g["body"]) if has_body else None, _get(wn, g, "position"),
+            _get(wn, g, "mass", "positive"), _get(wn, g, "pitch_inertia", "nonnegative"),
+            _get(wn, g, "stiffness", "positive" if has_body else "nonnegative"),
+            _get(wn, g, "damping", "nonnegative"), tuple(tyres)))
     hitches = []
     for i, raw in enumerate(top.get("hitch", [])):
         w = f"{where}: hitch {i + 1}"
         h = _table(w, raw, {"front", "rear", "front_position", "rear_position"},
                    {"front", "rear", "front_position", "rear_position"})
-        hitches.append(Hitch(str(h["front"]), str(h["rear"]),
-                             _number(w, "front_position", h["front_position"]),
-                             _number(w, "rear_position", h["rear_position"])))
+        hitches.append(Hitch(str(h["front"]), str(h["rear"]), _get(w, h, "front_position"),
+                             _get(w, h, "rear_position")))
     aliases = _table(f"{where}: aliases", top.get("aliases", {}), {"parameters", "dofs"},
                      set())
-    params = _table(f"{where}: aliases.parameters", aliases.get("parameters", {}),
-                    set(aliases.get("parameters", {})), set())
-    dofs = _table(f"{where}: aliases.dofs", aliases.get("dofs", {}),
-                  set(aliases.get("dofs", {})), set())
+    params, dofs = (_table(f"{where}: aliases.{key}", aliases.get(key, {}),
+                           set(aliases.get(key, {})), set()) for key in ("parameters", "dofs"))
     vehicle = Vehicle(str(top["name"]), str(top.get("description", "")),
                       str(top.get("source", "")), tuple(bodies), tuple(groups),
                       tuple(hitches), tuple((str(k), str(p)) for k, p in params.items()),
@@ -294,35 +271,34 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
     """Refuse a description that is not a vehicle: names, references, positions within
     their parent, a pitch DOF without the supports to carry it, a mechanism."""
     names = [b.name for b in v.bodies]
-    if len(set(names)) != len(names):
-        raise VbiInputError(f"{where}: two bodies are named '{_repeated(names)}'")
-    gnames = [g.name for g in v.groups]
-    if len(set(gnames)) != len(gnames):
-        raise VbiInputError(f"{where}: two groups are named '{_repeated(gnames)}'")
+    for kind, listed in (("bodies", names), ("groups", [g.name for g in v.groups])):
+        if len(set(listed)) != len(listed):
+            raise VbiInputError(f"{where}: two {kind} are named '{_repeated(listed)}'")
     if not v.groups:
         raise VbiInputError(f"{where}: a vehicle needs at least one group with a tyre")
     for g in v.groups:
+        at, n = f"{where}: group '{g.name}'", len(g.tyres)
         if g.body is not None and g.body not in names:
-            raise VbiInputError(f"{where}: group '{g.name}' is on body '{g.body}', which is "
-                                f"not one of the bodies ({', '.join(names) or 'none'})")
+            raise VbiInputError(f"{at} is on body '{g.body}', which is not one of the bodies "
+                                f"({', '.join(names) or 'none'})")
         if g.body is None and v.bodies:
-            raise VbiInputError(f"{where}: group '{g.name}' has no body; only a vehicle "
-                                f"without bodies (a sprung mass) may have such groups")
-        if not g.tyres:
-            raise VbiInputError(f"{where}: group '{g.name}' has no tyre")
+            raise VbiInputError(f"{at} has no body; only a vehicle without bodies (a sprung "
+                                f"mass) may have such groups")
+        if not n:
+            raise VbiInputError(f"{at} has no tyre")
         spread = max(abs(t.position) for t in g.tyres)
-        if len(g.tyres) == 1 and g.tyres[0].position != 0.0:
-            raise VbiInputError(f"{where}: group '{g.name}': a single tyre sits at the "
-                                f"group's centre (position 0), not {g.tyres[0].position:g} m")
-        if len(g.tyres) > 1 and not g.pitch_inertia > 0:
-            raise VbiInputError(f"{where}: group '{g.name}' has {len(g.tyres)} tyres on a "
-                                f"walking beam: give it a pitch_inertia > 0")
-        if len(g.tyres) > 1 and spread > 3.0:
-            raise VbiInputError(f"{where}: group '{g.name}': a tyre {spread:g} m from the "
-                                f"group's centre is outside a walking beam (at most 3 m)")
-        if len(g.tyres) == 1 and g.pitch_inertia > 0:
-            raise VbiInputError(f"{where}: group '{g.name}' has one tyre and a pitch "
-                                f"inertia: a single axle has no pitch DOF (set it to 0)")
+        if n == 1 and g.tyres[0].position != 0.0:
+            raise VbiInputError(f"{at}: a single tyre sits at the group's centre (position 0), "
+                                f"not {g.tyres[0].position:g} m")
+        if n > 1 and not g.pitch_inertia > 0:
+            raise VbiInputError(f"{at} has {n} tyres on a walking beam: give it a "
+                                f"pitch_inertia > 0")
+        if n > 1 and spread > 3.0:
+            raise VbiInputError(f"{at}: a tyre {spread:g} m from the group's centre is outside "
+                                f"a walking beam (at most 3 m)")
+        if n == 1 and g.pitch_inertia > 0:
+            raise VbiInputError(f"{at} has one tyre and a pitch inertia: a single axle has no "
+                                f"pitch DOF (set it to 0)")
     trailing = {h.rear for h in v.hitches}
     for h in v.hitches:
         for name in (h.front, h.rear):
@@ -377,8 +353,6 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     """A validated copy of ``v`` with one number changed: ``path`` is ``part.field``
     (a body or group by name) or ``group.tyreK.field``, e.g. ``axle.stiffness``,
     ``body.mass``, ``rear axle.tyre1.damping``."""
-    from dataclasses import replace
-
     where = f"vehicle parameter '{v.name}.{path}'"
     field_name = path.split(".")[-1]
     number = _number(where, field_name, value)
