@@ -38,8 +38,8 @@ def test_a_fresh_environment_from_binder_requirements_runs_the_front_page(tmp_pa
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=120)
     pip = subprocess.run(
-        [str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet",
-         "-r", str(BINDER / "requirements.txt"), "nbval"],
+        [str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", "--no-compile",
+         "-r", str(BINDER / "requirements.txt"), "nbval"],  # no .pyc: 67 s -> 46 s here
         cwd=ROOT, capture_output=True, text=True, timeout=1200)  # from the root, as Binder
     if pip.returncode != 0:
         if not _index_reachable():

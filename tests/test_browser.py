@@ -1,5 +1,6 @@
 """What a user sees in a real browser (headless Chromium): every app of every widget notebook
-renders in JupyterLab and in Voilà, and every control, changed once, redraws its figure.
+renders in Voilà, every kind of app in JupyterLab, and every control, changed once, redraws
+its figure.
 
 Each test starts its server on 127.0.0.1 (a free port, no token) over a temporary copy of
 the notebooks, and stops it and every kernel it started by PID. Screenshots of each app
@@ -10,6 +11,7 @@ first two as root on Debian; CI is such a machine).
 
 import json
 import os
+import re
 import shutil
 import time
 from pathlib import Path
@@ -36,11 +38,42 @@ def app_count(path: Path) -> int:
 WIDGET_NOTEBOOKS = [p.name for p in sorted(NOTEBOOKS.glob("*.ipynb")) if app_count(p)]
 
 
+def app_kinds(path: Path) -> set[str]:
+    """The app functions (``impact_app``, ...) whose apps a notebook displays."""
+    nb = json.loads(path.read_text())
+    return {kind for c in nb["cells"] if c["cell_type"] == "code"
+            and any("application/vnd.jupyter.widget-view+json" in o.get("data", {})
+                    for o in c.get("outputs", []))
+            for kind in re.findall(r"(\w+_app)\(", "".join(c["source"]))}
+
+
+def _first_of_each_kind(names: list[str]) -> list[str]:
+    seen: set[str] = set()
+    out = []
+    for name in names:
+        kinds = app_kinds(NOTEBOOKS / name)
+        if kinds - seen:
+            out.append(name)
+        seen |= kinds
+    return out
+
+
+#: every page runs in Voilà (the apps' own way in); JupyterLab, whose widget manager is the
+#: other one, runs the first notebook of each kind of app, so that no notebook executes
+#: twice in a browser for one purpose (nbval has already run every one)
+LAB_NOTEBOOKS = _first_of_each_kind(WIDGET_NOTEBOOKS)
+
+
 def test_the_widget_notebooks_are_the_ones_with_apps():
-    """The browser tests cover notebooks 02-08, 11 and 12; a new app elsewhere joins
-    automatically."""
+    """The browser tests cover notebooks 02-08, 11 and 12 in Voilà and every kind of app in
+    JupyterLab; a new app elsewhere joins automatically."""
     assert [n[:2] for n in WIDGET_NOTEBOOKS] == ["02", "03", "04", "05", "06", "07", "08",
                                                 "11", "12"]
+    assert [n[:2] for n in LAB_NOTEBOOKS] == ["02", "03", "04", "05", "06", "11", "12"]
+    assert set().union(*map(app_kinds, (NOTEBOOKS / n for n in LAB_NOTEBOOKS))) == \
+        set().union(*map(app_kinds, (NOTEBOOKS / n for n in WIDGET_NOTEBOOKS))) == {
+            "moving_mass_app", "oscillator_app", "time_history_app", "roughness_app",
+            "impact_app", "monte_carlo_app", "vehicle_app"}
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +141,7 @@ return [w.sessionContext.session.kernel.status, busy];
 """
 
 
-@pytest.mark.parametrize("name", WIDGET_NOTEBOOKS)
+@pytest.mark.parametrize("name", LAB_NOTEBOOKS)
 def test_every_app_renders_and_redraws_in_jupyterlab(lab, driver, name):
     url, _, started = lab
     driver.get(f"{url}/lab/tree/{name}?reset")  # ?reset: only this notebook is open

@@ -216,17 +216,84 @@ def test_the_student_edition_contains_no_solution(student):
             assert line not in text, f"{path.name}: solution line left: {line!r}"
 
 
-@pytest.mark.slow
-@pytest.mark.timeout(900)
+def _names(source: str) -> tuple[set[str], set[str]]:
+    """``(bound, needed)`` by a cell's code: the names it binds (assignments, loops, defs,
+    imports) and those it reads that it does not bind itself (IPython's ``%`` and ``!``
+    lines dropped)."""
+    import ast
+
+    code = "\n".join(line for line in source.splitlines()
+                     if not line.lstrip().startswith(("%", "!")))
+    bound, read = set(), set()
+    for node in ast.walk(ast.parse(code)):
+        if isinstance(node, ast.Name):
+            (read if isinstance(node.ctx, ast.Load) else bound).add(node.id)
+        elif isinstance(node, ast.FunctionDef | ast.ClassDef):
+            bound.add(node.name)
+        elif isinstance(node, ast.alias):
+            bound.add((node.asname or node.name).split(".")[0])
+        elif isinstance(node, ast.arg):
+            bound.add(node.arg)
+    return bound, read - bound
+
+
+def _missing_in_student_edition(instructor: list, student: list) -> list[str]:
+    """Where a cell of the student edition reads a name that only an exercise's solution
+    binds (the stub raises before it): ``"cell i: name (from the exercise in cell j)"``."""
+    last = {}  # name -> the index of the exercise cell whose solution alone bound it last
+    problems = []
+    for i, (mine, theirs) in enumerate(zip(instructor, student, strict=True)):
+        if mine["cell_type"] != "code":
+            continue
+        if mine.get("metadata", {}).get("nbgrader", {}).get("solution"):
+            before_stub = _src(theirs).split("raise NotImplementedError", 1)[0]
+            kept, _ = _names(before_stub)
+            solved, _ = _names(_src(mine))
+            last.update({n: i for n in solved - kept})
+            last = {n: j for n, j in last.items() if n not in kept}
+            continue
+        bound, needed = _names(_src(mine))
+        problems += [f"cell {i}: {n} (from the exercise in cell {last[n]})"
+                     for n in sorted(needed & set(last))]
+        last = {n: j for n, j in last.items() if n not in bound}
+    return problems
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student, path):
-    """Executed top to bottom with errors allowed, the cells that fail are exactly the
-    exercise cells (their stubs raise NotImplementedError): everything else still runs."""
+def test_no_cell_of_the_student_edition_needs_what_only_a_solution_defines(student, path):
+    """Every cell outside the exercises runs in the student edition: none reads a name that
+    only an exercise's solution binds (static, on every notebook: nbval has already run
+    each one with its solutions; the next test executes one student edition for real)."""
+    assert _missing_in_student_edition(_cells(path), _cells(student / path.name)) == []
+
+
+def test_the_static_check_finds_a_cell_that_needs_a_solution():
+    """The check above can fail: a cell that reads the exercise's ``span`` is found, one
+    that binds it first is not, and a name the stub keeps is no problem."""
+    def code(text, solution=False):
+        meta = {"nbgrader": {"solution": True}} if solution else {}
+        return {"cell_type": "code", "source": text, "metadata": meta}
+
+    instructor = [code("x = 1"), code("kept = 2\n### BEGIN SOLUTION\nspan = 3\nanswer = span"
+                                       "\n### END SOLUTION\ncheck(answer)", True),
+                  code("print(span, kept, x)"), code("span = 4"), code("print(span)")]
+    student = [*instructor]
+    student[1] = code("kept = 2\nraise NotImplementedError()\ncheck(answer)", True)
+    assert _missing_in_student_edition(instructor, student) == [
+        "cell 2: span (from the exercise in cell 1)"]
+
+
+@pytest.mark.timeout(900)
+def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student):
+    """One student edition executed top to bottom with errors allowed (notebook 05, short,
+    three exercises between the figures): the cells that fail are exactly the exercise
+    cells, whose stubs raise NotImplementedError; everything else still runs."""
     import os
 
     import nbformat
     from nbclient import NotebookClient
 
+    path = ROOT / "notebooks" / "05_roughness.ipynb"
     nb = nbformat.read(str(student / path.name), as_version=4)
     env_backend = os.environ.pop("MPLBACKEND", None)
     try:
@@ -239,7 +306,7 @@ def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student, 
               and any(o.get("output_type") == "error" for o in c.get("outputs", []))}
     exercises = {i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                  and c.get("metadata", {}).get("nbgrader", {}).get("solution")}
-    assert failed == exercises, (failed, exercises)
+    assert failed == exercises and len(exercises) >= 2, (failed, exercises)
 
 
 def test_the_instructor_guide_quotes_the_packages_answers():

@@ -199,8 +199,8 @@ class RoadProfile:
             r, s = self._lattice(lo, int(first.max()) + stride * (count - 1) + 1)
             index = (first - lo)[:, None] + stride * np.arange(count)
             return r[index].reshape(shape), s[index].reshape(shape)
-        key = (self.Sn0, self.seed, self.n_harmonics, self.lane, tuple(starts.tolist()),
-               float(h), int(count), shape)
+        key = (self.Sn0, self.seed, self.n_harmonics, self.lane, self.lattice,
+               tuple(starts.tolist()), float(h), int(count), shape)
         evaluate = self._on_grid if self.lattice else self._own_grid
         r, s = _cached(key, lambda: evaluate(starts, float(h), int(count), shape))
         return r.copy(), s.copy()
