@@ -1,14 +1,10 @@
 """Newmark's average-acceleration method with Newton–Raphson (docs/MODEL.md section 5).
 
-:func:`newmark` integrates a problem (:class:`vbi.solve.problems.Problem`, the protocol) from
-``t0`` to ``t_end``: ``γ = 1/2, β = 1/4``, Newton on the new acceleration with the
-consistent tangent of the cubic force (one solve per step for a linear problem). A problem
-with tyres (a tyre map, :mod:`vbi.solve.coupling`) has its coupled matrices assembled step by
-step and, with unilateral tyres, its active set decided step by step; any other gives
-its matrices for blocks of steps. This module is the NumPy reference of the loop
-(:func:`_step`, :func:`_reference_loop`); the C kernel of :mod:`vbi.solve.backends` runs the
-same algorithm, step for step. Limits: fixed time step, the last one shortened to end
-exactly at ``t_end``.
+:func:`newmark` integrates a :class:`vbi.solve.problems.Problem` from ``t0`` to ``t_end``
+(``γ = 1/2, β = 1/4``; Newton on the new acceleration with the consistent tangent of the
+cubic force). Problems with tyres have their matrices and unilateral active set decided
+step by step, others give their matrices for blocks of steps. This module is the NumPy
+reference of the loop (:func:`_reference_loop`); the C kernel runs the same algorithm.
 """
 
 from __future__ import annotations
@@ -85,18 +81,11 @@ def _memory(steps: float, size: int) -> str:
 
 
 def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
-    """Integrate ``problem`` from its ``t0`` to its ``t_end`` with its time step ``dt``
-    (the last step shortened to end exactly at ``t_end``; see :func:`time_grid`);
-    ``options`` gives the Newton tolerance and iteration cap and the step cap.
-
-    ``engine``: ``"compiled"`` (default) the C kernel of :mod:`vbi.solve.backends` where a C
-    compiler builds it, else the NumPy reference loop with one notice; ``"c"`` the C
-    kernel or an error; ``"numpy"`` the reference loop (:func:`_reference_loop`).
-
-    Returns ``(t, X, Xd, Xdd, newton_iterations, contact_active)``; ``contact_active``
-    (T, tyres) is 1 where a unilateral tyre is on the road, 0 in the air; ``None`` for
-    bilateral tyres and the validation loads.
-    """
+    """Integrate ``problem`` over :func:`time_grid`; ``options`` gives the initial
+    conditions, the Newton tolerance, its iteration cap and the step cap; ``engine`` one of
+    :data:`vbi.solve.backends.ENGINES`. Returns ``(t, X, Xd, Xdd, newton_iterations,
+    contact_active)``: ``contact_active`` (T, tyres) 1 where a unilateral tyre is on the
+    road, 0 in the air; ``None`` for bilateral tyres and the validation loads."""
     lib = backends.backend(engine)
     dt = problem.dt
     if dt is None:
