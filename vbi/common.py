@@ -1,9 +1,10 @@
-"""What every layer of the package shares: gravity, and where the data files are
+"""What every layer of the package shares: gravity, where the data files are
 (``data/`` of the repository -- cases, vehicles, roughness classes -- or the copy a built
-wheel carries in ``vbi/_data``)."""
+wheel carries in ``vbi/_data``), and whether ``make reproduce`` is running."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 #: Gravitational acceleration used throughout, m/s^2. The paper does not state its value;
@@ -17,3 +18,8 @@ def data_dir() -> Path:
     if packaged.is_dir():
         return packaged
     return Path(__file__).resolve().parent.parent / "data"
+
+
+def reproducing() -> bool:
+    """True under ``make reproduce`` (``VBI_REPRODUCE=1``): the full-resolution grids."""
+    return os.environ.get("VBI_REPRODUCE") == "1"

@@ -1,10 +1,8 @@
 """The main job: execute every notebook headlessly and write the figures and the report.
 
-Notebooks are executed as copies under ``build/`` (the committed notebooks, whose stored
-outputs are nbval's reference, are never rewritten). Each notebook saves its figures
-through :func:`vbi.teach.figures.save`, which writes to the folder named by the environment
-variable ``VBI_FIGURES_DIR``; this module sets it to ``figures/``. ``VBI_REPRODUCE=1``
-tells a notebook to run its full-resolution grids rather than the quicker CI ones.
+Notebooks are executed as copies under ``build/`` (the committed ones, nbval's reference,
+are never rewritten), with ``VBI_FIGURES_DIR`` (where :func:`vbi.teach.figures.save`
+writes) and ``VBI_REPRODUCE=1`` (the full-resolution grids) set.
 """
 
 from __future__ import annotations

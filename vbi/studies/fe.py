@@ -1,18 +1,13 @@
 """Independent finite-element check with OpenSeesPy: a corotational beam.
 
-Scope: the simply supported beam of a case, meshed with ``elasticBeamColumn`` elements and
-OpenSees' ``Corotational`` geometric transformation (exact rigid-body rotations, so the
-chord stretching of large deflections is captured), ends pinned and horizontally
-immovable; optionally with the horizontal displacement fixed at *every* node (the
-kinematics the paper's ``local`` model assumes, docs/MODEL.md section 8 point 2). Static
-load-deflection under a midspan force, and a constant force moving at speed V applied as
-consistent (Hermite) nodal loads updated every step, integrated by Newmark's average
-acceleration with Newton iterations. Undamped, no prestress: the check is about stretching.
-``linear=True`` swaps the corotational transformation for OpenSees' small-displacement one
-(the linear beam, for the linear Galerkin model).
+The simply supported beam of a case, meshed with ``elasticBeamColumn`` elements and the
+``Corotational`` transformation (the chord stretching of large deflections), ends pinned
+and horizontally immovable (or, ``axial_fixed``, every node: the ``local`` model's
+kinematics; ``linear``: the small-displacement transformation). Static load-deflection
+under a midspan force, and a moving constant force as consistent nodal loads, integrated
+by Newmark's average acceleration with Newton iterations; undamped, no prestress.
 
-Needs the optional extra ``[fe]`` (``openseespy``), which on Debian-like machines needs the
-system BLAS/LAPACK runtime (``libblas3``, ``liblapack3``).
+Needs the extra ``[fe]`` (``openseespy``; on Debian, ``libblas3`` and ``liblapack3``).
 """
 
 from __future__ import annotations

@@ -9,11 +9,11 @@ initial conditions, class B road (its ``Sn0``) with seed 0, n = 3, the ``local``
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 
+from vbi.common import reproducing as full_grids
 from vbi.model.cases import load_case
 from vbi.model.options import SolverOptions
 from vbi.model.params import MovingForceCase, Table2Case
@@ -31,32 +31,20 @@ def until_clear(case: Table2Case | MovingForceCase) -> float:
     return (case.beam.L + ell) / case.V + 2.0 * math.pi / case.beam.omega(1)
 
 
-def full_grids() -> bool:
-    """True under ``make reproduce`` (``VBI_REPRODUCE=1``): the full-resolution grids."""
-    return os.environ.get("VBI_REPRODUCE") == "1"
-
-
-def options(model: str = "local", **kw) -> SolverOptions:
-    """The paper's solver settings with ``model`` (and any overrides)."""
-    return SolverOptions(model=model, **kw)
-
-
 def impact_sweep(param: str, values, models=("linear", "local"), case=None, seeds=None,
                  progress=True, executor=None, simulate_kwargs=None,
                  **opts) -> dict[str, np.ndarray]:
     """Impact factor against one parameter for each model: ``{model: IP array}`` (with
-    ``seeds``: shape (len(values), len(seeds))). ``opts`` are solver options,
-    ``simulate_kwargs`` go to :func:`vbi.solve.solver.simulate` (e.g. ``approach``). The damping
-    model is a solver option: ``impact_sweep("L", spans, damping="modal",
-    damping_ratio=0.05)`` puts a constant 5 % ratio in every mode at every span, instead of
-    the Kelvin-Voigt ratio ``η ω_i0² / (2 ω_i)`` (which falls like 1/L² at fixed ``η``)."""
+    ``seeds``: shape (len(values), len(seeds))). ``opts`` are solver options (e.g.
+    ``damping="modal", damping_ratio=0.05``), ``simulate_kwargs`` go to
+    :func:`vbi.solve.solver.simulate` (e.g. ``approach``)."""
     case = case or load_case("table2")
     values = list(values)
     if param in ("damping", "damping_ratio") and param not in opts and values:
         opts[param] = values[0]  # a valid base; every run sets its own value
     out = {}
     for model in models:
-        rows = sweep(case, {param: values}, options(model, **opts), seeds=seeds,
+        rows = sweep(case, {param: values}, SolverOptions(model=model, **opts), seeds=seeds,
                      progress=progress, executor=executor, t_end_rule=until_clear,
                      **(simulate_kwargs or {}))
         ip = np.array([r["impact_factor"] for r in rows])
@@ -68,18 +56,14 @@ def modal_damping_ratios(eta: float, case=None, modes=3) -> np.ndarray:
     """Kelvin-Voigt damping ratios η ω_i0² / (2 ω_i) of the first modes (docs/MODEL.md
     section 2)."""
     beam = (case or load_case("table2")).beam.replace(eta=eta)
-    out = []
-    for i in range(1, modes + 1):
-        omega0_sq = beam.EI * (i * math.pi / beam.L) ** 4 / beam.rhoA
-        out.append(eta * omega0_sq / (2.0 * beam.omega(i)))
-    return np.array(out)
+    return np.array([eta * (beam.EI * (i * math.pi / beam.L) ** 4 / beam.rhoA)
+                     / (2.0 * beam.omega(i)) for i in range(1, modes + 1)])
 
 
 def write_csv(name: str, columns: dict[str, np.ndarray], settings: str,
               folder: Path | None = None) -> Path | None:
     """Write a reproduced curve to ``data/reproduced/<name>.csv`` under ``make reproduce``
-    (does nothing otherwise); the header names the units (in the column names) and the
-    settings."""
+    (or to ``folder``; nothing otherwise), with the settings in a header line."""
     if not full_grids() and folder is None:
         return None
     folder = folder or REPRODUCED
@@ -104,10 +88,7 @@ MC_SETTINGS = (("B", "zero"), ("C", "zero"), ("B", "static"), ("C", "static"))
 
 def monte_carlo_grid() -> tuple[np.ndarray, int]:
     """``(speeds in m/s, number of roads)`` of notebook 11: 81 speeds (every m/s) x 400
-    roads under ``make reproduce`` (259 200 crossings, ~7 min on 2 cores), 9 speeds x 12
-    roads otherwise (the nbval run). A thousand roads at 81 speeds take ~2 min per setting
-    and model on 2 cores (benchmarks/RESULTS.md); eight of them would be ~17 min, beyond the
-    15 min of a whole ``make reproduce``."""
+    roads under ``make reproduce``, 9 speeds x 12 roads otherwise (the nbval run)."""
     if full_grids():
         return np.arange(5.0, 85.01, 1.0), 400
     return np.arange(5.0, 85.01, 10.0), 12
@@ -117,9 +98,8 @@ def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "l
                 executor=None, case=None) -> dict[tuple[str, str], dict[str, np.ndarray]]:
     """The impact factor over ``n_roads`` seeded roads (seeds 0, 1, ...) at every speed:
     ``{(road class, ics): {model: IP array of shape (len(speeds), n_roads)}}``. Each run
-    lasts until the vehicle has left the beam plus a period (:func:`until_clear`); the
-    static crossing ``R_s`` of each run is its own. ``executor`` as in
-    :func:`vbi.studies.sweep.sweep` (a process pool, a Dask ``Client``)."""
+    lasts until the vehicle has left the beam plus a period (:func:`until_clear`).
+    ``executor`` as in :func:`vbi.studies.sweep.sweep` (a process pool, a Dask ``Client``)."""
     return {(road, ics): impact_sweep("V", speeds, models=models, case=case,
                                       seeds=range(int(n_roads)), road=road, ics=ics,
                                       progress=False, executor=executor)
@@ -142,14 +122,12 @@ def running_quantile(samples, q: float = 0.95) -> np.ndarray:
 def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
                          directions=None, speeds=None) -> float:
     """End time for an impact factor of library vehicles, s: the last tyre leaves the beam
-    (each vehicle's rear tyre starts behind its direction's entry by the lengths and gaps
-    of the queue ahead of it and its own length, and drives at its speed: ``speeds``, m/s,
+    (each vehicle queued behind its direction's entry, at its speed: ``speeds``, m/s,
     default the case's V) plus one period of mode 1."""
     from vbi.solve.solver import traffic_of
 
     traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else list(vehicles),
-                         spacing=spacing, directions=directions,
-                         speeds=speeds)
+                         spacing=spacing, directions=directions, speeds=speeds)
     return traffic.clear_time(case.beam.L, case.V) + 2.0 * math.pi / case.beam.omega(1)
 
 

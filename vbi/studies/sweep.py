@@ -48,9 +48,9 @@ def _with_vehicle_values(kwargs: dict, values: dict) -> dict:
 
 def _run_of(case, options, values: dict):
     """The case and options of one run: ``values`` split into case parameters and solver
-    options (vehicle numbers are applied to the run's vehicles, :func:`_with_vehicle_values`)."""
-    values = {k: v for k, v in values.items() if not _is_vehicle_parameter(k)}
-    case_values = {k: v for k, v in values.items() if k not in OPTION_NAMES}
+    options (vehicle numbers go to the run's vehicles, :func:`_with_vehicle_values`)."""
+    case_values = {k: v for k, v in values.items()
+                   if k not in OPTION_NAMES and not _is_vehicle_parameter(k)}
     option_values = {k: v for k, v in values.items() if k in OPTION_NAMES}
     return (case.replace(**case_values) if case_values else case,
             options.replace(**option_values) if option_values else options)
@@ -72,10 +72,8 @@ def _one(job) -> dict:
 
 
 def _batch(jobs) -> list[dict]:
-    """Several runs in one task on an executor (one road seed's runs: they share its road
-    and, at one speed, their static crossing, kept in the worker's caches). BLAS runs one
-    thread here: the executor's workers are the parallelism, and OpenBLAS's own threads on
-    top of two workers on 2 cores made every run 2.5x slower (benchmarks/RESULTS.md)."""
+    """Several runs in one task on an executor (one road seed's runs, sharing the worker's
+    caches), BLAS on one thread: the workers are the parallelism."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=1, user_api="blas"):
@@ -89,14 +87,13 @@ def grid(params: Mapping[str, Sequence]) -> list[dict]:
             for combo in itertools.product(*(params[n] for n in names))]
 
 
-#: Default cap on the runs of one sweep (``max_runs``): the Fig. 12 sweep is 162 runs, a
-#: thousand-road Monte Carlo study of it 81 000.
+#: Default cap on the runs of one sweep (``max_runs``)
 MAX_RUNS = 100_000
 
 
 class SweepInterrupted(KeyboardInterrupt):
     """Ctrl-C during a sweep: carries the rows finished so far (``rows``) and the number of
-    runs asked for (``total``), so that nothing finished is lost."""
+    runs asked for (``total``)."""
 
     def __init__(self, rows: list[dict], total: int):
         super().__init__(f"interrupted after {len(rows)} of {total} runs")
@@ -119,20 +116,16 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
           None = None, *, seeds: Iterable[int] | None = None, executor: Executor | None = None,
           progress: bool = True, t_end_rule=None, max_runs: int = MAX_RUNS, on_row=None,
           **simulate_kwargs) -> list[dict]:
-    """Run ``case`` for every combination of ``params`` (and every seed).
-
-    Every run is checked (parameters, options, road, number of steps) before the first one
-    starts.
+    """Run ``case`` for every combination of ``params`` (and every seed), every run checked
+    before the first one starts.
 
     Parameters
     ----------
     case : Parameters or str
     params : mapping name -> list of values
-        Case parameters (docs/MODEL.md section 7 names), solver options (``n_modes``,
-        ``seed``, ``model``, ``ics``, ``road``, ``dt``, ``damping``, ``damping_ratio``), or,
-        with ``vehicles=[...]``, a library vehicle's number as ``vehicle.part.field``
-        (``quarter-car.axle.stiffness``, ``half-car.rear axle.tyre1.damping``;
-        :func:`vbi.vehicles.with_value`).
+        Case parameters (docs/MODEL.md section 7 names), solver options
+        (:data:`OPTION_NAMES`), or, with ``vehicles=[...]``, a library vehicle's number as
+        ``vehicle.part.field`` (``quarter-car.axle.stiffness``; :func:`vbi.vehicles.with_value`).
     options : SolverOptions
         Everything not swept.
     seeds : iterable of int, optional
@@ -144,13 +137,10 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     t_end_rule : callable, optional
         ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle has left the beam).
     max_runs : int
-        The most runs a sweep may take (default :data:`MAX_RUNS`); more are refused before
-        any starts.
+        The most runs a sweep may take (default :data:`MAX_RUNS`).
     on_row : callable, optional
-        Called with each row as it is finished, e.g. to write it out: in grid order, or,
-        with ``seeds``, seed by seed (every combination for the first seed, then the next:
-        a road is evaluated once for all of its runs, see :mod:`vbi.model.road`; a road
-        that only one run crosses, on that run's own grid).
+        Called with each row as it is finished: in grid order, or, with ``seeds``, seed by
+        seed (every combination for the first seed, then the next).
     **simulate_kwargs
         Passed to :func:`vbi.solve.solver.simulate` (``approach``, ``static``...).
 
@@ -245,8 +235,7 @@ def _execute(jobs, groups, executor, progress, on_row, name) -> list[dict]:
     if progress:
         from tqdm.auto import tqdm
 
-        # leave=True: a notebook bar closed with leave=False destroys its widget model, and
-        # a page rendered later (Voilà, a saved notebook) shows "model not found" for it
+        # leave=True: leave=False destroys a notebook bar's widget model ("model not found")
         bar = tqdm(total=len(jobs), desc=f"sweep {name}", leave=True)
     finished: dict[int, dict] = {}
 

@@ -1,14 +1,9 @@
 """The student edition: the notebooks with every solution replaced by a stub.
 
-The committed notebooks are the instructor edition. Solutions are marked the nbgrader way
--- in code cells between ``### BEGIN SOLUTION`` and ``### END SOLUTION``, and whole
-Markdown answer cells with ``metadata.nbgrader.solution = true`` -- so an instructor who
-runs nbgrader can use the notebooks as they are. ``make student`` (``vbi student``) writes
-``build/student/`` with nbgrader's own ``ClearSolutions`` preprocessor through nbconvert:
-code solutions become ``raise NotImplementedError()``, written ones "YOUR ANSWER HERE";
-the outputs of the exercise cells are cleared, everything else is kept.
-
-Needs the ``[classroom]`` extra (nbgrader).
+The committed notebooks are the instructor edition, solutions marked the nbgrader way
+(``### BEGIN SOLUTION`` ... ``### END SOLUTION``, Markdown cells with
+``metadata.nbgrader.solution = true``). ``vbi student`` runs nbgrader's ``ClearSolutions``
+and clears the outputs of the exercise cells. Needs the ``[classroom]`` extra (nbgrader).
 """
 
 from __future__ import annotations
@@ -21,12 +16,6 @@ from vbi.errors import VbiInputError
 def is_exercise(cell) -> bool:
     """A solution cell in nbgrader's sense (code or Markdown)."""
     return bool(cell.get("metadata", {}).get("nbgrader", {}).get("solution", False))
-
-
-def solution_metadata(grade_id: str) -> dict:
-    """The cell metadata nbgrader expects on an ungraded solution cell."""
-    return {"nbgrader": {"solution": True, "grade": False, "locked": False,
-                         "grade_id": grade_id, "schema_version": 3}}
 
 
 def _preprocessors():
@@ -49,17 +38,6 @@ def _preprocessors():
     return [ClearSolutions(enforce_metadata=True), ClearExerciseOutputs()]
 
 
-def student_notebook(path: str | Path):
-    """The student edition of one notebook (an ``nbformat`` node)."""
-    import nbformat
-
-    nb = nbformat.read(str(path), as_version=4)
-    resources: dict = {}
-    for pre in _preprocessors():
-        nb, resources = pre.preprocess(nb, resources)
-    return nb
-
-
 def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "build/student"
                     ) -> list[Path]:
     """Write the student edition of every notebook in ``notebooks`` to ``out``."""
@@ -70,9 +48,9 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it")
     out.mkdir(parents=True, exist_ok=True)
-    written = []
     for path in paths:
-        target = out / path.name
-        nbformat.write(student_notebook(path), str(target))
-        written.append(target)
-    return written
+        nb, resources = nbformat.read(str(path), as_version=4), {}
+        for pre in _preprocessors():
+            nb, resources = pre.preprocess(nb, resources)
+        nbformat.write(nb, str(out / path.name))
+    return [out / path.name for path in paths]

@@ -10,27 +10,17 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-
-def figures_dir() -> Path | None:
-    """The folder figures go to, or ``None`` when not reproducing."""
-    value = os.environ.get("VBI_FIGURES_DIR")
-    return Path(value) if value else None
+from vbi.common import reproducing as reproducing  # the notebooks' name
 
 
 def save(fig, name: str, dpi: int = 150) -> Path | None:
-    """Save ``fig`` as ``<figures_dir>/<name>.png``; return the path (or ``None``)."""
-    folder = figures_dir()
-    if folder is None:
+    """Save ``fig`` as ``$VBI_FIGURES_DIR/<name>.png``; return the path (or ``None``)."""
+    if not os.environ.get("VBI_FIGURES_DIR"):
         return None
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{name}.png"
+    path = Path(os.environ["VBI_FIGURES_DIR"]) / f"{name}.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi, bbox_inches="tight")
     return path
-
-
-def reproducing() -> bool:
-    """True under ``make reproduce``: notebooks run their full-resolution grids."""
-    return os.environ.get("VBI_REPRODUCE") == "1"
 
 
 def report_row(item: str, paper: str, ours: str, verdict: str, reason: str) -> None:
