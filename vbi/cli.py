@@ -1,19 +1,16 @@
-"""The command line: ``vbi`` / ``python -m vbi``.
+"""The command line: ``vbi`` / ``python -m vbi`` (``cases``, ``vehicles``, ``simulate``,
+``sweep``, ``reproduce``, ``student``).
 
-Sub-commands: ``cases`` (list or show the paper's cases), ``simulate`` (one crossing),
-``sweep`` (a parameter study), ``reproduce`` (execute every notebook, write figures and
-the report), ``student`` (the student edition of the notebooks).
-
-Every failure is one line on stderr, never a traceback: bad input (an unknown name, a value
-out of range, a malformed option, a run over the work caps) exits with code 2, a numerical
-failure with code 1, Ctrl-C with 130 (a sweep keeps the rows it finished), and a closed
-output pipe (``vbi sweep ... | head``) ends quietly with 141. Warnings (e.g. a time step
-too coarse for the beam) are one line each on stderr.
+Every failure and warning is one line on stderr, never a traceback: bad input exits with
+code 2, a numerical failure with 1, Ctrl-C with 130 (a sweep keeps the rows it finished),
+and a closed output pipe (``vbi sweep ... | head``) ends quietly with 141.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
+import json
 import math
 import os
 import sys
@@ -46,57 +43,50 @@ class _Parser(argparse.ArgumentParser):
 
 def _case_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("case", help=f"case name: {', '.join(CASE_TYPES)}")
-    p.add_argument("--model", default=None, help=f"beam model: {', '.join(MODELS)} "
-                   "(default: local, the paper's nonlinear model, for table2 and "
-                   "moving-force; linear for moving-mass and moving-oscillator)")
-    p.add_argument("--damping", default="kelvin-voigt", choices=DAMPING_MODELS,
-                   help="beam damping model: kelvin-voigt (default: the paper's eta terms, "
-                   "linear and cubic), modal (the ratio --zeta in every mode) or rayleigh "
-                   "(a M + b K with the ratio --zeta at --rayleigh-modes); modal and "
-                   "rayleigh ignore eta and have no cubic damping; table2 and moving-force "
-                   "only")
-    p.add_argument("--zeta", dest="damping_ratio", default=None, metavar="Z",
-                   help="damping ratio of --damping modal or rayleigh, 0 <= Z < 1 "
-                   "(required by them; the moving-oscillator's own ratio is --set zeta=Z)")
-    p.add_argument("--rayleigh-modes", default=None, metavar="I,J",
-                   help="the two modes where --damping rayleigh has the ratio --zeta "
-                   "(default: 1,2)")
+    p.add_argument("--model", help=f"beam model: {', '.join(MODELS)} (default: local, the "
+                   "paper's nonlinear model, for table2 and moving-force; linear for moving-mass "
+                   "and moving-oscillator)")
+    p.add_argument("--damping", default="kelvin-voigt", choices=DAMPING_MODELS, help="beam "
+                   "damping model: kelvin-voigt (default: the paper's eta terms, linear and "
+                   "cubic), modal (the ratio --zeta in every mode) or rayleigh (a M + b K with the "
+                   "ratio --zeta at --rayleigh-modes); modal and rayleigh ignore eta and have no "
+                   "cubic damping; table2 and moving-force only")
+    p.add_argument("--zeta", dest="damping_ratio", metavar="Z", help="damping ratio of --damping "
+                   "modal or rayleigh, 0 <= Z < 1 (required by them; the moving-oscillator's own "
+                   "ratio is --set zeta=Z)")
+    p.add_argument("--rayleigh-modes", metavar="I,J", help="the two modes where --damping "
+                   "rayleigh has the ratio --zeta (default: 1,2)")
     p.add_argument("--ics", default="zero", help=f"initial conditions: "
                    f"{', '.join(INITIAL_CONDITIONS)} (default: zero, as the paper)")
     p.add_argument("--modes", default="3", help="number of sine modes, 1-50 (default: 3)")
-    p.add_argument("--dt", default=None, help="time step in s (default: the case's converged "
-                   "default)")
-    p.add_argument("--t-end", default=None, help="duration in s (default: per case; 3 s for "
-                   "table2)")
-    p.add_argument("--road", default=None, help=f"road class: {', '.join(road_names())} "
-                   "(default: the case's Sn0 -- class B for table2, as the paper; none is a "
-                   "smooth road; --set Sn0=... gives any S(n0))")
-    p.add_argument("--seed", default="0", help="seed of the road's random phases, an "
-                   "integer >= 0 (default: 0)")
+    p.add_argument("--dt", help="time step in s (default: the case's converged default)")
+    p.add_argument("--t-end", help="duration in s (default: per case; 3 s for table2)")
+    p.add_argument("--road", help=f"road class: {', '.join(road_names())} (default: the case's "
+                   "Sn0 -- class B for table2, as the paper; none is a smooth road; --set "
+                   "Sn0=... gives any S(n0))")
+    p.add_argument("--seed", default="0", help="seed of the road's random phases, an integer "
+                   ">= 0 (default: 0)")
     p.add_argument("--approach", default="0", help="run-in distance on the approach road "
                    "before the beam, m (default: 0, the paper's start)")
     p.add_argument("--unilateral", action="store_true",
                    help="tyres cannot pull: contact force max(0, .)")
-    p.add_argument("--vehicle", "--vehicles", dest="vehicles", default=None,
-                   metavar="NAME[,NAME...]", help="table2 only: vehicles of the library "
-                   "(vbi vehicles) or description files (PATH.toml) instead of the case's "
-                   "half-car, front one first, e.g. quarter-car,half-car; --spacing, "
-                   "--accel, --direction, --speeds and --seed-offsets drive them, or, "
-                   "without --vehicles, the case's half-car")
+    p.add_argument("--vehicle", "--vehicles", dest="vehicles", metavar="NAME[,NAME...]",
+                   help="table2 only: vehicles of the library (vbi vehicles) or description files "
+                   "(PATH.toml) instead of the case's half-car, front one first, e.g. "
+                   "quarter-car,half-car; --spacing, --accel, --direction, --speeds and "
+                   "--seed-offsets drive them, or, without --vehicles, the case's half-car")
     p.add_argument("--spacing", default="0", metavar="M", help="gap from one vehicle's last "
                    "tyre to the next one's first tyre, m (default: 0)")
-    p.add_argument("--accel", default="0", metavar="A[,A...]", help="acceleration of "
-                   "every vehicle (or of each), m/s^2; negative brakes, to a stop "
-                   "(default: 0)")
-    p.add_argument("--direction", "--directions", dest="directions", default=None,
-                   metavar="D[,D...]", help="+1 (from x = 0, the default) or -1 (from "
-                   "x = L) for every vehicle (or each); each direction queues behind its "
-                   "own end of the beam")
-    p.add_argument("--speeds", default=None, metavar="V[,V...]", help="each vehicle's "
-                   "speed at t = 0, m/s (default: the case's V for all)")
-    p.add_argument("--seed-offsets", default=None, metavar="K[,K...]", help="vehicle "
-                   "k reads lane K of the road (0, the default: the run's road; K > 0: an "
-                   "independent road of the same seed and class)")
+    p.add_argument("--accel", default="0", metavar="A[,A...]", help="acceleration of every "
+                   "vehicle (or of each), m/s^2; negative brakes, to a stop (default: 0)")
+    p.add_argument("--direction", "--directions", dest="directions", metavar="D[,D...]",
+                   help="+1 (from x = 0, the default) or -1 (from x = L) for every vehicle (or "
+                   "each); each direction queues behind its own end of the beam")
+    p.add_argument("--speeds", metavar="V[,V...]", help="each vehicle's speed at t = 0, m/s "
+                   "(default: the case's V for all)")
+    p.add_argument("--seed-offsets", metavar="K[,K...]", help="vehicle k reads lane K of the "
+                   "road (0, the default: the run's road; K > 0: an independent road of the same "
+                   "seed and class)")
     p.add_argument("--set", dest="assignments", action="append", nargs="+", default=[],
                    metavar="NAME=VALUE", help="override a case parameter (docs/MODEL.md section 7 "
                    "names, SI units); may be repeated")
@@ -128,20 +118,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", metavar="FILE", help="write the time histories to FILE (- for "
                    "standard output); checked before the run, written when it is done")
 
-    p = sub.add_parser("sweep", help="run a parameter study",
-                       description="Run CASE for every value (or grid point) of the "
-                       "swept parameters.")
+    p = sub.add_parser("sweep", help="run a parameter study", description="Run CASE for every "
+                       "value (or grid point) of the swept parameters.")
     _case_options(p)
     p.add_argument("--param", action="append", default=[], metavar="NAME",
                    help="parameter to sweep (repeat for a grid)")
     p.add_argument("--values", action="append", default=[], metavar="A:B:STEP|v1,v2,...",
                    help="its values, one --values per --param")
-    p.add_argument("--seeds", default=None, metavar="K", help="repeat every run over the K "
+    p.add_argument("--seeds", metavar="K", help="repeat every run over the K "
                    "road seeds S, S+1, ..., S+K-1, S the --seed (default: the --seed alone)")
     p.add_argument("--until-clear", action="store_true", help="end each run when the rear "
                    "axle has left the beam plus one period of mode 1 (the impact-factor "
                    "studies of the notebooks, vbi.studies.paper.until_clear); not with --t-end")
-    p.add_argument("--max-runs", default=None, metavar="N", help="refuse a sweep of more "
+    p.add_argument("--max-runs", metavar="N", help="refuse a sweep of more "
                    "than N runs (default: 100,000)")
     p.add_argument("--csv", metavar="FILE", help="write the rows to FILE as they finish (- "
                    "for standard output)")
@@ -164,26 +153,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _case_and_options(args, swept=None) -> tuple[object, SolverOptions]:
-    """The case and the options of the command line. ``swept`` (a sweep's parsed values):
-    a swept ``damping`` or ``damping_ratio`` takes its first value in the base options (so
-    that ``--damping modal --param damping_ratio ...`` needs no ``--zeta``); every run
-    then sets its own value."""
-    assignments = parse_assignments([a for group in args.assignments for a in group])
-    case = load_case(args.case, **assignments)
-    modes = args.rayleigh_modes
-    if modes is not None:
-        modes = tuple(m.strip() for m in modes.split(","))
+    """The case and the options of the command line; a swept (``swept``: parsed values)
+    ``damping`` or ``damping_ratio`` takes its first value in the base options."""
+    given = [a for group in args.assignments for a in group]
+    case = load_case(args.case, **parse_assignments(given))
+    modes = (None if args.rayleigh_modes is None
+             else tuple(m.strip() for m in args.rayleigh_modes.split(",")))
     damping = {"damping": args.damping, "damping_ratio": args.damping_ratio}
     damping.update({k: v[0] for k, v in (swept or {}).items() if k in damping and v})
-    options = SolverOptions(model=args.model, **damping, rayleigh_modes=modes,
-                            ics=args.ics, n_modes=args.modes, dt=args.dt, t_end=args.t_end,
-                            road=args.road, seed=args.seed, unilateral=args.unilateral,
-                            max_steps=args.max_steps)
-    if args.road is not None and any(a.partition("=")[0].strip() == "Sn0"
-                                     for group in args.assignments for a in group):
-        raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give "
-                            f"one: --road names a class of Table 1 (or none), --set Sn0 any "
-                            f"S(n0)")
+    options = SolverOptions(model=args.model, **damping, rayleigh_modes=modes, ics=args.ics,
+                            n_modes=args.modes, dt=args.dt, t_end=args.t_end, road=args.road,
+                            seed=args.seed, unilateral=args.unilateral, max_steps=args.max_steps)
+    if args.road is not None and any(a.partition("=")[0].strip() == "Sn0" for a in given):
+        raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give one: "
+                            "--road names a class of Table 1 (or none), --set Sn0 any S(n0)")
     return case, options
 
 
@@ -199,8 +182,6 @@ def _strict(value):
 
 
 def _json(value) -> str:
-    import json
-
     return json.dumps(_strict(value), allow_nan=False)
 
 
@@ -233,8 +214,7 @@ def _cmd_cases(args) -> int:
         return EXIT_OK
     load_case(args.name)  # validates the name and the file
     entries = case_entries(args.name, include_derived=True)
-    w = max(len(e.name) for e in entries)
-    u = max(len(e.unit) for e in entries)
+    w, u = max(len(e.name) for e in entries), max(len(e.unit) for e in entries)
     for e in entries:
         note = " (derived, not an input)" if e.table == "derived" else ""
         print(f"{e.name:<{w}}  {e.value:<12.6g} {e.unit:<{u}}  {e.source}{note}")
@@ -255,10 +235,9 @@ def _cmd_vehicles(args) -> int:
                   f"  {v.length:10.2f}  {f}")
         return EXIT_OK
     v = read_vehicle(args.name) if args.name.endswith(".toml") else load_vehicle(args.name)
-    eq = v.equations()
     print(f"{v.name}: {v.description}")
     print(f"source: {v.source}")
-    print(f"DOFs: {', '.join(eq.dofs)}")
+    print(f"DOFs: {', '.join(v.equations().dofs)}")
     print(f"total mass {v.total_mass:g} kg; tyres from the first: "
           f"{', '.join(f'{x:.3f}' for x in v.tyre_positions().max() - v.tyre_positions())} m")
     print("static tyre loads (kN): " + ", ".join(f"{x / 1000:.2f}"
@@ -269,8 +248,7 @@ def _cmd_vehicles(args) -> int:
 
 
 def _traffic(args) -> dict:
-    """spacing, accel, directions, seed offsets and speeds of ``--vehicles`` runs, as
-    given (parsed once, per vehicle, by vbi.solve.traffic)."""
+    """spacing, accel, directions, seed offsets and speeds of ``--vehicles`` runs, as given."""
     def listed(raw):
         return None if raw is None else [x.strip() for x in str(raw).split(",")]
 
@@ -289,9 +267,8 @@ def _cmd_simulate(args) -> int:
                             "a file, or leave out --json")
     target = _check_output(args.csv) if args.csv else None
     case, options = _case_and_options(args)
-    vehicles = _vehicle_list(args.vehicles)
     result = simulate(case, options, approach=to_number("approach", args.approach),
-                      vehicles=vehicles, **_traffic(args))
+                      vehicles=_vehicle_list(args.vehicles), **_traffic(args))
     if args.csv == "-":
         result.to_csv(sys.stdout)
         return EXIT_OK
@@ -315,8 +292,7 @@ def _cmd_simulate(args) -> int:
             lane = f", road lane {v['seed_offset']}" if v["seed_offset"] else ""
             print(f"vehicle {v['position']} ({v['vehicle']}{way}{lane}): tyre forces "
                   f"{loads} kN, largest dynamic/static {v['dynamic_load_ratio_max']:.3f}, "
-                  f"{v['first_dof']} "
-                  f"acceleration peak {v['first_dof_acc_peak']:.3f}")
+                  f"{v['first_dof']} acceleration peak {v['first_dof_acc_peak']:.3f}")
     return EXIT_OK
 
 
@@ -360,9 +336,8 @@ def _cmd_sweep(args) -> int:
     if max_runs < 1:
         raise VbiInputError(f"--max-runs must be a whole number >= 1, got '{args.max_runs}'")
 
-    fh = writer = None
-    if target is not None or args.csv == "-":
-        fh = sys.stdout if args.csv == "-" else open(target, "w", newline="")
+    writer = None
+    fh = sys.stdout if args.csv == "-" else open(target, "w", newline="") if target else None
 
     def on_row(row):
         nonlocal writer
@@ -378,8 +353,7 @@ def _cmd_sweep(args) -> int:
     rule = None
     if args.until_clear:
         if args.t_end is not None:
-            raise VbiInputError("--until-clear and --t-end both set the end of a run; "
-                                "give one")
+            raise VbiInputError("--until-clear and --t-end both set the end of a run; give one")
         if case.case_name not in ("table2", "moving-force"):
             raise VbiInputError(f"--until-clear is for table2 and moving-force (a load that "
                                 f"leaves the beam), not {case.case_name}")
@@ -391,9 +365,9 @@ def _cmd_sweep(args) -> int:
             if rule is not None:
                 from vbi.studies.paper import vehicles_until_clear
 
-                def rule(c, names=more["vehicles"], gap=more["spacing"],
-                         dirs=more["directions"], speeds=more["speeds"]):
-                    return vehicles_until_clear(c, names, gap, dirs, speeds)
+                rule = functools.partial(vehicles_until_clear, vehicles=more["vehicles"],
+                                         spacing=more["spacing"], speeds=more["speeds"],
+                                         directions=more["directions"])
         sweep(case, params, options, seeds=seeds, progress=sys.stderr.isatty(),
               approach=to_number("approach", args.approach), max_runs=max_runs,
               on_row=on_row, t_end_rule=rule, **more)
@@ -425,8 +399,7 @@ def _cmd_student(args) -> int:
     from vbi.teach.classroom import student_edition
 
     written = student_edition(args.notebooks, args.out)
-    print(f"vbi student: {len(written)} notebook(s) in {args.out}/ (solutions replaced by "
-          f"stubs)")
+    print(f"vbi student: {len(written)} notebook(s) in {args.out}/ (solutions replaced by stubs)")
     return EXIT_OK
 
 
@@ -460,10 +433,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
-        # the reader went away (e.g. `vbi sweep ... | head`): stop quietly; point stdout
-        # at /dev/null so that the interpreter's final flush does not complain
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
+        # the reader went away (`vbi sweep ... | head`): stdout to /dev/null for the final flush
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_PIPE
     except MemoryError:
         print(f"{name}: out of memory; shorten the run or lower --max-steps", file=sys.stderr)
