@@ -1,13 +1,8 @@
 """Interactive figures for the notebooks (ipywidgets + Matplotlib).
 
-A :class:`FigureApp` is a set of controls and an ``Output`` widget; changing any control
-re-runs the model and replaces the output with the new figure (as PNG) and a one-line
-numeric summary. The output is set directly (not captured from a running kernel), so the
-tests can drive the callbacks without a notebook: set ``app.controls[name].value`` and
-read ``app.summary`` / ``app.output.outputs``.
-
-Scope: the apps of notebooks 02 (moving mass, Fig. 4), 03 (moving oscillator, Fig. 6)
-and 04-08 (Figs. 7-12). Imported by notebooks only; ``import vbi`` does not load it.
+A :class:`FigureApp`: controls and an ``Output`` widget set, on every change, to the new
+figure (PNG) and a one-line summary, directly, so tests drive it without a notebook (set
+``app.controls[name].value``, read ``app.summary``). ``import vbi`` does not load it.
 """
 
 from __future__ import annotations
@@ -38,33 +33,19 @@ def figure_png(fig) -> str:
 class FigureApp:
     """Controls + an output area redrawn on every change.
 
-    Parameters
-    ----------
-    controls : dict of name -> ipywidgets value widget
-    draw : callable
-        ``draw(**values) -> (figure, summary text)``.
-    debounce : float
-        Seconds a change waits for the next one before the model is re-run (inside a
-        running kernel only): a burst of arrow presses or a dragged slider gives one
-        recompute with the last values, not one per step. 0.15 s is shorter than a
-        user notices and longer than the gap between queued key presses.
-
-    Displayed, the app is a widget *and* a static picture: its MIME bundle carries the
-    initial figure as ``image/png`` beside the widget view, so a page rendered without a
-    kernel (the HTML book, GitHub) shows what the controls draw, and ``text/plain`` is the
-    summary line, not a widget repr.
+    ``controls``: name -> ipywidgets value widget; ``draw(**values) -> (figure, summary
+    text)``; ``debounce``: seconds a change waits for the next one before the model is re-run
+    (in a running kernel only), so a dragged slider gives one recompute. Displayed, the app's
+    MIME bundle also carries the initial figure as ``image/png`` (for pages rendered without
+    a kernel) and the summary as ``text/plain``.
     """
 
     def __init__(self, controls: dict[str, widgets.ValueWidget],
                  draw: Callable[..., tuple[object, str]], debounce: float = 0.15):
-        self.controls = controls
-        self.draw = draw
-        self.debounce = float(debounce)
+        self.controls, self.draw, self.debounce = controls, draw, float(debounce)
         self.output = widgets.Output()
         self.status = widgets.Label(value="")  #: "computing…" while a figure is redrawn
-        self.redraws = 0
-        self.summary = ""
-        self.png = ""  #: the current figure, base64 PNG
+        self.redraws, self.summary, self.png = 0, "", ""  # png: the current figure, base64
         self._pending = None  # the scheduled redraw of a burst of changes, if any
         for control in controls.values():
             control.observe(self._changed, names="value")
@@ -103,8 +84,7 @@ class FigureApp:
             self.status.value = f"error: {exc}"
 
     def refresh(self) -> None:
-        """Re-run and replace the figure and the summary in the output area (the status
-        label says "computing…" meanwhile)."""
+        """Re-run and replace the figure and the summary (status "computing…" meanwhile)."""
         self.status.value = "computing…"
         try:
             fig, text = self.draw(**self.values())
@@ -112,8 +92,7 @@ class FigureApp:
             plt.close(fig)
         finally:
             self.status.value = ""
-        self.summary = text
-        self.png = png
+        self.summary, self.png = text, png
         self.output.outputs = (
             {"output_type": "display_data", "metadata": {},
              "data": {"image/png": png, "text/plain": "<figure>"}},
@@ -122,16 +101,17 @@ class FigureApp:
         self.redraws += 1
 
     def _repr_mimebundle_(self, include=None, exclude=None):
-        data = dict(self.ui._repr_mimebundle_() or {})
-        data["image/png"] = self.initial_png
-        data["text/plain"] = f"interactive figure (initial: {self.initial_summary})"
-        return data
+        return {**(self.ui._repr_mimebundle_() or {}), "image/png": self.initial_png,
+                "text/plain": f"interactive figure (initial: {self.initial_summary})"}
 
 
 def _slider(value, lo, hi, step, description, readout_format=".2f"):
-    return widgets.FloatSlider(value=value, min=lo, max=hi, step=step,
-                               description=description, readout_format=readout_format,
-                               continuous_update=False)
+    return widgets.FloatSlider(value=value, min=lo, max=hi, step=step, description=description,
+                               readout_format=readout_format, continuous_update=False)
+
+
+def _choice(description, options, value):
+    return widgets.Dropdown(options=options, value=value, description=description)
 
 
 # ----------------------------------------------------------------- notebook 02: Fig. 4
@@ -160,10 +140,8 @@ def moving_mass_app() -> FigureApp:
             ax.plot(r.t, -wc, style, label=label)
             i = int(np.argmax(-wc))
             rows.append(f"{label}: peak {-wc[i]:.4f} m at t = {r.t[i]:.3f} s")
-        ax.set_xlabel("t (s)")
-        ax.set_ylabel("deflection under the load, positive down (m)")
-        ax.set_title(f"C_d = {Cd:g} 1/s, V = {V:g} m/s, m/(ρA L) = {mass_ratio:g}, "
-                     f"n = {n_modes}")
+        ax.set(xlabel="t (s)", ylabel="deflection under the load, positive down (m)",
+               title=f"C_d = {Cd:g} 1/s, V = {V:g} m/s, m/(ρA L) = {mass_ratio:g}, n = {n_modes}")
         ax.legend()
         return fig, "; ".join(rows)
 
@@ -172,20 +150,17 @@ def moving_mass_app() -> FigureApp:
 
 # ----------------------------------------------------------------- notebook 03: Fig. 6
 def oscillator_limits(case, options: SolverOptions):
-    """The moving-force and moving-mass limits of a moving-oscillator case on its beam:
-    its weight ``(m1 + m2) g`` as a constant force (a spring so soft the sprung mass's
-    weight is passed on statically and its inertia never), and ``m1 + m2`` rigidly attached
-    (``k → ∞``). Returns ``{"moving force": Result, "moving mass": Result}``."""
+    """The limits of a moving-oscillator case on its beam: its weight ``(m1 + m2) g`` as a
+    constant force (a very soft spring) and ``m1 + m2`` rigidly attached (``k → ∞``).
+    Returns ``{"moving force": Result, "moving mass": Result}``."""
     a = case.absolute()
     beam = galerkin_system("linear", options.n_modes,
                            BeamConstants(L=case.L, rhoA=case.rhoA, EI=case.EI, zeta=case.zeta))
     common = {"V": a["V"], "t0": 0.0, "t_end": case.L / a["V"],
               "dt": options.dt or case.default_dt()}
     total = a["m1"] + a["m2"]
-    problems = {
-        "moving force": MovingForceProblem(beam, **common, F=total * G),
-        "moving mass": MovingMassProblem(beam, **common, mass=total),
-    }
+    problems = {"moving force": MovingForceProblem(beam, **common, F=total * G),
+                "moving mass": MovingMassProblem(beam, **common, mass=total)}
     return {name: run(p, case, options, static=False) for name, p in problems.items()}
 
 
@@ -205,8 +180,7 @@ def oscillator_app() -> FigureApp:
         "kappa": _slider(case.kappa, 0.1, 5.0, 0.1, "κ"),
         "zeta_v": _slider(case.zeta_v, 0.0, 1.0, 0.025, "ζ_v", ".3f"),
         "unsprung_ratio": _slider(case.unsprung_ratio, 0.0, 2.0, 0.05, "m1/m2"),
-        "ics": widgets.Dropdown(options=["zero", "static"], value="zero",
-                                description="initial"),
+        "ics": _choice("initial", ["zero", "static"], "zero"),
     }
 
     def draw(mu, alpha, kappa, zeta_v, unsprung_ratio, ics):
@@ -217,11 +191,8 @@ def oscillator_app() -> FigureApp:
         fig, axes = plt.subplots(1, 2, figsize=(9, 3.5), sharex=True, layout="constrained")
         axes[0].plot(tau, dd_c)
         axes[1].plot(tau, dd_m)
-        for ax, title in zip(axes, ("(a) at the contact point", "(b) at midspan"),
-                             strict=True):
-            ax.set_xlabel("tV/L")
-            ax.set_ylabel("response factor D_d")
-            ax.set_title(title)
+        for ax, title in zip(axes, ("(a) at the contact point", "(b) at midspan"), strict=True):
+            ax.set(xlabel="tV/L", ylabel="response factor D_d", title=title)
         text = (f"peak D_d: contact {np.nanmax(dd_c):.3f}, midspan {np.max(dd_m):.3f} "
                 f"(μ={mu:g}, α={alpha:g}, κ={kappa:g}, ζ_v={zeta_v:g}, m1/m2={unsprung_ratio:g}, "
                 f"{ics} ICs)")
@@ -232,15 +203,10 @@ def oscillator_app() -> FigureApp:
 
 # ------------------------------------------------------- notebooks 04-08: Figs. 7-12
 def _study_controls(road="B", model="local"):
-    return {
-        "model": widgets.Dropdown(options=["local", "integrated"], value=model,
-                                  description="nonlinear"),
-        "ics": widgets.Dropdown(options=["zero", "static"], value="zero",
-                                description="initial"),
-        "road": widgets.Dropdown(options=["none", "A", "B", "C", "D", "E"], value=road,
-                                 description="road"),
-        "seed": widgets.IntText(value=0, description="seed"),
-    }
+    return {"model": _choice("nonlinear", ["local", "integrated"], model),
+            "ics": _choice("initial", ["zero", "static"], "zero"),
+            "road": _choice("road", ["none", "A", "B", "C", "D", "E"], road),
+            "seed": widgets.IntText(value=0, description="seed")}
 
 
 def time_history_app(quantity: str = "beam", extra=()) -> FigureApp:
@@ -256,19 +222,15 @@ def time_history_app(quantity: str = "beam", extra=()) -> FigureApp:
         runs = {m: simulate(c, model=m, ics=ics, road=road, seed=seed, static=False,
                             **damping) for m in ("linear", model)}
         fig, axes = plt.subplots(1, 3, figsize=(11, 3.3), layout="constrained")
-        text = []
+        text, L = [], c.beam.L
+        labels = (("w(L/2) (m)", "w_t(L/2) (m/s)", "w_tt(L/2) (m/s²)") if quantity == "beam"
+                  else ("u1 (m)", "du1/dt (m/s)", "d²u1/dt² (m/s²)"))
         for name, r in runs.items():
-            if quantity == "beam":
-                L = c.beam.L
-                series = (r.midspan, r.w_t(L / 2), r.w_tt(L / 2))
-                labels = ("w(L/2) (m)", "w_t(L/2) (m/s)", "w_tt(L/2) (m/s²)")
-            else:
-                series = (r.vehicle("u1"), r.vehicle("u1", 1), r.vehicle("u1", 2))
-                labels = ("u1 (m)", "du1/dt (m/s)", "d²u1/dt² (m/s²)")
+            series = ((r.midspan, r.w_t(L / 2), r.w_tt(L / 2)) if quantity == "beam"
+                      else (r.vehicle("u1"), r.vehicle("u1", 1), r.vehicle("u1", 2)))
             for ax, y, label in zip(axes, series, labels, strict=True):
                 ax.plot(r.t, y, label=name)
-                ax.set_xlabel("t (s)")
-                ax.set_ylabel(label)
+                ax.set(xlabel="t (s)", ylabel=label)
             text.append(f"{name}: min {series[0].min():.5f} m")
         axes[0].legend()
         return fig, "; ".join(text)
@@ -292,8 +254,7 @@ def _extra_controls(case, extra) -> dict:
         "eta": lambda: _slider(case.beam.eta, 0.0, 0.1, 0.005, "η (s)", ".3f"),
         "V": lambda: _slider(case.V, 5.0, 85.0, 1.0, "V (m/s)", ".0f"),
         "P_ratio": lambda: _slider(case.beam.P_ratio, 0.0, 0.6, 0.05, "P/P_cr", ".2f"),
-        "damping": lambda: widgets.Dropdown(options=list(DAMPING_CHOICES),
-                                            value="Kelvin-Voigt (η)", description="damping"),
+        "damping": lambda: _choice("damping", list(DAMPING_CHOICES), "Kelvin-Voigt (η)"),
     }
     unknown = [name for name in extra if name not in known]
     if unknown:
@@ -324,8 +285,7 @@ def impact_app(param: str, values, xlabel: str, case=None, extra=()) -> FigureAp
         fig, ax = plt.subplots(figsize=(6, 3.5), layout="constrained")
         for name, y in ip.items():
             ax.plot(values, y, "o-", label=name)
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("impact factor IP")
+        ax.set(xlabel=xlabel, ylabel="impact factor IP")
         ax.legend()
         i = int(np.argmax(ip[model]))
         return fig, (f"{model}: IP max {ip[model][i]:.3f} at {param} = {values[i]:g}; "
@@ -346,16 +306,13 @@ def roughness_app() -> FigureApp:
         c = case.replace(V=V)
         r = simulate(c, model=model, ics=ics, road=road, seed=seed, unilateral=unilateral,
                      static=False)
-        L = c.beam.L
         fig, axes = plt.subplots(2, 1, figsize=(8, 4.5), sharex=True, layout="constrained")
         axes[0].plot(r.t, r.vehicle("u1", 2), lw=0.8)
-        axes[1].plot(r.t, r.w_tt(L / 2), lw=0.8)
+        axes[1].plot(r.t, r.w_tt(c.beam.L / 2), lw=0.8)
         axes[0].set_ylabel("body acc. (m/s²)")
-        axes[1].set_ylabel("midspan acc. (m/s²)")
-        axes[1].set_xlabel("t (s)")
+        axes[1].set(ylabel="midspan acc. (m/s²)", xlabel="t (s)")
         s = r.summary()
-        late = r.t > 0.2
-        rms = float(np.sqrt(np.mean(r.vehicle("u1", 2)[late] ** 2)))
+        rms = float(np.sqrt(np.mean(r.vehicle("u1", 2)[r.t > 0.2] ** 2)))
         lost = (f"contact lost during the crossing at t = {s['t_contact_lost']:.3f} s"
                 if s["contact_lost"] else "no loss of contact during the crossing")
         if s["tension_at_start"]:  # zero ICs: an unstretched tyre put on a rough road
@@ -369,8 +326,7 @@ def roughness_app() -> FigureApp:
 # ------------------------------------------------------------ notebook 11: Monte Carlo
 def monte_carlo_app(speeds, table) -> FigureApp:
     """Notebook 11: the impact factor over many roads, from a table already computed
-    (:func:`vbi.studies.paper.monte_carlo`); pick the road class, the initial conditions, the
-    model and the design allowance. Redrawing computes nothing, so it is immediate."""
+    (:func:`vbi.studies.paper.monte_carlo`), by road class, ICs, model and allowance."""
     from vbi.studies.paper import AASHTO_IM, exceedance
 
     speeds = np.asarray(speeds, dtype=float)
@@ -378,10 +334,9 @@ def monte_carlo_app(speeds, table) -> FigureApp:
     ics_choices = [i for i in ("zero", "static") if any(k[1] == i for k in table)]
     models = list(next(iter(table.values())))
     controls = {
-        "road": widgets.Dropdown(options=classes, value=classes[0], description="road"),
-        "ics": widgets.Dropdown(options=ics_choices, value=ics_choices[0],
-                                description="initial"),
-        "model": widgets.Dropdown(options=models, value=models[-1], description="model"),
+        "road": _choice("road", classes, classes[0]),
+        "ics": _choice("initial", ics_choices, ics_choices[0]),
+        "model": _choice("model", models, models[-1]),
         "allowance": _slider(AASHTO_IM, 0.05, 1.0, 0.01, "IM"),  # (a longer label is cut)
     }
 
@@ -400,13 +355,10 @@ def monte_carlo_app(speeds, table) -> FigureApp:
         axes[0].plot(speeds, ip.mean(axis=1), "--", label="mean")
         axes[0].plot(speeds, ip[:, 0], "k.", ms=4, label="one road (seed 0)")
         axes[0].axhline(allowance, color="C3", lw=1, label=f"allowance IM = {allowance:.2f}")
-        axes[0].set_xlabel("speed V (m/s)")
-        axes[0].set_ylabel("impact factor IP")
+        axes[0].set(xlabel="speed V (m/s)", ylabel="impact factor IP")
         axes[0].legend(fontsize=7)
         axes[1].plot(speeds, p, "o-", color="C3")
-        axes[1].set_ylim(-0.03, 1.03)
-        axes[1].set_xlabel("speed V (m/s)")
-        axes[1].set_ylabel(f"P(IP > {allowance:.2f})")
+        axes[1].set(ylim=(-0.03, 1.03), xlabel="speed V (m/s)", ylabel=f"P(IP > {allowance:.2f})")
         fig.suptitle(f"class {road}, {ics} initial conditions, {model}, "
                      f"{ip.shape[1]} roads", fontsize=10)
         i = int(np.argmax(p))
@@ -418,13 +370,11 @@ def monte_carlo_app(speeds, table) -> FigureApp:
 
 
 # ------------------------------------------------------------ notebook 12: vehicles
-#: the app's choices: one library vehicle, a pair one after the other (+), or a pair
-#: meeting on the beam (⇄: the second enters at x = L on its own lane, an independent
-#: road): (names, directions, lanes)
+#: (names, directions, lanes) of the app's choices: one vehicle, a pair one after the other
+#: (+), or a pair meeting (⇄: the second enters at x = L on its own lane, an independent road)
 VEHICLE_CHOICES = {
-    "sprung-mass": (["sprung-mass"], [1], [0]), "quarter-car": (["quarter-car"], [1], [0]),
-    "half-car": (["half-car"], [1], [0]),
-    "tractor-semitrailer": (["tractor-semitrailer"], [1], [0]),
+    **{name: ([name], [1], [0])
+       for name in ("sprung-mass", "quarter-car", "half-car", "tractor-semitrailer")},
     "half-car + half-car": (["half-car", "half-car"], [1, 1], [0, 0]),
     "quarter-car + half-car": (["quarter-car", "half-car"], [1, 1], [0, 0]),
     "half-car ⇄ half-car": (["half-car", "half-car"], [1, -1], [0, 1]),
@@ -433,23 +383,18 @@ VEHICLE_CHOICES = {
 
 
 def vehicle_app() -> FigureApp:
-    """Library vehicles on the Table 2 beam (static ICs, local model): pick the vehicle
-    (or a pair, one behind the other or meeting from both ends), the gap between a pair in
-    one direction, the speed, an acceleration (negative: braking, to a stop if it comes)
-    and the road class (Table 1; B as the paper, none smooth); the midspan deflection
-    against time with the static one, and the impact factor (or where the vehicle
-    stopped)."""
+    """Library vehicles on the Table 2 beam (static ICs, local model): the vehicle (or a
+    pair, one behind the other or meeting), the gap, the speed, an acceleration (negative:
+    braking) and the road class; the midspan deflection with the static one, and the IP."""
     from vbi.studies.paper import vehicles_until_clear
 
     case = load_case("table2")
     controls = {
-        "vehicles": widgets.Dropdown(options=list(VEHICLE_CHOICES), value="half-car + half-car",
-                                     description="vehicles"),
+        "vehicles": _choice("vehicles", list(VEHICLE_CHOICES), "half-car + half-car"),
         "spacing": _slider(10.0, 0.0, 40.0, 1.0, "gap (m)", ".0f"),
         "V": _slider(15.0, 5.0, 40.0, 1.0, "V (m/s)", ".0f"),
         "accel": _slider(0.0, -8.0, 3.0, 0.5, "a (m/s²)", ".1f"),
-        "road": widgets.Dropdown(options=["none", "A", "B", "C", "D", "E"], value="B",
-                                 description="road"),
+        "road": _choice("road", ["none", "A", "B", "C", "D", "E"], "B"),
     }
 
     def draw(vehicles, spacing, V, accel, road):
@@ -458,14 +403,12 @@ def vehicle_app() -> FigureApp:
         t_end = vehicles_until_clear(c, names, spacing, directions)
         if accel < 0:  # a braking vehicle: long enough to stop and settle a little
             t_end = max(t_end, V / -accel + 2.0)
-        r = simulate(c, vehicles=names, spacing=spacing, accel=accel, t_end=t_end,
-                     directions=directions, seed_offsets=lanes, model="local",
-                     ics="static", road=road)
+        r = simulate(c, vehicles=names, spacing=spacing, accel=accel, t_end=t_end, road=road,
+                     directions=directions, seed_offsets=lanes, model="local", ics="static")
         fig, ax = plt.subplots(figsize=(8, 3.4), layout="constrained")
         ax.plot(r.t, 1000 * r.midspan, lw=1, label="dynamic")
         ax.plot(r.t, 1000 * r.static["w_mid"], "k--", lw=1, label="static (same positions)")
-        ax.set_xlabel("t (s)")
-        ax.set_ylabel("midspan deflection w (mm)")
+        ax.set(xlabel="t (s)", ylabel="midspan deflection w (mm)")
         ax.legend(fontsize=8)
         s = r.summary()
         if s["impact_factor"] is not None:
