@@ -1,13 +1,11 @@
 """The picture of the system: the beam and the half-car with every symbol and sign.
 
-:func:`draw_system` draws, with Matplotlib patches, the simply supported beam (pinned,
-immovable ends, axial compression ``P``), the road ``r(x)``, and the half-car of
-docs/MODEL.md section 3: body ``m1, I1`` on suspensions ``k1, c1`` (rear) and ``k3, c3``
-(front), axles ``m2, m3`` on tyres ``k2, c2`` and ``k4, c4``, the distances ``e1, e2``,
-the contact points ``x1 = Vt − ℓ``, ``x2 = Vt``. Displacements ``w, u1, u2, u3`` are drawn
-positive **up**, pitch ``θ`` positive **nose-up** (counter-clockwise, the vehicle moving to
-the right), ``x`` and ``V`` to the right. It returns what it drew (labels and arrow
-directions), so the picture is tested like code.
+:func:`draw_system` draws the simply supported beam (pinned, axial compression ``P``), the
+road ``r(x)`` and the half-car of docs/MODEL.md section 3 with every mass, spring, damper,
+distance and contact point: ``w, u1, u2, u3`` positive **up**, pitch ``θ`` **nose-up**
+(counter-clockwise), ``x`` and ``V`` to the right. It returns what it drew (labels and
+arrow directions), so the picture is tested like code. :func:`draw_vehicle` draws a
+library vehicle.
 """
 
 from __future__ import annotations
@@ -28,15 +26,16 @@ class Schematic:
     arrows: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)
     #: +1 for a counter-clockwise rotation arrow (pitch)
     rotation: dict[str, int] = field(default_factory=dict)
+    fontsize: float = 11  #: of the labels, unless told
 
     def label(self, x, y, text, **kw):
         """Write ``text`` centred at ``(x, y)`` and record it."""
-        self.ax.text(x, y, text, **{"ha": "center", "va": "center", **kw})
+        self.ax.text(x, y, text, **{"ha": "center", "va": "center", "fontsize": self.fontsize,
+                                    **kw})
         self.labels.add(text)
 
     def arrow(self, name, x, y, dx, dy, text=None, color="C3", **kw):
-        """A sign-convention arrow from ``(x, y)`` by ``(dx, dy)``, recorded, labelled
-        ``text`` at its head."""
+        """A recorded sign-convention arrow from ``(x, y)`` by ``(dx, dy)``, ``text`` at its tip."""
         from matplotlib.patches import FancyArrowPatch
 
         self.ax.add_patch(FancyArrowPatch((x, y), (x + dx, y + dy), arrowstyle="-|>",
@@ -44,34 +43,31 @@ class Schematic:
         self.arrows[name] = (x, y, dx, dy)
         if text:
             self.label(x + dx + (0.25 if dx else 0.0), y + dy + (0.2 if dy else 0.0), text,
-                       color=color, **{"fontsize": 11, **kw})
+                       color=color, **kw)
 
 
-def _canvas(ax, figsize) -> Schematic:
+def _canvas(ax, figsize, fontsize=11) -> Schematic:
     """A :class:`Schematic` on ``ax``, or on a new figure of ``figsize``."""
     import matplotlib.pyplot as plt
 
     if ax is None:
         fig, ax = plt.subplots(figsize=figsize)
-    return Schematic(ax.figure, ax)
+    return Schematic(ax.figure, ax, fontsize=fontsize)
 
 
-def _spring(ax, x, y0, y1, width=0.12, turns=5, **kw):
-    ys = np.linspace(y0, y1, 2 * turns + 3)
-    xs = np.full_like(ys, x)
-    xs[1:-1:1] = x + width * np.array([(-1) ** k for k in range(len(ys) - 2)])
-    xs[1], xs[-2] = x, x
-    ax.plot(xs, ys, color="k", lw=1, **kw)
-
-
-def _damper(ax, x, y0, y1, width=0.14):
-    mid = 0.5 * (y0 + y1)
-    ax.plot([x, x], [y0, mid - 0.05], color="k", lw=1)
-    ax.plot([x - width, x - width, x + width, x + width], [mid + 0.12, mid - 0.08,
-                                                           mid - 0.08, mid + 0.12],
-            color="k", lw=1)
-    ax.plot([x - 0.7 * width, x + 0.7 * width], [mid + 0.02, mid + 0.02], color="k", lw=2)
-    ax.plot([x, x], [mid + 0.02, y1], color="k", lw=1)
+def _strut(ax, x, y0, y1, gap=0.2, widths=(0.12, 0.14), damped=True):
+    """From ``y0`` up to ``y1``: a spring (5 turns) ``gap`` left of ``x`` and, if ``damped``,
+    a damper ``gap`` right of it; ``widths`` of the spring's zigzag and the damper's pot."""
+    xs, ys = np.full(13, x - gap), np.linspace(y0, y1, 13)
+    xs[2:-2] += widths[0] * (-1.0) ** np.arange(1, 10)
+    ax.plot(xs, ys, color="k", lw=1)
+    if damped:
+        xd, w, mid = x + gap, widths[1], 0.5 * (y0 + y1)
+        ax.plot([xd, xd], [y0, mid - 0.05], color="k", lw=1)
+        ax.plot([xd - w, xd - w, xd + w, xd + w],
+                [mid + 0.12, mid - 0.08, mid - 0.08, mid + 0.12], color="k", lw=1)
+        ax.plot([xd - 0.7 * w, xd + 0.7 * w], [mid + 0.02, mid + 0.02], color="k", lw=2)
+        ax.plot([xd, xd], [mid + 0.02, y1], color="k", lw=1)
 
 
 def draw_system(ax=None) -> Schematic:
@@ -80,23 +76,16 @@ def draw_system(ax=None) -> Schematic:
     h = 0.35  # the beam's depth in drawing units (the beam from 0 to L = 10)
     _draw_beam(out, 10.0, h)
     _draw_half_car(out, h)
-    out.ax.set_xlim(-3.2, 13.4)
-    out.ax.set_ylim(-1.8, h + 4.6)
-    out.ax.set_aspect("equal")
+    out.ax.set(xlim=(-3.2, 13.4), ylim=(-1.8, h + 4.6), aspect="equal")
     out.ax.axis("off")
     return out
 
 
 def _draw_beam(out: Schematic, L: float, h: float) -> None:
-    """The road (approach and exit, a little roughness), the beam on its pins, the axial
-    compression and the axes."""
+    """The road (a little rough), the beam on its pins, the axial compression, the axes."""
     from matplotlib.patches import Polygon, Rectangle
 
-    ax, arrow = out.ax, out.arrow
-
-    def label(x, y, text, **kw):
-        out.label(x, y, text, **{"fontsize": 11, **kw})
-
+    ax, arrow, label = out.ax, out.arrow, out.label
     xr = np.linspace(-3.0, 13.0, 400)
     rough = 0.04 * np.sin(2.3 * xr) + 0.025 * np.sin(5.1 * xr + 1.0)
     ax.plot(xr[xr < 0], rough[xr < 0], color="0.4", lw=1.2)
@@ -110,8 +99,7 @@ def _draw_beam(out: Schematic, L: float, h: float) -> None:
         ax.add_patch(Polygon([[xs, 0.0], [xs - 0.3, -0.5], [xs + 0.3, -0.5]],
                              facecolor="white", edgecolor="k"))
         ax.plot([xs - 0.45, xs + 0.45], [-0.55, -0.55], color="k", lw=1.5)
-    label(0.0, -0.8, "pin", fontsize=9)
-    label(L, -0.8, "pin", fontsize=9)
+        label(xs, -0.8, "pin", fontsize=9)
     # axial compression P at both ends, pointing inward
     arrow("P_left", -1.3, h / 2, 1.1, 0.0, color="C2")
     arrow("P_right", L + 1.3, h / 2, -1.1, 0.0, color="C2")
@@ -123,28 +111,21 @@ def _draw_beam(out: Schematic, L: float, h: float) -> None:
 
 
 def _draw_half_car(out: Schematic, h: float) -> None:
-    """The paper's half-car on the beam: rear contact x1, front contact x2 = x1 + e1 + e2,
-    every spring, damper, mass, DOF and distance with its symbol."""
+    """The paper's half-car on the beam, every spring, damper, mass, DOF and distance named."""
     from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
 
-    ax, arrow = out.ax, out.arrow
-
-    def label(x, y, text, **kw):
-        out.label(x, y, text, **{"fontsize": 11, **kw})
-
+    ax, arrow, label = out.ax, out.arrow, out.label
     x1, e1, e2 = 3.0, 1.8, 2.0
     x2, xc = x1 + e1 + e2, x1 + e1
     tyre_top, axle_y, susp_top, body_y = h + 0.9, h + 1.15, h + 2.3, h + 2.3
     for xa, m, k_t, c_t, k_s, c_s, u in ((x1, "m2", "k2", "c2", "k1", "c1", "u2"),
                                         (x2, "m3", "k4", "c4", "k3", "c3", "u3")):
-        _spring(ax, xa - 0.2, h, tyre_top)
-        _damper(ax, xa + 0.2, h, tyre_top)
+        _strut(ax, xa, h, tyre_top)
         ax.add_patch(Circle((xa, axle_y), 0.28, facecolor="0.7", edgecolor="k"))
         label(xa, axle_y, m, fontsize=9)
         label(xa - 0.55, h + 0.45, k_t, fontsize=9)
         label(xa + 0.6, h + 0.45, c_t, fontsize=9)
-        _spring(ax, xa - 0.2, axle_y + 0.28, susp_top)
-        _damper(ax, xa + 0.2, axle_y + 0.28, susp_top)
+        _strut(ax, xa, axle_y + 0.28, susp_top)
         label(xa - 0.55, axle_y + 0.72, k_s, fontsize=9)
         label(xa + 0.6, axle_y + 0.72, c_s, fontsize=9)
         arrow(u, xa - 0.95, axle_y - 0.2, 0.0, 0.55, u)
@@ -154,9 +135,9 @@ def _draw_half_car(out: Schematic, h: float) -> None:
     label(xc + 0.75, body_y + 0.5, "m1, I1", fontsize=10)
     arrow("u1", x1 - 1.2, body_y + 0.1, 0.0, 0.7, "u1")
     # pitch, nose-up = counter-clockwise for a vehicle moving to the right
-    ax.add_patch(FancyArrowPatch((x2 + 0.9, body_y + 0.95), (x2 + 0.1, body_y + 1.55),
+    ax.add_patch(FancyArrowPatch((x2 + 0.9, body_y + 0.95), (x2 + 0.1, body_y + 1.55), lw=1.3,
                                  connectionstyle="arc3,rad=0.5", arrowstyle="-|>",
-                                 mutation_scale=12, color="C3", lw=1.3))
+                                 mutation_scale=12, color="C3"))
     out.rotation["theta"] = +1
     label(x2 + 1.75, body_y + 1.35, "θ (nose up)", color="C3", fontsize=10)
     # distances e1 (rear axle behind the centre of mass), e2 (front axle ahead)
@@ -174,23 +155,15 @@ def _draw_half_car(out: Schematic, h: float) -> None:
 
 
 def draw_vehicle(vehicle, ax=None) -> Schematic:
-    """Draw a library vehicle (:class:`vbi.vehicles.Vehicle`) from its description, with
-    the primitives of :func:`draw_system`: each body a box at its centre of mass (a dot)
-    spanning its supports, each group a wheel (or, on a walking beam, a bar with its
-    wheels) on its suspension spring and damper, each tyre a spring and damper down to the
-    road (a damper only where the description's damping is > 0), a hitch a triangle.
-    Longitudinal positions to scale (m), heights schematic; the vehicle moves to the right.
-    Returns what it drew (one label per part)."""
+    """Draw a library vehicle (:class:`vbi.vehicles.Vehicle`) from its description: bodies
+    as boxes (centre of mass a dot), groups as wheels (a walking beam a bar) on springs and
+    dampers, tyres as springs (and dampers where damped), hitches as triangles; lengths to
+    scale (m), heights schematic. Returns what it drew (one label per part)."""
     from matplotlib.patches import Circle, Polygon
 
-    out = _canvas(ax, (8, 2.6))
-    ax = out.ax
-
-    def label(x, y, text, **kw):
-        out.label(x, y, text, **{"fontsize": 8, **kw})
-
-    bodies = vehicle.body_positions()
-    groups = vehicle.group_positions()
+    out = _canvas(ax, (8, 2.6), fontsize=8)
+    ax, label = out.ax, out.label
+    bodies, groups = vehicle.body_positions(), vehicle.group_positions()
     front = float(vehicle.tyre_positions().max())
 
     def at(xi):  # drawing x: metres from the front tyre (the rest is to the left)
@@ -203,24 +176,18 @@ def draw_vehicle(vehicle, ax=None) -> Schematic:
     level = {b.name: body_y + (0.45 if any(h.rear == b.name for h in vehicle.hitches)
                                else 0.0) for b in vehicle.bodies}
     rows = _label_rows(vehicle, {g: at(x) for g, x in groups.items()}, span)
-    k = 0
     for g in vehicle.groups:
         xg = at(groups[g.name])
         for t in g.tyres:
             xt = xg + t.position
-            _spring(ax, xt - 0.12, road, tyre_top, width=0.07)
-            if t.damping > 0:  # a damper only where the description has one
-                _damper(ax, xt + 0.12, road, tyre_top, width=0.08)
+            _strut(ax, xt, road, tyre_top, 0.12, (0.07, 0.08), damped=t.damping > 0)
             ax.add_patch(Circle((xt, axle_y), 0.2, facecolor="0.7", edgecolor="k"))
-            k += 1
         if len(g.tyres) > 1:  # the walking beam
             ends = [xg + t.position for t in g.tyres]
             ax.plot([min(ends), max(ends)], [axle_y, axle_y], color="k", lw=3)
         label(xg, road - 0.25 - 0.4 * rows[g.name], g.name)
         if g.body is not None:
-            _spring(ax, xg - 0.12, axle_y + 0.2, level[g.body], width=0.07)
-            if g.damping > 0:
-                _damper(ax, xg + 0.12, axle_y + 0.2, level[g.body], width=0.08)
+            _strut(ax, xg, axle_y + 0.2, level[g.body], 0.12, (0.07, 0.08), g.damping > 0)
     _draw_bodies(out, vehicle, at, level)
     for h in vehicle.hitches:
         xh = at(bodies[h.front]) + h.front_position
@@ -230,11 +197,10 @@ def draw_vehicle(vehicle, ax=None) -> Schematic:
     ax.annotate("", (1.3, body_y + 0.25), (0.5, body_y + 0.25),
                 arrowprops={"arrowstyle": "-|>", "color": "C0"})
     label(1.0, body_y + 0.5, "V", color="C0")
-    ax.set_xlim(-span - 1.6, 1.8)
-    ax.set_ylim(-0.7 if any(rows.values()) else -0.3, body_y + 1.6)
-    ax.set_aspect("equal")
+    ax.set(xlim=(-span - 1.6, 1.8), ylim=(-0.7 if any(rows.values()) else -0.3, body_y + 1.6),
+           aspect="equal")
     ax.axis("off")
-    dofs = len(vehicle.equations().dofs)
+    dofs, k = len(vehicle.equations().dofs), sum(len(g.tyres) for g in vehicle.groups)
     ax.set_title(f"{vehicle.name}: {dofs} DOF{'s' if dofs > 1 else ''}, "
                  f"{k} tyre{'s' if k > 1 else ''}", fontsize=9)
     return out
@@ -247,9 +213,8 @@ def _label_rows(vehicle, x_of: dict, span: float) -> dict:
     rows, previous = {}, None
     for g in sorted(vehicle.groups, key=lambda g: x_of[g.name]):
         x, half = x_of[g.name], 0.5 * len(g.name) * per_char
-        overlaps = previous is not None and rows[previous[0]] == 0 \
-            and x - half < previous[1] + previous[2] + 0.3
-        rows[g.name] = 1 if overlaps else 0
+        rows[g.name] = int(previous is not None and rows[previous[0]] == 0
+                           and x - half < previous[1] + previous[2] + 0.3)
         previous = (g.name, x, half)
     return rows
 
@@ -268,4 +233,4 @@ def _draw_bodies(out: Schematic, vehicle, at, level: dict) -> None:
         y = level[b.name]
         out.ax.add_patch(Rectangle((lo, y), hi - lo, 0.5, facecolor="0.95", edgecolor="k"))
         out.ax.plot([xb], [y + 0.25], "ko", ms=4)
-        out.label(xb, y + 0.75, b.name, fontsize=8)
+        out.label(xb, y + 0.75, b.name)
