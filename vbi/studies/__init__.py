@@ -1,3 +1,2 @@
-"""Studies built from many crossings: parameter sweeps (:mod:`~vbi.studies.sweep`), the
-paper's parameter studies and Monte Carlo statistics (:mod:`~vbi.studies.paper`), and the
-independent finite-element check (:mod:`~vbi.studies.fe`)."""
+"""Studies built from many crossings: :mod:`~vbi.studies.sweep` (parameter sweeps),
+:mod:`~vbi.studies.paper` (the paper's studies, Monte Carlo), :mod:`~vbi.studies.fe` (FE check)."""

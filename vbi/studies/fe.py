@@ -1,13 +1,10 @@
 """Independent finite-element check with OpenSeesPy: a corotational beam.
 
-The simply supported beam of a case, meshed with ``elasticBeamColumn`` elements and the
-``Corotational`` transformation (the chord stretching of large deflections), ends pinned
-and horizontally immovable (or, ``axial_fixed``, every node: the ``local`` model's
-kinematics; ``linear``: the small-displacement transformation). Static load-deflection
-under a midspan force, and a moving constant force as consistent nodal loads, integrated
-by Newmark's average acceleration with Newton iterations; undamped, no prestress.
-
-Needs the extra ``[fe]`` (``openseespy``; on Debian, ``libblas3`` and ``liblapack3``).
+The simply supported beam of a case as ``elasticBeamColumn`` elements with the
+``Corotational`` transformation (``linear``: the small-displacement one), ends pinned and
+horizontally immovable (``axial_fixed``: every node, the ``local`` model's kinematics);
+undamped, no prestress. Static midspan load-deflection, and a moving force as consistent
+nodal loads (Newmark average acceleration, Newton). Needs the extra ``[fe]`` (openseespy).
 """
 
 from __future__ import annotations
@@ -27,9 +24,8 @@ def opensees():
         raise VbiInputError("the FE check needs openseespy: pip install 'vbi-workbook[fe]'"
                             ) from exc
     except RuntimeError as exc:  # installed, but its shared library cannot load
-        raise VbiInputError("openseespy is installed but cannot load; on Debian/Ubuntu it "
-                            "needs the BLAS/LAPACK runtime: apt-get install libblas3 "
-                            "liblapack3") from exc
+        raise VbiInputError("openseespy is installed but cannot load; on Debian/Ubuntu it needs "
+                            "the BLAS/LAPACK runtime: apt-get install libblas3 liblapack3") from exc
     return ops
 
 

@@ -1,9 +1,7 @@
 """The paper's parameter studies (Figs. 7-12) as functions returning tidy data, shared by
-the notebooks and ``make reproduce``.
-
-Every study runs the Table 2 case with the paper's settings unless told otherwise: zero
-initial conditions, class B road (its ``Sn0``) with seed 0, n = 3, the ``local`` model as
-"nonlinear". Impact factors use ``t_end`` from :func:`until_clear`.
+the notebooks and ``make reproduce``: the Table 2 case with the paper's settings unless told
+otherwise (zero initial conditions, class B road, seed 0, n = 3, ``local`` as "nonlinear");
+impact factors with ``t_end`` from :func:`until_clear`.
 """
 
 from __future__ import annotations
@@ -25,8 +23,7 @@ REPRODUCED = Path(__file__).resolve().parents[2] / "data" / "reproduced"
 
 def until_clear(case: Table2Case | MovingForceCase) -> float:
     """End time for an impact factor, s: the rear axle leaves the beam at ``(L + ℓ)/V``
-    (a moving force: ``ℓ = 0``); one more period of the beam's first mode catches a
-    maximum in the free vibration."""
+    (a moving force: ``ℓ = 0``), plus one period of the beam's first mode."""
     ell = case.vehicle.wheelbase if isinstance(case, Table2Case) else 0.0
     return (case.beam.L + ell) / case.V + 2.0 * math.pi / case.beam.omega(1)
 
@@ -78,9 +75,8 @@ def write_csv(name: str, columns: dict[str, np.ndarray], settings: str,
 
 
 # ------------------------------------------------------------ Monte Carlo over roads
-#: AASHTO LRFD Bridge Design Specifications (9th ed., 2020), Art. 3.6.2.1, Table
-#: 3.6.2.1-1: the dynamic load allowance IM for "all other components, all other limit
-#: states" is 33 % of the static effect of the design truck
+#: AASHTO LRFD Bridge Design Specifications (9th ed., 2020), Art. 3.6.2.1, Table 3.6.2.1-1: the
+#: allowance IM, "all other components, all other limit states": 33 % of the truck's static effect
 AASHTO_IM = 0.33
 #: the road classes and initial conditions of the Monte Carlo study (notebook 11)
 MC_SETTINGS = (("B", "zero"), ("C", "zero"), ("B", "static"), ("C", "static"))
@@ -100,9 +96,8 @@ def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "l
     ``{(road class, ics): {model: IP array of shape (len(speeds), n_roads)}}``. Each run
     lasts until the vehicle has left the beam plus a period (:func:`until_clear`).
     ``executor`` as in :func:`vbi.studies.sweep.sweep` (a process pool, a Dask ``Client``)."""
-    return {(road, ics): impact_sweep("V", speeds, models=models, case=case,
-                                      seeds=range(int(n_roads)), road=road, ics=ics,
-                                      progress=False, executor=executor)
+    return {(road, ics): impact_sweep("V", speeds, models=models, case=case, road=road, ics=ics,
+                                      seeds=range(int(n_roads)), progress=False, executor=executor)
             for road, ics in settings}
 
 
@@ -122,8 +117,7 @@ def running_quantile(samples, q: float = 0.95) -> np.ndarray:
 def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
                          directions=None, speeds=None) -> float:
     """End time for an impact factor of library vehicles, s: the last tyre leaves the beam
-    (each vehicle queued behind its direction's entry, at its speed: ``speeds``, m/s,
-    default the case's V) plus one period of mode 1."""
+    (each at its speed: ``speeds``, m/s, default the case's V), plus one period of mode 1."""
     from vbi.solve.solver import traffic_of
 
     traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else list(vehicles),

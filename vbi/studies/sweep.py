@@ -1,8 +1,6 @@
-"""Parameter sweeps: one summary row per run, optionally over road seeds, on any
-``concurrent.futures.Executor`` (a Dask ``distributed.Client`` provides one).
-
-Each row is :meth:`vbi.solve.result.Result.summary` plus the swept values (and ``seed``). Runs
-keep no histories, so a sweep's memory is its rows.
+"""Parameter sweeps: one summary row per run (:meth:`vbi.solve.result.Result.summary` plus
+the swept values), optionally over road seeds, on any ``concurrent.futures.Executor`` (a Dask
+``distributed.Client`` provides one). Runs keep no histories.
 """
 
 from __future__ import annotations
@@ -65,10 +63,7 @@ def _one(job) -> dict:
     t_end = kwargs.pop("t_end_rule", None)
     if t_end is not None:
         run_options = run_options.replace(t_end=t_end(run_case))
-    result = simulate(run_case, run_options, **kwargs)
-    row = dict(values)
-    row.update(result.summary())
-    return row
+    return {**values, **simulate(run_case, run_options, **kwargs).summary()}
 
 
 def _batch(jobs) -> list[dict]:
@@ -92,8 +87,7 @@ MAX_RUNS = 100_000
 
 
 class SweepInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a sweep: carries the rows finished so far (``rows``) and the number of
-    runs asked for (``total``)."""
+    """Ctrl-C during a sweep: the rows finished so far (``rows``) of ``total`` runs."""
 
     def __init__(self, rows: list[dict], total: int):
         super().__init__(f"interrupted after {len(rows)} of {total} runs")
@@ -101,8 +95,7 @@ class SweepInterrupted(KeyboardInterrupt):
 
 
 def _values(name: str, values) -> list:
-    """The swept values of ``name`` as a list; a string or a scalar is an input error (a
-    string would be swept character by character)."""
+    """The swept values of ``name`` as a list; a string or a scalar is an input error."""
     if isinstance(values, str | bytes) or not isinstance(values, Iterable):
         raise VbiInputError(f"sweep values of '{name}' must be a list of values (e.g. "
                             f"[10, 20, 30]), not {type(values).__name__} {values!r}")
@@ -117,43 +110,20 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
           progress: bool = True, t_end_rule=None, max_runs: int = MAX_RUNS, on_row=None,
           **simulate_kwargs) -> list[dict]:
     """Run ``case`` for every combination of ``params`` (and every seed), every run checked
-    before the first one starts.
+    before the first one starts; returns one summary row per run, in grid order (with
+    ``seeds``: every seed of the first combination, then of the next...).
 
-    Parameters
-    ----------
-    case : Parameters or str
-    params : mapping name -> list of values
-        Case parameters (docs/MODEL.md section 7 names), solver options
-        (:data:`OPTION_NAMES`), or, with ``vehicles=[...]``, a library vehicle's number as
-        ``vehicle.part.field`` (``quarter-car.axle.stiffness``; :func:`vbi.vehicles.with_value`).
-    options : SolverOptions
-        Everything not swept.
-    seeds : iterable of int, optional
-        Repeat every combination for these road seeds (exact integers >= 0).
-    executor : concurrent.futures.Executor, optional
-        Where to run (e.g. ``ProcessPoolExecutor()`` or a Dask ``Client``); serial if None.
-    progress : bool
-        A tqdm progress bar (terminal or notebook).
-    t_end_rule : callable, optional
-        ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle has left the beam).
-    max_runs : int
-        The most runs a sweep may take (default :data:`MAX_RUNS`).
-    on_row : callable, optional
-        Called with each row as it is finished: in grid order, or, with ``seeds``, seed by
-        seed (every combination for the first seed, then the next).
-    **simulate_kwargs
-        Passed to :func:`vbi.solve.solver.simulate` (``approach``, ``static``...).
-
-    Returns
-    -------
-    list of dict
-        One summary row per run, in grid order (with ``seeds``: every seed of the first
-        combination, then of the next...).
-
-    Raises
-    ------
-    SweepInterrupted
-        On Ctrl-C, with the rows finished so far (in grid order).
+    ``params`` maps names to lists of values: case parameters (docs/MODEL.md section 7),
+    solver options (:data:`OPTION_NAMES`) or, with ``vehicles=[...]``, a library vehicle's
+    number as ``vehicle.part.field`` (``quarter-car.axle.stiffness``,
+    :func:`vbi.vehicles.with_value`). ``options``: everything not swept. ``seeds``: repeat
+    every combination for these road seeds (integers >= 0). ``executor``: where to run (a
+    ``ProcessPoolExecutor()``, a Dask ``Client``; serial if None). ``progress``: a tqdm bar.
+    ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle has left the beam).
+    ``max_runs``: the cap (:data:`MAX_RUNS`). ``on_row(row)``: called as each row is
+    finished, in grid order or, with ``seeds``, seed by seed. ``simulate_kwargs`` go to
+    :func:`vbi.solve.solver.simulate` (``approach``, ``static``...). Ctrl-C raises
+    :class:`SweepInterrupted` with the rows finished so far (in grid order).
     """
     from vbi.solve.solver import as_case
 
@@ -174,8 +144,8 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
 
 
 def _combinations(case, options, params, seeds, t_end_rule, max_runs, simulate_kwargs):
-    """Every run of a sweep (swept values, with ``seed``), each checked -- parameters,
-    options, road, number of steps -- before any starts; and the seeds per combination."""
+    """Every run of a sweep (swept values, with ``seed``), each checked before any starts;
+    and the seeds per combination."""
     from vbi.solve.solver import check_road, plan, resolve_options
 
     if not isinstance(params, Mapping):
@@ -186,9 +156,8 @@ def _combinations(case, options, params, seeds, t_end_rule, max_runs, simulate_k
     allowed = set(case.names()) | set(OPTION_NAMES)
     for name in params:
         if name not in allowed and not _is_vehicle_parameter(name):
-            raise VbiInputError(f"cannot sweep '{name}': not a parameter of case "
-                                f"'{case.case_name}' nor a solver option "
-                                f"({', '.join(OPTION_NAMES)})")
+            raise VbiInputError(f"cannot sweep '{name}': not a parameter of case '{case.case_name}'"
+                                f" nor a solver option ({', '.join(OPTION_NAMES)})")
     params = {name: _values(name, values) for name, values in params.items()}
     seeds, n_seeds = _seed_list(seeds)
     total = math.prod(len(v) for v in params.values()) * (1 if seeds is None else n_seeds)
@@ -229,8 +198,7 @@ def _seed_list(seeds):
 
 
 def _execute(jobs, groups, executor, progress, on_row, name) -> list[dict]:
-    """Run ``jobs`` group by group (serially, or a task per group on ``executor``); rows
-    in job order; Ctrl-C keeps the finished ones (:class:`SweepInterrupted`)."""
+    """Run ``jobs`` group by group (serially, or a task per group on ``executor``)."""
     bar = None
     if progress:
         from tqdm.auto import tqdm
