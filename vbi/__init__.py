@@ -2,12 +2,9 @@
 Sheng & Wang (2017), *The geometrically nonlinear dynamic responses of simply supported
 beams under moving loads*, Appl. Math. Model., doi:10.1016/j.apm.2017.03.064.
 
-Importing :mod:`vbi` is cheap and has no side effects: it loads no plotting backend,
-touches no network and does not import SymPy (derivations import it when they run).
-The model is stated in docs/MODEL.md; the derivation notebook walks through it. The
-entry points: :func:`vbi.load_case`, :func:`vbi.simulate`, :func:`vbi.sweep`; the package
-is organised by job in layers (``vehicles`` < ``model`` < ``solve`` < ``studies`` <
-``teach`` < the command line; tests/test_layout.py holds the order).
+Importing :mod:`vbi` is cheap: no plotting backend, no network, no SymPy. The entry points
+are :func:`vbi.load_case`, :func:`vbi.simulate`, :func:`vbi.sweep`; the layers ``vehicles``
+< ``model`` < ``solve`` < ``studies`` < ``teach`` < the command line (tests/test_layout.py).
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -32,9 +29,8 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 
 #: the entry points and numerical names, imported on first use
 _LAZY = {"simulate": "vbi.solve.solver", "sweep": "vbi.studies.sweep",
-         "galerkin_system": "vbi.model.galerkin", "BeamConstants": "vbi.model.galerkin",
-         "GalerkinSystem": "vbi.model.galerkin",
-         "coupled_halfcar_matrices": "vbi.model.galerkin"}
+         **dict.fromkeys(("galerkin_system", "BeamConstants", "GalerkinSystem",
+                          "coupled_halfcar_matrices"), "vbi.model.galerkin")}
 
 
 def __getattr__(name):
@@ -47,25 +43,8 @@ def __getattr__(name):
 
 
 __all__ = [
-    "G",
-    "MODELS",
-    "Beam",
-    "BeamConstants",
-    "GalerkinSystem",
-    "HalfCar",
-    "MovingForceCase",
-    "MovingMassCase",
-    "MovingOscillatorCase",
-    "ParameterError",
-    "SolverOptions",
-    "Table2Case",
-    "VbiInputError",
-    "case_entries",
-    "coupled_halfcar_matrices",
-    "galerkin_system",
-    "list_cases",
-    "load_case",
-    "roughness_classes",
-    "simulate",
-    "sweep",
+    "G", "MODELS", "Beam", "BeamConstants", "GalerkinSystem", "HalfCar", "MovingForceCase",
+    "MovingMassCase", "MovingOscillatorCase", "ParameterError", "SolverOptions",
+    "Table2Case", "VbiInputError", "case_entries", "coupled_halfcar_matrices",
+    "galerkin_system", "list_cases", "load_case", "roughness_classes", "simulate", "sweep",
 ]

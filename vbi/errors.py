@@ -1,8 +1,6 @@
-"""Exceptions and warnings of the package.
-
-Every error a user can cause by a wrong name, type or value is a :class:`VbiInputError`;
-the command line turns it into one line on stderr and exit code 2, never a traceback. A
-numerical failure is a :class:`NumericalError` (exit code 1).
+"""Exceptions and warnings of the package: every error a user can cause by a wrong name,
+type or value is a :class:`VbiInputError` (the command line: one line, exit code 2), a
+numerical failure a :class:`NumericalError` (exit code 1).
 """
 
 from __future__ import annotations
@@ -15,23 +13,13 @@ class VbiInputError(ValueError):
 class ParameterError(VbiInputError):
     """A parameter has a value that is not allowed.
 
-    Parameters
-    ----------
-    name : str
-        The parameter's name as the user wrote it (e.g. ``"m1"``).
-    value : object
-        The offending value, as given.
-    allowed : str
-        What would have been accepted, in words (e.g. ``"a finite number > 0"``).
-    reason : str, optional
-        Why, in physical terms, when the rule is not obvious.
+    ``name`` as the user wrote it (``"m1"``), the offending ``value`` as given, what is
+    ``allowed`` in words (``"a finite number > 0"``), and why (``reason``, optional, in
+    physical terms when the rule is not obvious).
     """
 
     def __init__(self, name: str, value: object, allowed: str, reason: str = ""):
-        self.name = name
-        self.value = value
-        self.allowed = allowed
-        self.reason = reason
+        self.name, self.value, self.allowed, self.reason = name, value, allowed, reason
         msg = f"parameter '{name}' = {value!r} is not allowed: it must be {allowed}"
         if reason:
             msg += f" ({reason})"
@@ -39,14 +27,13 @@ class ParameterError(VbiInputError):
 
 
 class WorkLimitError(VbiInputError):
-    """A run or a sweep would exceed the work cap (time steps, runs): refused before any
-    work starts; the message says how much was asked for and how to raise the cap."""
+    """A run or a sweep over the work cap (time steps, runs), refused before work starts."""
 
 
 class NumericalError(RuntimeError):
     """A numerical failure (not a wrong input): Newton did not converge, a linear system
-    was singular, the solution left the finite numbers. The message says where it happened
-    and what to change; the command line prints it in one line and exits with code 1."""
+    was singular, the solution left the finite numbers; the message says where and what to
+    change."""
 
 
 class ConvergenceError(NumericalError):
@@ -55,5 +42,4 @@ class ConvergenceError(NumericalError):
 
 
 class VbiWarning(UserWarning):
-    """A result that is computed but may be inaccurate (e.g. a time step too coarse for the
-    beam's first mode); the command line prints it as one line on stderr."""
+    """A result that may be inaccurate (e.g. a time step too coarse for the first mode)."""

@@ -7,6 +7,7 @@ writes) and ``VBI_REPRODUCE=1`` (the full-resolution grids) set.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import time
@@ -25,8 +26,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
 
     notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
     if not notebooks.is_dir():
-        raise VbiInputError(f"--notebooks {notebooks}: no such folder; REPORT.md is left "
-                            f"as it is")
+        raise VbiInputError(f"--notebooks {notebooks}: no such folder; REPORT.md is left as it is")
     paths = sorted(notebooks.glob("*.ipynb"))
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it; "
@@ -35,11 +35,10 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
         raise VbiInputError(f"--report {report}: not a file in an existing folder")
     figures.mkdir(parents=True, exist_ok=True)
     (build / "notebooks").mkdir(parents=True, exist_ok=True)
-    os.environ["VBI_FIGURES_DIR"] = str(figures.resolve())
-    os.environ["VBI_REPRODUCE"] = "1"
     rows_file = (build / "report_rows.jsonl").resolve()
     rows_file.unlink(missing_ok=True)
-    os.environ["VBI_REPORT_ROWS"] = str(rows_file)
+    os.environ.update(VBI_FIGURES_DIR=str(figures.resolve()), VBI_REPRODUCE="1",
+                      VBI_REPORT_ROWS=str(rows_file))
     os.environ.pop("MPLBACKEND", None)  # the kernel's inline backend, as under nbval
 
     from tqdm.auto import tqdm
@@ -64,11 +63,8 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
         print(f"vbi reproduce: {path.name}: {status} ({elapsed:.1f} s)", flush=True)
 
     pngs = sorted(p.name for p in figures.glob("*.png"))
-    findings = []
-    if rows_file.exists():
-        import json
-
-        findings = [json.loads(line) for line in rows_file.read_text().splitlines() if line]
+    findings = ([json.loads(line) for line in rows_file.read_text().splitlines() if line]
+                if rows_file.exists() else [])
     _write_report(Path(report), rows, pngs, figures, findings)
     print(f"vbi reproduce: {len(rows)} notebook(s), {len(pngs)} figure(s) in {figures}/, "
           f"report in {report}")
@@ -81,12 +77,10 @@ def _cell(text: str) -> str:
 
 def _write_report(path: Path, rows, pngs, figures: Path, findings=()) -> None:
     lines = [
-        "# Reproduction report",
-        "",
+        "# Reproduction report", "",
         "Written by `make reproduce` (`python -m vbi reproduce`). Each notebook was executed",
         "headlessly as a copy under `build/notebooks/` with its full-resolution grids; its",
-        f"figures are in `{figures}/`, the curves in `data/reproduced/`.",
-        "",
+        f"figures are in `{figures}/`, the curves in `data/reproduced/`.", "",
     ]
     if findings:
         lines += ["## The paper's results against ours", "",
@@ -94,11 +88,8 @@ def _write_report(path: Path, rows, pngs, figures: Path, findings=()) -> None:
         lines += [f"| {_cell(f['item'])} | {_cell(f['paper'])} | {_cell(f['ours'])} | "
                   f"{_cell(f['verdict'])} | {_cell(f['reason'])} |" for f in findings]
         lines += ["", "## Notebooks", ""]
-    if rows:
-        lines += ["| notebook | status | time (s) |", "|---|---|---|"]
-        lines += [f"| {name} | {status} | {elapsed:.1f} |" for name, status, elapsed in rows]
-    else:
-        lines.append("No notebooks to execute yet.")
+    lines += ["| notebook | status | time (s) |", "|---|---|---|"]  # never empty: checked
+    lines += [f"| {name} | {status} | {elapsed:.1f} |" for name, status, elapsed in rows]
     lines += ["", f"Figures ({len(pngs)}):", ""]
     lines += [f"- `{figures}/{name}`" for name in pngs] or ["- none yet"]
     tmp = path.with_name(f".{path.name}.partial")  # written whole, then moved into place

@@ -1,9 +1,8 @@
 """The student edition: the notebooks with every solution replaced by a stub.
 
-The committed notebooks are the instructor edition, solutions marked the nbgrader way
-(``### BEGIN SOLUTION`` ... ``### END SOLUTION``, Markdown cells with
-``metadata.nbgrader.solution = true``). ``vbi student`` runs nbgrader's ``ClearSolutions``
-and clears the outputs of the exercise cells. Needs the ``[classroom]`` extra (nbgrader).
+The committed notebooks are the instructor edition, solutions marked the nbgrader way;
+``vbi student`` runs nbgrader's ``ClearSolutions`` and clears the outputs of the exercise
+cells. Needs the ``[classroom]`` extra (nbgrader).
 """
 
 from __future__ import annotations
@@ -11,11 +10,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from vbi.errors import VbiInputError
-
-
-def is_exercise(cell) -> bool:
-    """A solution cell in nbgrader's sense (code or Markdown)."""
-    return bool(cell.get("metadata", {}).get("nbgrader", {}).get("solution", False))
 
 
 def _preprocessors():
@@ -30,7 +24,7 @@ def _preprocessors():
         """Clear the outputs of the exercise (solution) cells only."""
 
         def preprocess_cell(self, cell, resources, index):
-            if cell.cell_type == "code" and is_exercise(cell):
+            if cell.cell_type == "code" and cell.metadata.get("nbgrader", {}).get("solution"):
                 cell.outputs = []
                 cell.execution_count = None
             return cell, resources

@@ -1,8 +1,6 @@
-"""Where notebooks save their figures.
-
-:func:`save` writes a Matplotlib figure as PNG into ``$VBI_FIGURES_DIR`` (set by
-``make reproduce``) and does nothing when the variable is unset, so an interactive or
-nbval run of a notebook leaves no files behind.
+"""Where notebooks save their figures: :func:`save` writes PNG into ``$VBI_FIGURES_DIR``
+(set by ``make reproduce``) and does nothing when it is unset, so an interactive or nbval
+run leaves no files behind.
 """
 
 from __future__ import annotations
