@@ -1,18 +1,10 @@
 """Independent finite-element check with OpenSeesPy: a corotational beam.
 
-Scope: the simply supported beam of a case, meshed with ``elasticBeamColumn`` elements and
-OpenSees' ``Corotational`` geometric transformation (exact rigid-body rotations, so the
-chord stretching of large deflections is captured), ends pinned and horizontally
-immovable; optionally with the horizontal displacement fixed at *every* node (the
-kinematics the paper's ``local`` model assumes, docs/MODEL.md section 8 point 2). Static
-load-deflection under a midspan force, and a constant force moving at speed V applied as
-consistent (Hermite) nodal loads updated every step, integrated by Newmark's average
-acceleration with Newton iterations. Undamped, no prestress: the check is about stretching.
-``linear=True`` swaps the corotational transformation for OpenSees' small-displacement one
-(the linear beam, for the linear Galerkin model).
-
-Needs the optional extra ``[fe]`` (``openseespy``), which on Debian-like machines needs the
-system BLAS/LAPACK runtime (``libblas3``, ``liblapack3``).
+The simply supported beam of a case as ``elasticBeamColumn`` elements with the
+``Corotational`` transformation (``linear``: the small-displacement one), ends pinned and
+horizontally immovable (``axial_fixed``: every node, the ``local`` model's kinematics);
+undamped, no prestress. Static midspan load-deflection, and a moving force as consistent
+nodal loads (Newmark average acceleration, Newton). Needs the extra ``[fe]`` (openseespy).
 """
 
 from __future__ import annotations
@@ -32,9 +24,8 @@ def opensees():
         raise VbiInputError("the FE check needs openseespy: pip install 'vbi-workbook[fe]'"
                             ) from exc
     except RuntimeError as exc:  # installed, but its shared library cannot load
-        raise VbiInputError("openseespy is installed but cannot load; on Debian/Ubuntu it "
-                            "needs the BLAS/LAPACK runtime: apt-get install libblas3 "
-                            "liblapack3") from exc
+        raise VbiInputError("openseespy is installed but cannot load; on Debian/Ubuntu it needs "
+                            "the BLAS/LAPACK runtime: apt-get install libblas3 liblapack3") from exc
     return ops
 
 
