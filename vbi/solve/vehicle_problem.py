@@ -1,16 +1,10 @@
 """Vehicles of the library (:mod:`vbi.vehicles`) on the beam, one or several, coupled
-through their tyres (docs/MODEL.md sections 3.2 and 3.4).
+through the tyre map of :mod:`vbi.solve.coupling` (docs/MODEL.md sections 3.2 and 3.4).
 
-``X = (q_1..q_n, DOFs of vehicle 1, DOFs of vehicle 2, ...)``. Tyre ``a`` (front vehicle
-first) has travelled ``ξ_a(t) = x_v + V t − o_a`` (``x_v`` ≤ 0 its vehicle's front tyre at
-``t = 0``, ``o_a`` its distance behind it; ``V t + a t²/2`` for a vehicle changing speed,
-until a braking one stands) and is at ``x_a = ξ_a`` on the beam, or ``L − ξ_a`` driving
-the other way. It presses with ``F_a = s_a (k_a δ_a + c_a δ̇_a)``, ``δ_a = φ(x_a)·q + r_a −
-B_a q_v`` (``s_a = 0`` for a unilateral tyre in the air); the coupling is the tyre map of
-:mod:`vbi.solve.coupling`. ``r_a`` is the lane's road in the vehicle's direction of travel
-(lane 0 reflected about midspan for the other direction; a seed offset k > 0 is lane k of
-the seed, :class:`vbi.model.road.RoadProfile`): exact at constant speed (the grid
-transform), interpolated between the lattice's exact values for a vehicle changing speed.
+``X = (q_1..q_n, DOFs of vehicle 1, DOFs of vehicle 2, ...)``. Tyre ``a`` has travelled
+``ξ_a(t) = x_v + V t − o_a`` (``V t + a t²/2`` changing speed) and is at ``x_a = ξ_a``, or
+``L − ξ_a`` driving the other way; ``r_a`` is its lane's road in its direction of travel,
+exact at constant speed, interpolated between lattice values for a vehicle changing speed.
 """
 
 from __future__ import annotations
@@ -26,8 +20,7 @@ from vbi.solve.problems import LoadProblem
 from vbi.solve.static import static_newton
 from vbi.solve.traffic import MAX_SPEED, Traffic
 
-#: the most numbers (steps x tyres x modes) of a run's mode values kept whole (32 MB each
-#: for the mode values and the slopes); a larger run reads them block by block
+#: the most numbers (steps x tyres x modes) of a run's mode values kept whole (32 MB)
 WHOLE_GRID = 2**22
 
 
@@ -48,40 +41,25 @@ class VehiclesProblem(LoadProblem):
         self.seed_offsets, self.directions = traffic.seed_offsets, traffic.directions
         self.accelerations, self.speeds = traffic.accelerations, traffic.speeds_at(self.V)
         eqs = [v.equations() for v in self.vehicles]
-        m = [e.M.shape[0] for e in eqs]
-        total = sum(m)
-        n_tyres = sum(e.B.shape[0] for e in eqs)
-        self.M_v, self.C_v, self.K_v = (np.zeros((total, total)) for _ in range(3))
-        self.f_g = np.zeros(total)
-        self.B = np.zeros((n_tyres, total))
-        self.k_t, self.c_t, self.offsets, self.owner = [], [], [], []
-        row = col = 0
-        for i, (v, e) in enumerate(zip(self.vehicles, eqs, strict=True)):
-            sl = slice(col, col + m[i])
-            self.M_v[sl, sl], self.C_v[sl, sl], self.K_v[sl, sl] = e.M, e.C, e.K
-            self.f_g[sl] = e.f_g
-            a = e.B.shape[0]
-            self.B[row:row + a, sl] = e.B
-            xi = v.tyre_positions()
-            self.offsets += list(xi.max() - xi)
-            self.k_t += list(e.k_tyre)
-            self.c_t += list(e.c_tyre)
-            self.owner += [i] * a
-            row, col = row + a, col + m[i]
-        self.k_t, self.c_t = np.array(self.k_t), np.array(self.c_t)
-        self.offsets, self.owner = np.array(self.offsets), np.array(self.owner)
+        self.M_v, self.C_v, self.K_v, self.B = (_block_diagonal([getattr(e, k) for e in eqs])
+                                                 for k in ("M", "C", "K", "B"))
+        self.f_g, self.k_t, self.c_t = (np.concatenate([getattr(e, k) for e in eqs])
+                                        for k in ("f_g", "k_tyre", "c_tyre"))
+        xi = [v.tyre_positions() for v in self.vehicles]
+        self.offsets = np.concatenate([x.max() - x for x in xi])
+        self.owner = np.repeat(np.arange(len(eqs)), [e.B.shape[0] for e in eqs])
         # the vehicles' own matrices without their tyres (added per step, with s_a)
         self.tyre_map = TyreMap(
             self.beam.mass, self.beam.damping, self.beam.stiffness, self.M_v,
             self.C_v - self.B.T @ (self.c_t[:, None] * self.B),
             self.K_v - self.B.T @ (self.k_t[:, None] * self.B), self.f_g, self.B,
-            self.k_t, self.c_t, tuple(self.n + np.concatenate([[0], np.cumsum(m)])))
-        self.x_front = np.asarray(self.starts, dtype=float)[self.owner]
-        self.sign = np.asarray(self.directions, dtype=float)[self.owner]
+            self.k_t, self.c_t,
+            tuple(self.n + np.concatenate([[0], np.cumsum([e.M.shape[0] for e in eqs])])))
         for a, v in zip(self.accelerations, self.speeds, strict=True):
             self._check_kinematics(float(a), float(v))
-        self.accel = np.asarray(self.accelerations, dtype=float)[self.owner]
-        self.v0 = np.asarray(self.speeds, dtype=float)[self.owner]
+        self.x_front, self.sign, self.accel, self.v0 = (
+            np.asarray(x, dtype=float)[self.owner]
+            for x in (self.starts, self.directions, self.accelerations, self.speeds))
         self.steady = not np.any(self.accel)
         self._check_no_collision()
         if not self.dof_names:
@@ -91,8 +69,7 @@ class VehiclesProblem(LoadProblem):
 
     @property
     def own_vehicle(self) -> bool:
-        """The case's own vehicle (the paper's half-car, under the paper's DOF names), not
-        a run of library vehicles (which the per-vehicle summaries describe)."""
+        """The case's own vehicle (the paper's half-car, under the paper's DOF names)."""
         return self.traffic.own
 
     @property
@@ -103,14 +80,12 @@ class VehiclesProblem(LoadProblem):
 
     @property
     def blocks(self) -> tuple[int, ...]:
-        """Where each vehicle's DOFs start in ``X``, then the size: each vehicle is a
-        block of the step's linear system coupled to the beam only (:mod:`vbi.solve.backends`)."""
+        """Where each vehicle's DOFs start in ``X``, then the size (:mod:`vbi.solve.backends`)."""
         return self.tyre_map.blocks
 
     @property
     def front_contact(self) -> int:
-        """Index of the first vehicle's front tyre (tyres are listed vehicle by vehicle,
-        each in its description's order)."""
+        """Index of the first vehicle's front tyre (tyres are listed vehicle by vehicle)."""
         return int(np.flatnonzero((self.owner == 0) & (self.offsets == 0.0))[0])
 
     @property
@@ -132,8 +107,7 @@ class VehiclesProblem(LoadProblem):
 
     def _motion(self, t):
         """Distance travelled since t = 0 and speed of every tyre, (len(t), n_tyres):
-        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing
-        (a stop is not a reversal)."""
+        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing."""
         t = np.asarray(t, dtype=float)[:, None]
         v0 = self.v0
         if self.steady:
@@ -146,9 +120,8 @@ class VehiclesProblem(LoadProblem):
 
     def _check_no_collision(self) -> None:
         """Refuse a run in which a vehicle reaches the one ahead of it in its lane and
-        direction (this planar model has no overtaking: they would pass through each
-        other). Positions are piecewise quadratic in t; the smallest gap of a pair is at
-        t0, t_end, a stop, or where their speeds are equal, all checked exactly."""
+        direction (no overtaking). The smallest gap of a pair is at t0, t_end, a stop, or
+        where their speeds are equal (positions are piecewise quadratic in t)."""
         order = {}
         for k in range(len(self.vehicles)):
             order.setdefault((self.directions[k], self.seed_offsets[k]), []).append(k)
@@ -198,8 +171,7 @@ class VehiclesProblem(LoadProblem):
 
     def modes_under_tyres(self, t):
         """``φ_i`` and ``φ_i'`` under every tyre at the times ``t``, zero off the beam;
-        each (len(t), tyres, n), read-only. The last times asked for are kept (a run's
-        tyre forces ask for the times its integration did)."""
+        each (len(t), tyres, n), read-only; those of the last times asked for are kept."""
         t = np.asarray(t, dtype=float)
         kept = self._modes_kept
         if kept is not None and kept[0].shape == t.shape and np.array_equal(kept[0], t):
@@ -214,39 +186,33 @@ class VehiclesProblem(LoadProblem):
         self._modes_kept = (t.copy(), P, D)
         return P, D
 
-    def _road_of(self, vehicle: int) -> RoadProfile | None:
-        """The road of ``vehicle``'s lane: the run's road, or its lane ``offset`` (an
-        independent road of the same seed and roughness, :class:`RoadProfile`)."""
+    def _rough_lanes(self):
+        """``(vehicle, its tyres' columns, its lane's road)`` of each vehicle on a rough
+        road: the run's road, or its lane ``k > 0`` (an independent road of the same seed
+        and roughness, :class:`RoadProfile`)."""
         if self.road is None or self.road.Sn0 == 0.0:
-            return None
-        lane = int(self.seed_offsets[vehicle])
-        if lane == 0:
-            return self.road
-        if lane not in self._lanes:
-            self._lanes[lane] = RoadProfile(self.road.Sn0, self.road.seed,
-                                            self.road.n_harmonics, lane=lane,
-                                            lattice=self.road.lattice)
-        return self._lanes[lane]
+            return
+        for v, lane in enumerate(int(k) for k in self.seed_offsets):
+            if lane and lane not in self._lanes:
+                self._lanes[lane] = RoadProfile(self.road.Sn0, self.road.seed,
+                                                self.road.n_harmonics, lane=lane,
+                                                lattice=self.road.lattice)
+            yield v, np.flatnonzero(self.owner == v), self._lanes[lane] if lane else self.road
 
     def road_under_tyres(self, t):
         t = np.asarray(t, dtype=float)
         r = np.zeros((len(t), self.n_tyres))
         s = np.zeros_like(r)
         x = self.travel_positions(t)
-        for v in range(len(self.vehicles)):
-            road = self._road_of(v)
-            if road is not None:
-                cols = self.owner == v
-                if self.steady:
-                    r[:, cols], s[:, cols] = road.at_points(x[:, cols])
-                else:  # positions on no grid: interpolated between lattice points
-                    r[:, cols], s[:, cols] = road.interpolated(x[:, cols])
+        for _, cols, road in self._rough_lanes():
+            # positions on no grid (changing speed): interpolated between lattice points
+            read = road.at_points if self.steady else road.interpolated
+            r[:, cols], s[:, cols] = read(x[:, cols])
         return r, s
 
     def road_at_steps(self, t, dt, index):
-        """Road height and slope under every tyre at the steps ``index`` of the
-        integration grid ``t`` (steps of ``dt`` from ``t0``, the last one possibly
-        shorter); the whole grid's values are kept for the run's later blocks."""
+        """Road height and slope under every tyre at the steps ``index`` of the integration
+        grid ``t`` (steps of ``dt`` from ``t0``); the whole grid's values are kept."""
         key = (len(t), float(t[-1]), dt)
         if key not in self._road_cache:
             self._road_cache = {key: self._grid_road(t, dt)}
@@ -254,9 +220,8 @@ class VehiclesProblem(LoadProblem):
         return r[index], s[index]
 
     def _grid_road(self, t, dt):
-        """At constant speeds the lattice's exact values on the uniform part of the grid
-        (:meth:`vbi.model.road.RoadProfile.on_grid`) and the direct evaluation at an off-grid
-        end; a vehicle changing speed reads the road interpolated."""
+        """At constant speeds the lattice's values on the uniform part of the grid
+        (:meth:`vbi.model.road.RoadProfile.on_grid`), the direct ones at an off-grid end."""
         if not self.steady:
             return self.road_under_tyres(t)
         steps = len(t) - 1
@@ -264,11 +229,7 @@ class VehiclesProblem(LoadProblem):
         r = np.zeros((steps + 1, self.n_tyres))
         s = np.zeros_like(r)
         x0 = self.travel_positions(np.array([self.t0]))[0]
-        for v in range(len(self.vehicles)):
-            road = self._road_of(v)
-            if road is None:
-                continue
-            cols = np.flatnonzero(self.owner == v)
+        for v, cols, road in self._rough_lanes():
             rv, sv = road.on_grid(x0[cols], self.speeds[v] * dt, uniform)
             r[:uniform, cols], s[:uniform, cols] = rv.T, sv.T
             if uniform == steps:  # the shortened last step
@@ -278,9 +239,8 @@ class VehiclesProblem(LoadProblem):
 
     # ------------------------------------------------------------------ coupling
     def inputs(self, t, road=None, V=None) -> TyreInputs:
-        """What the tyres read at the times ``t`` (:class:`vbi.solve.coupling.TyreInputs`):
-        ``road`` (r, r') under them if known (else evaluated), ``V`` overrides their speed
-        (0: at rest, the static initial state)."""
+        """What the tyres read at the times ``t`` (:class:`vbi.solve.coupling.TyreInputs`);
+        ``road`` (r, r') if known, ``V`` overrides their speed (0: at rest)."""
         t = np.asarray(t, dtype=float)
         T = len(t)
         V = self.tyre_speeds(t) if V is None else np.full((T, self.n_tyres), float(V))
@@ -289,9 +249,8 @@ class VehiclesProblem(LoadProblem):
         return TyreInputs(P, D, r, s, V * self.sign, V)
 
     def grid_inputs(self, t, dt, index) -> TyreInputs:
-        """:meth:`inputs` at the steps ``index`` of the integration grid ``t``: those of the
-        whole grid, evaluated once, where they take at most :data:`WHOLE_GRID` numbers
-        (then the run's tyre forces find its modes kept), else those of the steps."""
+        """:meth:`inputs` at the steps ``index`` of the integration grid ``t``, from those
+        of the whole grid (kept) where it takes at most :data:`WHOLE_GRID` numbers."""
         if len(t) * self.n_tyres * self.n > WHOLE_GRID:
             return self.inputs(t[index], road=self.road_at_steps(t, dt, index))
         key = (len(t), float(t[0]), float(t[-1]), dt)
@@ -301,21 +260,17 @@ class VehiclesProblem(LoadProblem):
         return self._grid_kept[1].rows(index)
 
     def matrices(self, t, contact_active=None, road=None, V=None):
-        """``(M, C, K, F)`` at the times ``t``; ``contact_active`` (len(t), n_tyres): 1
-        where a tyre is on the road, 0 in the air (default: all on); ``V`` overrides the
-        tyres' speed in the convective terms (0: at rest)."""
+        """``(M, C, K, F)`` at the times ``t``; ``contact_active`` (len(t), n_tyres): 1 where
+        a tyre is on the road, 0 in the air (default: all on); ``V``: as :meth:`inputs`."""
         return assemble(self.tyre_map, self.inputs(t, road, V), contact_active)
-
-    def tyre_kinematics(self, t, X, Xd=None, road=None):
-        """Compression ``δ`` (m) of every tyre and, given ``Xd``, its rate; (len(t), A)."""
-        return tyre_kinematics(self.tyre_map, self.inputs(t, road), X, Xd)
 
     def contact_forces(self, t, X, Xd, Xdd, contact_active=None, road=None):
         """Tyre forces, N, up on the vehicle (down on the beam); (len(t), n_tyres)."""
         return tyre_forces(self.tyre_map, self.inputs(t, road), X, Xd, contact_active)
 
     def tyre_compression(self, t, X, road=None):
-        return self.tyre_kinematics(t, X, road=road)[0]
+        """Compression ``δ`` (m, positive in contact) of every tyre; (len(t), n_tyres)."""
+        return tyre_kinematics(self.tyre_map, self.inputs(t, road), X)[0]
 
     @property
     def static_loads(self):
@@ -331,3 +286,13 @@ class VehiclesProblem(LoadProblem):
             if self.beam.K3.any():
                 X = static_newton(self.beam, K, F, X)
         return X, Xd
+
+
+def _block_diagonal(blocks):
+    """The matrices ``blocks`` (each 2-D) along the diagonal of one zero matrix."""
+    out = np.zeros(tuple(sum(b.shape[k] for b in blocks) for k in (0, 1)))
+    row = col = 0
+    for b in blocks:
+        out[row:row + b.shape[0], col:col + b.shape[1]] = b
+        row, col = row + b.shape[0], col + b.shape[1]
+    return out
