@@ -1,10 +1,8 @@
 """The façade: one call from a case to a :class:`~vbi.solve.result.Result`.
 
-:func:`simulate` resolves the options (default model, time step and duration of each
-case), builds the :class:`~vbi.solve.problems.Problem` of the case
-(:func:`build_problem`: the Galerkin beam of notebook 01, the load model, the road),
-integrates it with :func:`vbi.solve.newmark.newmark` and adds the static crossing of
-:mod:`vbi.solve.static` (for the impact factor). Limits: those of the modules it calls.
+:func:`simulate` resolves the options, builds the :class:`~vbi.solve.problems.Problem` of
+the case (:func:`build_problem`), integrates it with :func:`vbi.solve.newmark.newmark` and
+adds the static crossing of :mod:`vbi.solve.static` (for the impact factor).
 """
 
 from __future__ import annotations
@@ -40,8 +38,7 @@ DEFAULT_MODEL = {"table2": "local", "moving-force": "local", "moving-mass": "lin
 
 def resolve_options(case: Parameters, options: SolverOptions) -> SolverOptions:
     """Fill in the case's default model and check that the model and the damping model
-    fit the case (the validation cases ``moving-mass`` and ``moving-oscillator`` keep their
-    own damping: ``damping`` must stay ``"kelvin-voigt"``)."""
+    fit the case (the validation cases keep their own damping and linear beam)."""
     if options.damping != "kelvin-voigt" and case.own_damping:
         raise VbiInputError(f"damping = '{options.damping}' applies to the table2 and "
                             f"moving-force cases only: the {case.case_name} case is a "
@@ -66,9 +63,8 @@ def beam_constants(case: Table2Case | MovingForceCase, options: SolverOptions) -
 
 def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
     """REPRODUCTION AID ONLY: the beam with the sign of its cubic *stiffness* flipped (a
-    softening beam, what the paper's figures would need; docs/MODEL.md section 8, point 1). Not a
-    physical model: the derived coefficients come from a positive quartic energy. The
-    cubic Kelvin-Voigt damping keeps its sign (flipping it too would inject energy)."""
+    softening beam; docs/MODEL.md section 8, point 1), not a physical model. The cubic
+    Kelvin-Voigt damping keeps its sign (flipping it too would inject energy)."""
     K3 = -beam.K3
     K3.setflags(write=False)
     return dataclasses.replace(beam, K3=K3)
@@ -86,9 +82,9 @@ class TimeSpan:
 
 def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
          t_end: float | None = None) -> TimeSpan:
-    """The :class:`TimeSpan` of a run, checked before any work: the approach, the end time
-    (``t_end``, else ``options.t_end``, else the case's default), the step (``options.dt``,
-    else the case's default) and the number of steps against ``options.max_steps``."""
+    """The :class:`TimeSpan` of a run, checked before any work: ``t_end`` (else
+    ``options.t_end``, else the case's default), ``options.dt`` (else the case's default)
+    and the number of steps against ``options.max_steps``."""
     if not (math.isfinite(approach) and approach >= 0):
         raise ParameterError("approach", approach, "a finite distance >= 0 m")
     t0 = -approach / case.speed
@@ -105,13 +101,10 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
                   traffic: Traffic | None = None, road_lattice: bool = True) -> Problem:
     """The :class:`~vbi.solve.problems.Problem` of ``case`` under ``options``.
 
-    ``traffic`` (table2 only): the vehicles and how each drives
-    (:class:`vbi.solve.traffic.Traffic`, from :func:`traffic_of`), front one first; ``None``: the
-    case's own vehicle (the paper's half-car, whose DOFs keep the paper's names).
-    ``approach`` (m, >= 0): the load starts this far before the beam (a run-in on the
-    approach road), i.e. the integration starts at ``t0 = −approach/V``. ``convective``,
-    ``inertia``: the moving mass's terms (:func:`simulate`). ``reverse_cubic_sign``: see
-    :func:`reversed_cubic_sign` (a labelled reproduction aid).
+    ``traffic`` (table2 only, from :func:`traffic_of`): the vehicles and how each drives;
+    ``None``: the case's own vehicle (the paper's half-car, under the paper's DOF names).
+    ``approach`` (m): the integration starts at ``t0 = −approach/V``. The other arguments:
+    as :func:`simulate`.
     """
     options = resolve_options(case, options)
     span = plan(case, options, approach=approach, t_end=t_end)
@@ -137,18 +130,15 @@ def _beam(case, options, reverse):
 
 def _table2_problem(case, options, common, *, road, traffic, reverse_cubic_sign,
                     road_lattice, **_):
-    """The vehicles of ``traffic`` (default: the case's own, the paper's half-car under
-    the paper's DOF names) on the Table 2 beam and road."""
+    """The vehicles of ``traffic`` (default: the case's own) on the Table 2 beam and road."""
     from vbi.solve.vehicle_problem import VehiclesProblem
 
     beam = _beam(case, options, reverse_cubic_sign)
     road = road_for(case, options, lattice=road_lattice) if road is None else road
     traffic = traffic or dataclasses.replace(Traffic.of(case_vehicle(case)), own=True)
-    names = ()
-    if traffic.own:  # the paper's names of its DOFs (u1, theta, u2, u3)
-        own = traffic.vehicles[0]
-        aliases = dict(own.dof_aliases)
-        names = tuple(aliases.get(d, d) for d in own.equations().dofs)
+    own = traffic.vehicles[0]  # the paper's names of its DOFs (u1, theta, u2, u3)
+    aliases = dict(own.dof_aliases)
+    names = tuple(aliases.get(d, d) for d in own.equations().dofs) if traffic.own else ()
     return VehiclesProblem(beam, **common, unilateral=options.unilateral, traffic=traffic,
                            road=road, dof_names=names)
 
@@ -180,12 +170,9 @@ _BUILDERS = {"table2": _table2_problem, "moving-force": _moving_force_problem,
 
 def road_for(case: Table2Case, options: SolverOptions, *,
              lattice: bool = True) -> RoadProfile | None:
-    """The road of a table2 run; ``None`` for a smooth road; ``lattice``: see
-    :class:`~vbi.model.road.RoadProfile`.
-
-    One rule: the road is the case's ``Sn0`` (Table 2: class B, as the paper) unless
-    ``options.road`` names a class of Table 1 or ``"none"`` (smooth). A class and an
-    ``Sn0`` changed from the case's own value are two answers to one question: an error.
+    """The road of a table2 run (``None``: smooth; ``lattice``: see
+    :class:`~vbi.model.road.RoadProfile`): the case's ``Sn0`` unless ``options.road`` names
+    a class of Table 1 or ``"none"``; a class and a changed ``Sn0`` together are an error.
     """
     check_road(case, options)
     if options.road == "none":
@@ -225,8 +212,7 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
         Model, initial conditions, modes, time step, road...; keyword arguments override
         single options (``simulate("table2", model="linear", n_modes=5)``).
     approach : float
-        Run-in distance on the approach road before the beam, m (``table2``: the vehicle
-        then enters the beam in its own bouncing state).
+        Run-in distance on the approach road before the beam, m.
     convective : bool
         Moving mass only: keep ``2V w_xt + V² w_xx`` in the mass's acceleration.
     inertia : bool
@@ -236,28 +222,24 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     static : bool
         Also compute the static crossing (for the impact factor).
     vehicles : str, Vehicle or list of them, optional
-        ``table2`` only: vehicles of the library (``vbi vehicles``, or a description
-        file's path) instead of the case's half-car, front one first (docs/MODEL.md
-        section 3.4); the case's vehicle by name (``"half-car"``) has the case's numbers.
+        ``table2`` only: library vehicles (``vbi vehicles``) or description files instead
+        of the case's half-car, front one first (docs/MODEL.md section 3.4).
     spacing : float
         Gap from one vehicle's last tyre to the next one's first tyre, m.
     accel : float or list of float
-        Acceleration of every vehicle (or of each), m/s²; negative brakes, to a stop if
-        the run is long enough. Without ``vehicles`` this and the next three drive the
-        case's own vehicle (the paper's half-car).
+        Acceleration of every vehicle (or of each), m/s²; negative brakes (to a stop).
+        Without ``vehicles`` this and the next three drive the case's own vehicle.
     directions : list of int, optional
         +1 (from ``x = 0``, the default) or −1 (from ``x = L``) each.
     seed_offsets : list of int, optional
-        Vehicle ``k`` reads lane ``seed_offsets[k]`` of the road (0: the
-        run's road; k > 0: an independent road of the same seed and class).
+        Vehicle ``k`` reads lane ``seed_offsets[k]`` of the road (0: the run's road).
     speeds : float or list of float, optional
         Each vehicle's speed at ``t = 0``, m/s (default: the case's V).
     road_lattice : bool
-        False for a road this process crosses once (:class:`vbi.model.road.RoadProfile`'s
-        ``lattice``; :func:`vbi.sweep` decides it): the same numbers to rounding, less work.
+        :class:`vbi.model.road.RoadProfile`'s ``lattice`` (False: a road crossed once).
     reverse_cubic_sign : bool
-        REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the derived cubic
-        terms to see what the paper's "softening" curves would need. Never a default.
+        REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the
+        cubic stiffness (:func:`reversed_cubic_sign`).
 
     Returns
     -------
@@ -290,11 +272,9 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
 
 def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, directions=None,
                seed_offsets=None, speeds=None) -> Traffic | None:
-    """The :class:`~vbi.solve.traffic.Traffic` of a run from ``simulate``'s arguments, parsed
-    once; ``None`` for the case's own vehicle driving as the case says. Without
-    ``vehicles`` the others apply to the case's own vehicle (the paper's half-car). A name
-    of the case's own vehicle (``half-car`` for table2) is that vehicle with the case's
-    numbers (``--set m1=...``); a name ending in ``.toml`` is a description file."""
+    """The :class:`~vbi.solve.traffic.Traffic` of a run from ``simulate``'s arguments;
+    ``None`` for the case's own vehicle driving as the case says. The case's own vehicle by
+    name (``half-car``) has the case's numbers; a name ending in ``.toml`` is a file."""
     how = {"spacing": spacing, "accel": accel, "directions": directions,
            "seed_offsets": seed_offsets, "speeds": speeds}
     plain = (directions is None and seed_offsets is None and speeds is None
@@ -313,8 +293,7 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
 
 
 def case_vehicle(case: Table2Case):
-    """The vehicle of a table2 case: the description its file names (``half-car``) with
-    the case's vehicle parameters (``m1``, ``k2``, ...: the description's aliases)."""
+    """The vehicle of a table2 case (``half-car``) with the case's vehicle parameters."""
     from vbi.model.cases import case_vehicle_name
     from vbi.vehicles.description import load_vehicle
 
@@ -360,12 +339,9 @@ def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: b
     try:
         with np.errstate(all="ignore"):  # non-finite values are caught below, not warned
             t, X, Xd, Xdd, iters, flags = newmark(problem, options)
-            if problem.tyre_map is not None:  # tyres on a road
-                road_vals = problem.road_at_steps(t, dt, np.arange(len(t)))
-                forces = problem.contact_forces(t, X, Xd, Xdd, contact_active=flags,
-                                                road=road_vals)
-            else:
-                forces = problem.contact_forces(t, X, Xd, Xdd)
+            tyres = {} if problem.tyre_map is None else {  # tyres on a road
+                "contact_active": flags, "road": problem.road_at_steps(t, dt, np.arange(len(t)))}
+            forces = problem.contact_forces(t, X, Xd, Xdd, **tyres)
             static_result = static_crossing(problem, t) if static else None
     except np.linalg.LinAlgError as exc:
         raise NumericalError(f"a linear system of the time integration is singular ({exc}): "
