@@ -1,15 +1,14 @@
 """The history of one crossing and the numbers read from it.
 
-:class:`Result` holds what :mod:`vbi.solve.newmark` integrated (modal coordinates and vehicle
-DOFs, their rates and accelerations, the contact forces) with the static crossing of
-:mod:`vbi.solve.static`, and answers the questions of the figures: the deflection anywhere
-(``w(x)``, Figs. 4, 7), a vehicle DOF (Fig. 8), the impact factor (eq. 45, Figs. 10-12),
-the response factor ``D_d`` (eq. 44, Fig. 6), ``summary()`` (``vbi simulate --json``) and
-``to_csv()``. Limits: point queries are modal sums (exact for the modes kept).
+:class:`Result` holds what :mod:`vbi.solve.newmark` integrated with the static crossing of
+:mod:`vbi.solve.static`: the deflection anywhere (``w(x)``, a modal sum), a vehicle DOF,
+the impact factor (eq. 45), the response factor ``D_d`` (eq. 44), ``summary()`` and
+``to_csv()``.
 """
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from dataclasses import dataclass
 
 import numpy as np
@@ -146,10 +145,8 @@ class Result:
     def summary(self) -> dict:
         """The numbers of ``vbi simulate --json`` (SI units; signs as docs/MODEL.md section 1).
 
-        ``damping`` is the beam's damping model (``"kelvin-voigt"``, ``"modal"``,
-        ``"rayleigh"``) and ``damping_ratio`` its ratio ζ (``None`` for Kelvin-Voigt, whose
-        damping is the case's ``eta``; the validation cases add their own ``Cd`` or
-        ``zeta``, which are case parameters)."""
+        ``damping`` is the beam's damping model and ``damping_ratio`` its ratio ζ (``None``
+        for Kelvin-Voigt, whose damping is the case's ``eta``)."""
         mid = self.midspan
         i_peak = int(np.argmax(np.abs(mid)))
         acc = self.w_tt(self.beam.beam.L / 2)
@@ -190,40 +187,31 @@ class Result:
         out["contact_lost"] = t_lost is not None
         out["t_contact_lost"] = t_lost
         road, Sn0, seed = self.road
+        iters = self.newton_iterations
         out.update({
-            "road": road,
-            "Sn0": Sn0,
-            "seed": seed,
-            "n_modes": self.n,
-            "damping": self.beam.beam.damping,
-            "damping_ratio": self.beam.beam.damping_ratio,
-            "dt": self.dt,
-            "t_end": float(self.t[-1]),
-            "steps": int(len(self.t) - 1),
-            "newton_iter_max": int(self.newton_iterations.max(initial=0)),
-            "newton_iter_mean": float(self.newton_iterations.mean()) if
-            self.newton_iterations.size else 0.0,
+            "road": road, "Sn0": Sn0, "seed": seed, "n_modes": self.n,
+            "damping": self.beam.beam.damping, "damping_ratio": self.beam.beam.damping_ratio,
+            "dt": self.dt, "t_end": float(self.t[-1]), "steps": int(len(self.t) - 1),
+            "newton_iter_max": int(iters.max(initial=0)),
+            "newton_iter_mean": float(iters.mean()) if iters.size else 0.0,
             "wall_s": self.wall_s,
         })
         return out
 
     def vehicle_summaries(self) -> list[dict]:
-        """For a run of library vehicles (``simulate(..., vehicles=[...])``): per vehicle,
-        its name, its tyres' static loads and the extremes of their forces over the run
-        (N, up on the vehicle), the largest dynamic tyre load ratio ``max F / F_static``,
-        and the peak acceleration of its first DOF (its first body's bounce, m/s²).
-        Empty for the paper's half-car (its case's own vehicle: the summary reports it under
-        the paper's names) and the other load models."""
+        """For a run of library vehicles, per vehicle: its name, its tyres' static loads and
+        the extremes of their forces (N, up on the vehicle), the largest dynamic tyre load
+        ratio ``max F / F_static``, and the peak acceleration of its first DOF, m/s². Empty
+        for the case's own vehicle and the other load models."""
         p = self.problem
         if p.own_vehicle:
             return []
         static = np.asarray(p.static_loads)
-        out, col = [], 0
+        out = []
         for i, v in enumerate(p.vehicles):
             tyres = p.owner == i
             forces = self.contact_force[:, tyres]
-            ndof = len(v.equations().dofs)
-            first = self.Xdd[:, self.n + col]
+            first = self.Xdd[:, p.blocks[i]]  # the vehicle's first DOF
             out.append({
                 "vehicle": v.name, "position": i + 1,
                 "direction": int(p.directions[i]), "seed_offset": int(p.seed_offsets[i]),
@@ -235,7 +223,6 @@ class Result:
                 "first_dof": v.equations().dofs[0],
                 "first_dof_acc_peak": float(np.max(np.abs(first))),
             })
-            col += ndof
         return out
 
     def contact_off(self) -> np.ndarray:
@@ -247,10 +234,8 @@ class Result:
 
     def first_contact_loss(self) -> float | None:
         """When a contact first goes from pushing to off during the run, s (``None``: it
-        never does). A tyre that is already off at the first instant -- an unstretched
-        tyre put on a rough road by zero initial conditions -- is not a loss of contact
-        until it has touched the road and left it again (``summary()["tension_at_start"]``
-        reports that artefact separately)."""
+        never does). A tyre off at the first instant loses contact only once it has touched
+        the road (``summary()["tension_at_start"]`` reports that artefact)."""
         off = self.contact_off()
         times = []
         for a in range(off.shape[1]):
@@ -283,13 +268,7 @@ class Result:
         header = (f"# vbi {self.case.case_name}, model {self.options.model}, ics "
                   f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")
         data = np.column_stack(list(cols.values()))
-        if hasattr(path, "write"):  # an open text stream, e.g. sys.stdout
-            self._write_csv(path, header, cols, data)
-            return
-        with open(path, "w") as fh:
-            self._write_csv(fh, header, cols, data)
-
-    @staticmethod
-    def _write_csv(fh, header, cols, data) -> None:
-        fh.write(header)
-        np.savetxt(fh, data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g")
+        # an open text stream (e.g. sys.stdout) is written, not closed
+        with nullcontext(path) if hasattr(path, "write") else open(path, "w") as fh:
+            fh.write(header)
+            np.savetxt(fh, data, delimiter=",", header=",".join(cols), comments="", fmt="%.10g")
