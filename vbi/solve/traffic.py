@@ -1,13 +1,7 @@
 """The vehicles of a run and how each of them drives, parsed and checked once.
 
-:class:`Traffic` is the one value the API (``simulate(..., vehicles=..., spacing=...,
-accel=..., directions=..., seed_offsets=..., speeds=...)``), the command line
-(``--vehicles``, ``--spacing``, ...), sweeps and the until-clear rule of the studies all
-read: each per-vehicle list is parsed once (:func:`per_vehicle`,
-:func:`per_vehicle_numbers`), and the queue placement -- each direction's vehicles behind
-their own end of the beam, the first of each at its end at ``t = 0``, one ``spacing``
-from one vehicle's last tyre to the next one's first -- is written once
-(:meth:`Traffic.starts`). The problem it drives is
+:class:`Traffic` is the one value the API, the command line, sweeps and the studies read;
+its queue placement is :meth:`Traffic.starts`. The problem it drives is
 :class:`vbi.solve.vehicle_problem.VehiclesProblem`.
 """
 
@@ -34,14 +28,8 @@ def per_vehicle(name: str, values, count: int) -> list[int]:
         return [default] * count
     if isinstance(values, np.ndarray):
         values = values.ravel().tolist()
-    values = list(values) if isinstance(values, list | tuple) else [values]
-    if len(values) == 1:
-        values *= count
-    if len(values) != count:
-        raise VbiInputError(f"{name}: {len(values)} values for {count} vehicles; give one, "
-                            f"or one each")
     out = []
-    for x in values:
+    for x in _one_each(name, values, count):
         number = to_number(name, x)
         ok = number == int(number) and (int(number) in allowed if allowed else
                                         0 <= number < 2**32)
@@ -58,8 +46,14 @@ _NOUNS = {"accel": "accelerations", "speeds": "speeds"}
 def per_vehicle_numbers(name: str, values, count: int) -> list[float]:
     """One finite number per vehicle of ``count`` from ``values`` (one value, a number or a
     numeric string: for all; a list or tuple: one each), or a one-line input error."""
+    values = values if isinstance(values, list | tuple) else [values]
+    return _one_each(name, [to_number(name, x) for x in values], count)
+
+
+def _one_each(name: str, values, count: int) -> list:
+    """``values`` (a list or tuple, else one value) as a list of ``count``: one for all,
+    or one each."""
     values = list(values) if isinstance(values, list | tuple) else [values]
-    values = [to_number(name, x) for x in values]
     if len(values) == 1:
         values *= count
     if len(values) != count:
@@ -68,12 +62,9 @@ def per_vehicle_numbers(name: str, values, count: int) -> list[float]:
     return values
 
 
-
-#: the most vehicles in one run (a jam on a 200 m span in both directions is ~25 trucks);
-#: more would make a run of minutes per second simulated
+#: the most vehicles in one run (a jam on a 200 m span in both directions is ~25 trucks)
 MAX_VEHICLES = 40
-#: the largest acceleration or deceleration accepted, m/s^2 (emergency braking of a heavy
-#: vehicle is ~6-8 m/s^2; 1 g bounds any road vehicle)
+#: the largest acceleration or deceleration accepted, m/s^2 (1 g bounds any road vehicle)
 MAX_ACCEL = 9.81
 #: the highest speed a vehicle may reach, m/s
 MAX_SPEED = 100.0
