@@ -1,19 +1,10 @@
 """The tyre map: how vehicles and the beam are coupled (docs/MODEL.md sections 3.2, 3.4).
 
-A :class:`TyreMap` holds what does not change during a run -- the beam's modal matrices,
-the vehicles' own matrices without their tyres, the tyre map ``B`` (``y_a = B_a q_v``, the
-tyre points' displacements) and the tyres' stiffness ``k_a`` and damping ``c_a``; a
-:class:`TyreInputs` what changes with time under every tyre ``a``: the mode values
-``φ(x_a)`` and slopes ``φ'(x_a)`` (zero off the beam), the road's height ``r_a`` and
-slope ``r'_a``, the tyre's velocity along the beam ``U_a = ±v_a`` and its speed ``v_a``.
-
-Tyre ``a`` presses with ``F_a = s_a (k_a δ_a + c_a δ̇_a)``, ``δ_a = φ_a·q + r_a − B_a q_v``,
-``δ̇_a = φ_a·q̇ + U_a φ'_a·q + v_a r'_a − B_a q̇_v`` (``s_a`` 0 while a unilateral tyre is in
-the air); the beam rows gain ``Σ_a φ_a F_a`` and the vehicle rows ``−B_aᵀ F_a``.
-:func:`assemble` writes the coupled ``M, C, K, F`` of many steps at once (the NumPy
-reference of the C kernel's ``assemble``); :func:`contact_flags` decides the active set.
-Every vehicle of the library (:mod:`vbi.vehicles`), the paper's half-car included, is
-coupled through this one map.
+A :class:`TyreMap` holds what does not change during a run, a :class:`TyreInputs` what
+changes under every tyre ``a`` (``φ(x_a)``, ``φ'(x_a)``, ``r_a``, ``r'_a``, ``U_a = ±v_a``,
+``v_a``). Tyre ``a`` presses with ``F_a = s_a (k_a δ_a + c_a δ̇_a)``, ``δ_a = φ_a·q + r_a −
+B_a q_v``. :func:`assemble` writes the coupled ``M, C, K, F`` of many steps at once (the
+NumPy reference of the C kernel's ``assemble``); :func:`contact_flags` decides the active set.
 """
 
 from __future__ import annotations

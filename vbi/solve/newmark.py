@@ -21,8 +21,7 @@ from vbi.solve.coupling import assemble, contact_flags
 from vbi.solve.problems import Problem
 
 #: the time steps evaluated together are bounded so that one block's matrices (or the
-#: tyre inputs) stay below this many numbers per array (8 MB; a convoy has hundreds of
-#: unknowns and tyres)
+#: tyre inputs) stay below this many numbers per array (8 MB)
 _BLOCK_NUMBERS = 2**20
 
 
@@ -38,9 +37,8 @@ def _block(problem: Problem, compiled: bool) -> int:
 def count_steps(t0: float, t_end: float, dt: float, max_steps: int,
                 size: int = 10) -> tuple[int, bool]:
     """``(full, partial)``: the whole steps of ``dt`` from ``t0`` to ``t_end`` and whether a
-    shortened last step follows. Refuses (before any work) a run of more than ``max_steps``
-    steps, saying how many it would take, how much memory (``size`` unknowns) and how to
-    raise the cap."""
+    shortened last step follows. Refuses a run of more than ``max_steps`` steps, saying
+    how much memory (``size`` unknowns) it would take."""
     span = t_end - t0
     if not span > 0:  # NaN included; an infinite span is refused by the cap below
         raise VbiInputError(f"t_end = {t_end:g} s must be later than the start t0 = {t0:g} s "
@@ -154,11 +152,9 @@ def _matrices(problem, t, dt, h, index, s=None, inputs=None):
 
 
 def _reference_loop(problem, t, dt, h, index, X, Xd, Xdd, iters, flags, options):
-    """The NumPy reference of the kernel's loop over the steps ``index``: the matrices of
-    the block at once (tyres all in contact), those of a step again with its tyres'
-    active set, which is decided after each step and the step repeated until the set no
-    longer changes (a set that cycles within the step: a tyre on in one of its sets and off
-    in another carries no force, ``F = max(0, ·) = 0``)."""
+    """The NumPy reference of the kernel's loop over the steps ``index``: a step is
+    repeated with its tyres' active set until the set no longer changes (a set that cycles:
+    a tyre off in one of its sets carries no force; docs/MODEL.md section 3.3)."""
     tm, beam, n = problem.tyre_map, problem.beam, problem.n
     inputs = None if tm is None else problem.grid_inputs(t, dt, index)
     J, _, C, K, F = _matrices(problem, t, dt, h, index, inputs=inputs)
@@ -207,16 +203,10 @@ def _not_converged(k, tk, res, tol, max_iter) -> ConvergenceError:
 
 
 def _step(J_lin, C, K, F, beam, n, x, v, a, dt, tol, max_iter, k, tk):
-    """One Newmark step by Newton–Raphson on the new acceleration; returns the new state
-    and the number of linear solves.
-
-    ``X = x + dt v + dt² ((1/2 − β) a + β A)``, ``V = v + dt ((1 − γ) a + γ A)``; the
-    unknown is ``A`` (no cancellation of large terms at small ``dt``, unlike solving for
-    ``X``). With ``J_lin = M + γ dt C + β dt² K`` the residual is
-    ``R = J_lin A + (C v_p + K x_p − F) + N(X, V)``. Convergence: the largest residual
-    entry relative to the largest force term (``F``, ``C v_p + K x_p``, ``J_lin A``) is at
-    most ``tol``.
-    """
+    """One Newmark step by Newton–Raphson on the new acceleration ``A``; returns the new
+    state and the number of linear solves. With ``J_lin = M + γ dt C + β dt² K`` the
+    residual is ``R = J_lin A + (C v_p + K x_p − F) + N(X, V)``, converged when its largest
+    entry is at most ``tol`` times the largest force term (docs/MODEL.md section 5)."""
     bdt2, gdt = BETA * dt * dt, GAMMA * dt
     xp = x + dt * v + (0.5 - BETA) * dt * dt * a
     vp = v + (1.0 - GAMMA) * dt * a

@@ -1,11 +1,9 @@
 """Static solutions: the reference ``R_s`` of the impact factor, and static equilibria.
 
-The quasi-static crossing (docs/MODEL.md section 6; the paper's eq. 45 divides by its peak) moves
-each load point's static load along the beam and solves ``K q + N(q) = F`` position by
-position, nonlinear for the nonlinear beam models. The Newton solvers here also give the
-static initial state of a vehicle standing on the beam (``ics="static"``).
-Inputs: a :class:`vbi.solve.problems.Problem` (its ``static_loads``), or the Galerkin arrays.
-Limits: Newton from the linear solution; it fails (``ConvergenceError``) near buckling.
+The quasi-static crossing (docs/MODEL.md section 6) moves each load point's static load
+along the beam and solves ``K q + N(q) = F`` position by position; the Newton solvers here
+also give the static initial state (``ics="static"``). Newton starts from the linear
+solution; it fails (``ConvergenceError``) near buckling.
 """
 
 from __future__ import annotations
@@ -84,9 +82,8 @@ def _newton_block(beam, F, q, tol, max_iter, offset, positions):
 
 
 def _nonlinear_static(beam, F, q, positions):
-    """:func:`static_newton_batch`, or the same Newton compiled position by position (the
-    C kernel's ``static_crossing``, :mod:`vbi.solve.backends`); a failure is reported by the
-    batch solver, which names the load position."""
+    """:func:`static_newton_batch`, or the same Newton in the C kernel (a failure is then
+    reported by the batch solver, which names the load position)."""
     lib = backends.backend()
     if lib is None:
         return static_newton_batch(beam, F, q, positions=positions)
@@ -98,20 +95,15 @@ def _nonlinear_static(beam, F, q, positions):
     return out
 
 
-#: static crossings kept in a process (the runs of a Monte Carlo study over roads share
-#: them: the static reference does not depend on the road); ~50 kB each
+#: static crossings kept in a process (the runs of a study over roads share them)
 _STATIC_CACHE_SIZE = 256
 _STATIC: OrderedDict = OrderedDict()
 
 
 def static_crossing(problem: Problem, t: np.ndarray) -> dict:
-    """Quasi-static crossing (docs/MODEL.md section 6): the static loads moved along the beam;
-    nonlinear static solution for the nonlinear models. Returns the midspan deflection
-    history (read-only) and its largest magnitude ``peak`` (``R_s``), m.
-
-    The result depends only on the beam's arrays, the static loads and the load positions,
-    not on the road: it is kept (keyed by a digest of exactly these) and returned again
-    for a run that repeats them, e.g. the same speed on another road."""
+    """Quasi-static crossing (docs/MODEL.md section 6): the midspan deflection history
+    ``w_mid`` (read-only) and its largest magnitude ``peak`` (``R_s``), m. Kept, keyed by
+    the beam's arrays, the static loads and the load positions (not the road)."""
     beam = problem.beam
     x = problem.contact_positions(t)
     loads = problem.static_loads
