@@ -1,21 +1,16 @@
 """Where the step loop runs: the C kernel, or the NumPy reference (docs/MODEL.md section 5).
 
-One table, :data:`RUN_FIELDS`, describes every number and array of a run: it is printed as
-the C ``struct run`` that ``vbi/solve/kernel.c`` reads and becomes the :mod:`ctypes` structure
-this module fills, so the argument list is written once. Newmark's constants
+One table, :data:`RUN_FIELDS`, is printed as the C ``struct run`` that ``vbi/solve/kernel.c``
+reads and becomes the :mod:`ctypes` structure this module fills; Newmark's constants
 (:data:`GAMMA`, :data:`BETA`) are printed into the C source from here too.
 
 * The library is built on first use into ``$VBI_CACHE_DIR`` (default: ``__pycache__`` next
-  to this file if writable, else ``~/.cache/vbi``), named by the SHA-256 of its full source
-  and the compiler command, written under a temporary name and renamed into place, so
-  concurrent processes never load a half-written file. Compiler flags keep IEEE
-  arithmetic: ``-O2 -ffp-contract=off`` (no fused multiply-adds, no fast-math).
+  to this file if writable, else ``~/.cache/vbi``), named by the SHA-256 of its source and
+  the compiler command, and renamed into place. Flags keep IEEE arithmetic
+  (``-O2 -ffp-contract=off``: no fused multiply-adds, no fast-math).
 * Without a working C compiler (``$CC``, else ``cc``) the NumPy reference loop of
-  :mod:`vbi.solve.newmark` runs instead, with one notice per process: the same numbers, several
-  times slower. ``VBI_KERNEL=numpy`` asks for it without the notice.
-
-Why C and not numba: numba costs every new process about 0.6 s before its first compiled
-call; a shared library built once loads through :mod:`ctypes` in a millisecond.
+  :mod:`vbi.solve.newmark` runs instead (the same numbers, slower), with one notice per
+  process; ``VBI_KERNEL=numpy`` asks for it without the notice.
 """
 
 from __future__ import annotations
@@ -39,8 +34,7 @@ GAMMA, BETA = 0.5, 0.25  #: Newmark average acceleration (docs/MODEL.md section 
 #: the residual the kernel returns for a singular linear system
 SINGULAR = -2.0
 #: the loops :func:`vbi.solve.newmark.newmark` can run on: ``"compiled"`` the C kernel where it
-#: can be built (else the NumPy loop, with a notice), ``"c"`` the C kernel or an error,
-#: ``"numpy"`` the reference loop
+#: can be built (else the NumPy loop), ``"c"`` the C kernel or an error, ``"numpy"``
 ENGINES = ("compiled", "c", "numpy")
 HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "kernel.c"
@@ -112,8 +106,7 @@ def fill(**values) -> tuple[RunArgs, list]:
             keep.append(array)
             value = array.ctypes.data_as(_CTYPES[kind])
         setattr(args, name, value)
-    unknown = set(values) - {name for name, _ in RUN_FIELDS}
-    if unknown:
+    if unknown := set(values) - {name for name, _ in RUN_FIELDS}:
         raise ValueError(f"unknown kernel fields: {sorted(unknown)}")
     return args, keep
 
@@ -124,8 +117,7 @@ def _compiler() -> list[str] | None:
 
 
 def _cache_dir() -> Path:
-    env = os.environ.get("VBI_CACHE_DIR")
-    if env:
+    if env := os.environ.get("VBI_CACHE_DIR"):
         return Path(env)
     local = HERE / "__pycache__"
     try:
@@ -140,8 +132,7 @@ def _cache_dir() -> Path:
 def library_path() -> Path | None:
     """Where the library for this source and compiler lives (built or not); ``None``
     without a compiler."""
-    cc = _compiler()
-    if cc is None:
+    if (cc := _compiler()) is None:
         return None
     digest = hashlib.sha256("\0".join([source(), *cc, *FLAGS]).encode()).hexdigest()[:16]
     return _cache_dir() / f"vbi_kernel-{digest}.so"
@@ -170,8 +161,7 @@ def load():
     cannot be built here or ``VBI_KERNEL=numpy`` asks for the reference loop."""
     if os.environ.get("VBI_KERNEL", "auto") == "numpy":
         return None
-    path = library_path()
-    if path is None:
+    if (path := library_path()) is None:
         return None
     try:
         if not path.exists() and not _build(path, _compiler()):
