@@ -1,19 +1,11 @@
 """The load models, each as ``M(t) Ẍ + C(t) Ẋ + K(t) X + N(q, q̇) = F(t)``.
 
-:class:`Problem` is the protocol the integrator (:func:`vbi.solve.newmark.newmark`) talks to.
-A problem is one crossing ready to integrate: the Galerkin system of the beam
-(:mod:`vbi.model.galerkin`, derived in notebook 01) plus the load. Two kinds:
-
-* vehicles on tyres -- every vehicle of the library, the paper's half-car (Table 2)
-  included -- give a tyre map (:mod:`vbi.solve.coupling`) and what the tyres read at the steps
-  (:class:`vbi.solve.vehicle_problem.VehiclesProblem`); the integrator assembles their matrices;
-* the validation loads here give their matrices for an array of times: a moving force
-  (Frýba), a moving mass (Example 1, eq. 36) and a two-mass oscillator (Example 2, eqs.
-  37-43), whose unsprung mass rides on the beam without a tyre.
-
-``X = (q_1..q_n, vehicle DOFs)``; ``N`` is the beam's cubic force. Limits: the loads here
-move at constant speed in +x; off the beam a load runs on a rigid road. Built from a case
-by :func:`vbi.solve.solver.build_problem`.
+:class:`Problem` is the protocol the integrator (:func:`vbi.solve.newmark.newmark`) talks to:
+one crossing, the Galerkin beam plus the load. Vehicles on tyres give a tyre map
+(:class:`vbi.solve.vehicle_problem.VehiclesProblem`); the validation loads here give their
+matrices for an array of times: a moving force (Frýba), a moving mass (Example 1, eq. 36)
+and a two-mass oscillator (Example 2, eqs. 37-43). ``X = (q_1..q_n, vehicle DOFs)``; ``N``
+is the beam's cubic force. The loads here move at constant speed in +x.
 """
 
 from __future__ import annotations
@@ -62,12 +54,8 @@ class Problem(Protocol):
 
 @dataclass(eq=False)
 class LoadProblem:
-    """A crossing with its matrices as functions of time (the validation loads; the
-    common part of every problem of this package).
-
-    Subclasses define :meth:`matrices` (for an array of times) and the vehicle outputs.
-    ``beam`` is the Galerkin system; the state is ``X = (q_1..q_n, extra DOFs)``.
-    """
+    """A crossing with its matrices as functions of time (the common part of every
+    problem); subclasses define :meth:`matrices` and the vehicle outputs."""
 
     beam: GalerkinSystem
     V: float  #: m/s, the load's speed
@@ -75,8 +63,7 @@ class LoadProblem:
     t_end: float  #: s, its end
     dof_names: tuple[str, ...] = ()
     unilateral: bool = False
-    #: s, its time step; ``None`` for a problem only asked for matrices or its static
-    #: crossing (:func:`vbi.solve.solver.build_problem` always sets it, from the case's default)
+    #: s, its time step; ``None`` for a problem only asked for matrices or its static crossing
     dt: float | None = None
 
     @property
@@ -169,13 +156,12 @@ class MovingForceProblem(LoadProblem):
         x = self.contact_positions(t)
         phi = self.on_beam(x)[..., None] * self.beam.phi(x)  # (T, loads, n)
         T, n = len(t), self.n
-        M = np.broadcast_to(self.beam.mass, (T, n, n))
-        C = np.broadcast_to(self.beam.damping, (T, n, n))
-        K = np.broadcast_to(self.beam.stiffness, (T, n, n))
+        M, C, K = (np.broadcast_to(a, (T, n, n))
+                   for a in (self.beam.mass, self.beam.damping, self.beam.stiffness))
         return M, C, K, -np.einsum("k,tki->ti", forces, phi)
 
     def contact_forces(self, t, X, Xd, Xdd):
-        return np.broadcast_to(self._loads()[0], (len(t), len(self._loads()[0]))).copy()
+        return np.tile(self._loads()[0], (len(t), 1))
 
     @property
     def static_loads(self):
