@@ -73,9 +73,7 @@ def assemble(tm: TyreMap, x: TyreInputs, s=None):
     s = np.ones((T, tm.tyres)) if s is None else np.asarray(s, dtype=float)
     sk, sc = s * tm.k, s * tm.c
     P, D, U, B = x.P, x.D, x.U, tm.B
-    M = np.zeros((T, N, N))
-    C = np.zeros_like(M)
-    K = np.zeros_like(M)
+    M, C, K = (np.zeros((T, N, N)) for _ in range(3))
     F = np.zeros((T, N))
     M[:, :n, :n] = tm.M0
     M[:, n:, n:] = tm.Mv

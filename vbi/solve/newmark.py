@@ -93,8 +93,7 @@ def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
     steps = len(t) - 1
     h = np.full(steps + 1, dt)  # h[k]: the step that ends at t[k]
     h[-1] = t[-1] - t[-2]
-    X = np.zeros((steps + 1, problem.size))
-    Xd, Xdd = np.zeros_like(X), np.zeros_like(X)
+    X, Xd, Xdd = (np.zeros((steps + 1, problem.size)) for _ in range(3))
     iters = np.zeros(steps, dtype=np.int64)
     X[0], Xd[0] = problem.initial_state(options.ics)
     tm = problem.tyre_map

@@ -74,10 +74,8 @@ class LoadProblem:
     def size(self) -> int:
         return self.n + len(self.dof_names)
 
-    #: no tyres: the matrices of each step are given by :meth:`matrices`
-    tyre_map = None
-    #: no road and no library vehicles (:class:`vbi.solve.vehicle_problem.VehiclesProblem` has them)
-    road = None
+    tyre_map = None  #: no tyres: the matrices of each step are given by :meth:`matrices`
+    road = None  #: no road and no library vehicles (a VehiclesProblem has them)
     vehicles = ()
     own_vehicle = False  #: the case's own vehicle (the paper's half-car), not a library run
 
@@ -220,9 +218,7 @@ class MovingOscillatorProblem(LoadProblem):
         phi, dphi, ddphi = self._modes(t)
         n, T = self.n, len(t)
         m1, m2, k, c, V = self.m1, self.m2, self.k, self.c, self.V
-        M = np.zeros((T, n + 1, n + 1))
-        C = np.zeros_like(M)
-        K = np.zeros_like(M)
+        M, C, K = (np.zeros((T, n + 1, n + 1)) for _ in range(3))
         F = np.zeros((T, n + 1))
         M[:, :n, :n] = self.beam.mass + m1 * _outer(phi, phi)
         C[:, :n, :n] = self.beam.damping + 2 * m1 * V * _outer(phi, dphi) + c * _outer(phi, phi)

@@ -147,11 +147,10 @@ class VehiclesProblem(LoadProblem):
                     for _ in range(60):  # the first contact, between two candidates
                         mid = 0.5 * (lo + hi)
                         lo, hi = (mid, hi) if overlap(mid)[0] <= 1e-9 else (lo, mid)
-                    when = float(hi)
                     raise VbiInputError(
                         f"vehicle {follow + 1} ({self.vehicles[follow].name}) would run into "
                         f"vehicle {lead + 1} ({self.vehicles[lead].name}) ahead of it by "
-                        f"t = {when:.2f} s (same lane and direction; no overtaking here): "
+                        f"t = {float(hi):.2f} s (same lane and direction; no overtaking here): "
                         f"give it a lane of its own (seed offsets), a larger gap, or another "
                         f"speed or acceleration")
 
@@ -178,8 +177,7 @@ class VehiclesProblem(LoadProblem):
             return kept[1], kept[2]
         x = self.contact_positions(t)
         on = (x >= 0.0) & (x <= self.beam.beam.L)
-        P = np.zeros((*x.shape, self.n))
-        D = np.zeros_like(P)
+        P, D = (np.zeros((*x.shape, self.n)) for _ in range(2))
         P[on], D[on] = self.beam.phi(x[on]), self.beam.dphi(x[on])  # on the beam only
         for a in (P, D):
             a.setflags(write=False)
@@ -201,8 +199,7 @@ class VehiclesProblem(LoadProblem):
 
     def road_under_tyres(self, t):
         t = np.asarray(t, dtype=float)
-        r = np.zeros((len(t), self.n_tyres))
-        s = np.zeros_like(r)
+        r, s = (np.zeros((len(t), self.n_tyres)) for _ in range(2))
         x = self.travel_positions(t)
         for _, cols, road in self._rough_lanes():
             # positions on no grid (changing speed): interpolated between lattice points
@@ -226,8 +223,7 @@ class VehiclesProblem(LoadProblem):
             return self.road_under_tyres(t)
         steps = len(t) - 1
         uniform = steps + 1 if t[-1] == self.t0 + steps * dt else steps
-        r = np.zeros((steps + 1, self.n_tyres))
-        s = np.zeros_like(r)
+        r, s = (np.zeros((steps + 1, self.n_tyres)) for _ in range(2))
         x0 = self.travel_positions(np.array([self.t0]))[0]
         for v, cols, road in self._rough_lanes():
             rv, sv = road.on_grid(x0[cols], self.speeds[v] * dt, uniform)
@@ -242,8 +238,7 @@ class VehiclesProblem(LoadProblem):
         """What the tyres read at the times ``t`` (:class:`vbi.solve.coupling.TyreInputs`);
         ``road`` (r, r') if known, ``V`` overrides their speed (0: at rest)."""
         t = np.asarray(t, dtype=float)
-        T = len(t)
-        V = self.tyre_speeds(t) if V is None else np.full((T, self.n_tyres), float(V))
+        V = self.tyre_speeds(t) if V is None else np.full((len(t), self.n_tyres), float(V))
         P, D = self.modes_under_tyres(t)
         r, s = road if road is not None else self.road_under_tyres(t)
         return TyreInputs(P, D, r, s, V * self.sign, V)
@@ -280,8 +275,7 @@ class VehiclesProblem(LoadProblem):
     def initial_state(self, ics):
         X, Xd = super().initial_state(ics)
         if ics == "static":
-            t = np.array([self.t0])
-            _, _, K, F = (a[0] for a in self.matrices(t, V=0.0))
+            _, _, K, F = (a[0] for a in self.matrices(np.array([self.t0]), V=0.0))
             X = np.linalg.solve(K, F)
             if self.beam.K3.any():
                 X = static_newton(self.beam, K, F, X)
