@@ -161,12 +161,9 @@ class Result:
             "a_mid_peak": float(np.max(np.abs(acc))),
         }
         wc, on = self.contact_deflection()
-        if on.any():
-            j = int(np.argmax(np.where(on, np.abs(wc), -1.0)))
-            out["w_contact_peak"] = float(abs(wc[j]))
-            out["t_w_contact_peak"] = float(self.t[j])
-        else:
-            out["w_contact_peak"] = out["t_w_contact_peak"] = None
+        j = int(np.argmax(np.where(on, np.abs(wc), -1.0))) if on.any() else None
+        out["w_contact_peak"] = None if j is None else float(abs(wc[j]))
+        out["t_w_contact_peak"] = None if j is None else float(self.t[j])
         if "u1" in self.problem.dof_names:
             out["body_disp_min"] = float(self.vehicle("u1").min())
             out["body_acc_peak"] = float(np.max(np.abs(self.vehicle("u1", 2))))
@@ -178,14 +175,11 @@ class Result:
             dd_c = -wc / self.case.D_st
             out["dd_contact_peak"] = float(np.max(dd_c[on])) if on.any() else None
             out["dd_mid_peak"] = float(np.max(self.dd(self.beam.beam.L / 2))) + 0.0
-        forces = self.contact_force
         out["contact_force_min"] = (None if isinstance(self.case, MovingMassCase)
-                                    else float(forces.min()) + 0.0)
-        off = self.contact_off()
-        out["tension_at_start"] = bool(off[0].any())
+                                    else float(self.contact_force.min()) + 0.0)
+        out["tension_at_start"] = bool(self.contact_off()[0].any())
         t_lost = self.first_contact_loss()
-        out["contact_lost"] = t_lost is not None
-        out["t_contact_lost"] = t_lost
+        out.update(contact_lost=t_lost is not None, t_contact_lost=t_lost)
         road, Sn0, seed = self.road
         iters = self.newton_iterations
         out.update({
