@@ -62,12 +62,11 @@ RUN_FIELDS = (
     ("h", "const double *"), ("X", "double *"), ("Xd", "double *"), ("Xdd", "double *"),
     ("iters", "int64_t *"), ("flags", "double *"),
 )
-_CTYPES = {"int": ctypes.c_int, "double": ctypes.c_double,
-           "const int *": ctypes.POINTER(ctypes.c_int),
-           "const double *": ctypes.POINTER(ctypes.c_double),
-           "double *": ctypes.POINTER(ctypes.c_double),
-           "int64_t *": ctypes.POINTER(ctypes.c_int64)}
+_SCALARS = {"int": ctypes.c_int, "double": ctypes.c_double, "int64_t": ctypes.c_int64}
 _NUMPY = {"int": np.intc, "double": np.float64, "int64_t": np.int64}
+#: the ctypes type of each C type of RUN_FIELDS (a pointer to the scalar its base names)
+_CTYPES = {kind: ctypes.POINTER(_SCALARS[kind.replace("const ", "").rstrip(" *")])
+           if kind.endswith("*") else _SCALARS[kind] for _, kind in RUN_FIELDS}
 
 
 class RunArgs(ctypes.Structure):
