@@ -79,11 +79,10 @@ def _memory(steps: float, size: int) -> str:
 
 
 def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
-    """Integrate ``problem`` over :func:`time_grid`; ``options`` gives the initial
-    conditions, the Newton tolerance, its iteration cap and the step cap; ``engine`` one of
-    :data:`vbi.solve.backends.ENGINES`. Returns ``(t, X, Xd, Xdd, newton_iterations,
-    contact_active)``: ``contact_active`` (T, tyres) 1 where a unilateral tyre is on the
-    road, 0 in the air; ``None`` for bilateral tyres and the validation loads."""
+    """Integrate ``problem`` over :func:`time_grid` (``options``: initial conditions, Newton
+    tolerance and cap, step cap; ``engine``: one of :data:`vbi.solve.backends.ENGINES`).
+    Returns ``(t, X, Xd, Xdd, newton_iterations, contact_active)``; ``contact_active`` (T,
+    tyres): 1 where a unilateral tyre is on the road, 0 in the air, else ``None``."""
     lib = backends.backend(engine)
     dt = problem.dt
     if dt is None:

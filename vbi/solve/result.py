@@ -70,8 +70,7 @@ class Result:
         return float(self.t[1] - self.t[0])
 
     def w(self, x) -> np.ndarray:
-        """Deflection ``w(x, t)`` (m, positive up) at ``0 <= x <= L``, shape (T,) +
-        shape(x)."""
+        """Deflection ``w(x, t)`` (m, positive up) at ``0 <= x <= L``; shape (T,) + shape(x)."""
         return self._field(self.X, x)
 
     def w_t(self, x) -> np.ndarray:

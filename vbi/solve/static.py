@@ -44,10 +44,9 @@ def static_newton(beam: GalerkinSystem, K, F, X, tol=1e-12, max_iter=50):
 
 def static_newton_batch(beam: GalerkinSystem, F, q, tol=1e-12, max_iter=50, positions=None,
                         block=2048):
-    """Solve ``K q + Σ K_ijkl q_j q_k q_l = F`` for many load vectors ``F`` (T, n) at once
-    (Newton from the linear solution ``q``), ``block`` load positions at a time (the
-    tangents take T n² numbers). ``positions`` (m, one per row) name the place of a failure.
-    """
+    """Solve ``K q + Σ K_ijkl q_j q_k q_l = F`` for many load vectors ``F`` (T, n), Newton
+    from the linear solution ``q``, ``block`` load positions at a time; ``positions`` (m,
+    one per row) name the place of a failure."""
     out = np.empty_like(q)
     for start in range(0, len(q), block):
         part = slice(start, start + block)
