@@ -70,11 +70,21 @@ def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
     return dataclasses.replace(beam, K3=K3)
 
 
+@dataclasses.dataclass(frozen=True)
+class TimeSpan:
+    """A run's time grid: from ``t0`` (negative with an approach run-in) to ``t_end`` in
+    steps of ``dt``, s; resolved once, by :func:`plan`."""
+
+    t0: float
+    t_end: float
+    dt: float
+
+
 def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
-         t_end: float | None = None) -> dict:
-    """A run's time grid ``{"t0": ..., "t_end": ..., "dt": ...}``, s, checked before any
-    work: ``t_end`` (else ``options.t_end``, else the case's default), ``options.dt`` (else
-    the case's default) and the number of steps against ``options.max_steps``."""
+         t_end: float | None = None) -> TimeSpan:
+    """The :class:`TimeSpan` of a run, checked before any work: ``t_end`` (else
+    ``options.t_end``, else the case's default), ``options.dt`` (else the case's default)
+    and the number of steps against ``options.max_steps``."""
     if not (math.isfinite(approach) and approach >= 0):
         raise ParameterError("approach", approach, "a finite distance >= 0 m")
     t0 = -approach / case.speed
@@ -82,7 +92,7 @@ def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
     t_end = case.default_t_end() if t_end is None else t_end
     dt = options.dt or case.default_dt()
     count_steps(t0, t_end, dt, options.max_steps, options.n_modes + case.vehicle_dofs)
-    return {"t0": t0, "t_end": t_end, "dt": dt}
+    return TimeSpan(t0, t_end, dt)
 
 
 def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
@@ -97,7 +107,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
     as :func:`simulate`.
     """
     options = resolve_options(case, options)
-    common = {"V": case.speed, **plan(case, options, approach=approach, t_end=t_end)}
+    span = plan(case, options, approach=approach, t_end=t_end)
     for name, given in (("--road", options.road not in (None, "none")),
                         ("--unilateral", options.unilateral),
                         ("--vehicles (library vehicles)", traffic is not None)):
@@ -106,6 +116,7 @@ def build_problem(case: Parameters, options: SolverOptions, *, approach: float =
                                 f"'{case.case_name}'")
     if reverse_cubic_sign and options.model == "linear":
         raise VbiInputError("reverse_cubic_sign needs a nonlinear model (local or integrated)")
+    common = {"V": case.speed, "t0": span.t0, "t_end": span.t_end, "dt": span.dt}
     build = _BUILDERS[case.case_name]
     return build(case, options, common, road=road, traffic=traffic, convective=convective,
                  inertia=inertia, reverse_cubic_sign=reverse_cubic_sign,
@@ -300,8 +311,9 @@ def vehicle_named(name):
     """A library vehicle by name, or a description file by its path (``.toml``)."""
     from vbi.vehicles.description import load_vehicle, read_vehicle
 
-    is_file = isinstance(name, str) and name.endswith(".toml")
-    return read_vehicle(name) if is_file else load_vehicle(name)
+    if isinstance(name, str) and name.endswith(".toml"):
+        return read_vehicle(name)
+    return load_vehicle(name)
 
 
 def as_case(case: object) -> Parameters:
@@ -352,8 +364,8 @@ MIN_STEPS_PER_PERIOD = 20
 def _warn_if_coarse(problem: Problem, dt: float) -> None:
     """One warning when ``dt`` does not resolve the beam's first mode or the crossing."""
     omega1 = float(problem.beam.omega[0])
-    period = 2 * math.pi / omega1 if omega1 > 0 else math.inf
-    if dt > period / MIN_STEPS_PER_PERIOD:
+    if omega1 > 0 and dt > 2 * math.pi / omega1 / MIN_STEPS_PER_PERIOD:
+        period = 2 * math.pi / omega1
         warnings.warn(f"dt = {dt:g} s does not resolve the beam's first mode (period "
                       f"{period:.4g} s, {period / dt:.3g} steps per period); results may be "
                       f"far from converged: take dt <= {period / MIN_STEPS_PER_PERIOD:.3g} s",
@@ -369,7 +381,8 @@ def _warn_if_coarse(problem: Problem, dt: float) -> None:
 
 def _check_finite(t, X, Xd, Xdd, forces, static_result, dt) -> None:
     """A run whose numbers left the finite floats is a numerical failure, never a result."""
-    bad = ~np.all([np.isfinite(a).all(axis=1) for a in (X, Xd, Xdd, forces)], axis=0)
+    bad = ~(np.isfinite(X).all(axis=1) & np.isfinite(Xd).all(axis=1)
+            & np.isfinite(Xdd).all(axis=1) & np.isfinite(forces).all(axis=1))
     if bad.any():
         k = int(np.argmax(bad))
         raise NumericalError(f"the solution became non-finite at t = {t[k]:.6g} s (step {k}); "
