@@ -7,8 +7,6 @@ are :func:`vbi.load_case`, :func:`vbi.simulate`, :func:`vbi.sweep`; the layers `
 < ``model`` < ``solve`` < ``studies`` < ``teach`` < the command line (tests/test_layout.py).
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
 from vbi.errors import ParameterError, VbiInputError
 from vbi.model.cases import case_entries, list_cases, load_case, roughness_classes
 from vbi.model.options import MODELS, SolverOptions
@@ -22,11 +20,6 @@ from vbi.model.params import (
     Table2Case,
 )
 
-try:
-    __version__ = version("vbi-workbook")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0+unknown"
-
 #: the entry points and numerical names, imported on first use
 _LAZY = {"simulate": "vbi.solve.solver", "sweep": "vbi.studies.sweep",
          **dict.fromkeys(("galerkin_system", "BeamConstants", "GalerkinSystem",
@@ -34,7 +27,15 @@ _LAZY = {"simulate": "vbi.solve.solver", "sweep": "vbi.studies.sweep",
 
 
 def __getattr__(name):
-    """Numerical names are imported on first use, so that ``import vbi`` stays light."""
+    """Numerical names are imported on first use, so that ``import vbi`` stays light (and
+    ``__version__``: importlib.metadata costs a new process ~70 ms)."""
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            return version("vbi-workbook")
+        except PackageNotFoundError:  # a source tree that is not installed
+            return "0+unknown"
     if name in _LAZY:
         import importlib
 
