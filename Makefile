@@ -84,7 +84,7 @@ test: lint fe-check browser-check
 	$(BIN)/python -m pytest $(XDIST) $(NBVAL) tests notebooks
 
 # everything but the browser (JupyterLab, Voila, book, Binder venv) tests and the slow
-# checks (the student edition executed, the FE exercise's check)
+# check (the FE exercise's check)
 test-fast: lint fe-check
 	$(BIN)/python -m pytest $(XDIST) $(NBVAL) -m "not browser and not binder and not slow" \
 	  tests notebooks
