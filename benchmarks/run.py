@@ -103,16 +103,16 @@ def crossing_section() -> list[str]:
     import numpy as np
     from scipy.integrate import solve_ivp
 
-    from vbi import SolverOptions, load_case
+    from vbi import Scenario, SolverOptions, load_case
     from vbi.solve.newmark import newmark
     from vbi.solve.solver import build_problem
 
     case = load_case("table2")
-    options = SolverOptions(model="local", n_modes=3, road="none")
-    problem = build_problem(case, options)
+    scenario, options = Scenario(model="local", road="none"), SolverOptions(n_modes=3)
+    problem = build_problem(case, scenario, options)
     dt = problem.dt
     L = case.beam.L
-    fine = build_problem(case, options.replace(dt=dt / 16))
+    fine = build_problem(case, scenario, options.replace(dt=dt / 16))
 
     def run(step):
         return newmark(problem if step == dt else fine, options)
@@ -193,7 +193,7 @@ def sweep_section() -> list[str]:
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB -> MB (Linux)
     # solve_ivp (Radau at the tolerance that matched our accuracy in the crossing section,
     # smooth road as there) on every 10th speed of the sweep, local model, against ours
-    from vbi import SolverOptions, load_case
+    from vbi import Scenario, SolverOptions, load_case
     from vbi.solve.newmark import newmark
     from vbi.solve.solver import build_problem
     from vbi.studies.paper import until_clear
@@ -201,8 +201,8 @@ def sweep_section() -> list[str]:
     ours = ivp = 0.0
     for V in speeds[::10]:
         case = load_case("table2", V=float(V))
-        options = SolverOptions(model="local", road="none", t_end=until_clear(case))
-        problem = build_problem(case, options)
+        options = SolverOptions(t_end=until_clear(case))
+        problem = build_problem(case, Scenario(model="local", road="none"), options)
         ours += _timed(lambda p=problem, o=options: newmark(p, o))
         t = newmark(problem, options)[0]
         ivp += _timed(lambda p=problem, t=t: _ivp(p, t, "Radau", 1e-3))
@@ -285,7 +285,7 @@ def _clear_run_caches():
     static._STATIC.clear()
 
 
-def _crossing(case, options, engine, cold):
+def _crossing(case, scenario, engine, cold):
     """One crossing as :func:`vbi.solve.solver.simulate` runs it (problem, integration on
     ``engine``, tyre forces, static crossing), caches cleared first when ``cold``."""
     import numpy as np
@@ -296,8 +296,8 @@ def _crossing(case, options, engine, cold):
 
     if cold:
         _clear_run_caches()
-    problem = build_problem(case, options)
-    t, X, Xd, Xdd, _, flags = newmark(problem, options, engine=engine)
+    problem = build_problem(case, scenario)
+    t, X, Xd, Xdd, _, flags = newmark(problem, engine=engine)
     road = problem.road_at_steps(t, problem.dt, np.arange(len(t)))
     problem.contact_forces(t, X, Xd, Xdd, contact_active=flags, road=road)
     return static_crossing(problem, t)
@@ -308,38 +308,37 @@ def targets_section() -> list[str]:
     crossing (class B, 3 s, dt 1 ms, n = 3, local) on the C loop vs the NumPy reference
     loop, cold (road and static crossing computed) and warm; the integration per step; a
     unilateral crossing vs a bilateral one (class C, V = 20 m/s, linear)."""
-    from vbi import SolverOptions, load_case
+    from vbi import Scenario, load_case
     from vbi.solve.newmark import newmark
     from vbi.solve.solver import build_problem
 
     case = load_case("table2")
-    options = SolverOptions(model="local", road="B")
+    scenario = Scenario(model="local", road="B")
     rows = ["| what | ours (ms) | baseline (ms) | ratio |", "|---|---|---|---|"]
     for cold in (True, False):
-        _crossing(case, options, "compiled", cold)  # warm the compiled code
-        ours = _timed(lambda c=cold: _crossing(case, options, "compiled", c), repeat=7)
-        base = _timed(lambda c=cold: _crossing(case, options, "numpy", c), repeat=2)
+        _crossing(case, scenario, "compiled", cold)  # warm the compiled code
+        ours = _timed(lambda c=cold: _crossing(case, scenario, "compiled", c), repeat=7)
+        base = _timed(lambda c=cold: _crossing(case, scenario, "numpy", c), repeat=2)
         what = ("cold: road and static crossing computed" if cold else
                 "warm: road and static crossing cached")
         rows.append(f"| table2 crossing, class B, {what} | {ours * 1e3:.1f} | "
                     f"{base * 1e3:.1f} (NumPy reference loop) | {base / ours:.1f}x |")
-    smooth = SolverOptions(model="local", road="none")
-    problem = build_problem(case, smooth)
-    newmark(problem, smooth)
+    problem = build_problem(case, Scenario(model="local", road="none"))
+    newmark(problem)
     steps = int(round(3.0 / problem.dt))
-    ours = _timed(lambda: newmark(problem, smooth), repeat=7)
-    base = _timed(lambda: newmark(problem, smooth, engine="numpy"), repeat=2)
+    ours = _timed(lambda: newmark(problem), repeat=7)
+    base = _timed(lambda: newmark(problem, engine="numpy"), repeat=2)
     rows.append(f"| integration alone, n = 3 local, smooth road ({steps} steps) | "
                 f"{ours * 1e3:.2f} ({ours / steps * 1e6:.2f} us/step) | {base * 1e3:.1f} "
                 f"({base / steps * 1e6:.1f} us/step, NumPy) | {base / ours:.0f}x |")
     c20 = load_case("table2", V=20.0)
-    bil = SolverOptions(model="linear", road="C", seed=3)
+    bil = Scenario(model="linear", road="C", seed=3)
     uni = bil.replace(unilateral=True)
     for o in (bil, uni):
         _crossing(c20, o, "compiled", False)
     t_bil = _timed(lambda: _crossing(c20, bil, "compiled", False), repeat=7)
     t_uni = _timed(lambda: _crossing(c20, uni, "compiled", False), repeat=7)
-    off = int((newmark(build_problem(c20, uni), uni)[5] == 0).sum())
+    off = int((newmark(build_problem(c20, uni))[5] == 0).sum())
     rows.append(f"| unilateral crossing (class C, 20 m/s, a tyre off the road at {off} "
                 f"steps) | {t_uni * 1e3:.1f} | bilateral {t_bil * 1e3:.1f} | "
                 f"{t_uni / t_bil:.2f}x the bilateral |")
@@ -432,22 +431,23 @@ def trucks_section() -> list[str]:
     10 of them serially in this process, scaled."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from vbi import SolverOptions, load_case
+    from vbi import Scenario, SolverOptions, load_case
     from vbi.studies.paper import vehicles_until_clear
     from vbi.studies.sweep import sweep
 
     case = load_case("table2", V=20.0)
     names = ["tractor-semitrailer"]
-    options = SolverOptions(model="local", road="C", ics="static", unilateral=True,
-                            t_end=vehicles_until_clear(case, names))
+    scenario = Scenario(model="local", road="C", ics="static", unilateral=True)
+    options = SolverOptions(t_end=vehicles_until_clear(case, names))
     roads = int(os.environ.get("VBI_BENCH_ROADS", "1000"))
     kw = {"vehicles": names, "progress": False}
-    sweep(case, {"V": [20.0]}, options, seeds=range(2), **kw)
-    serial = _timed(lambda: sweep(case, {"V": [20.0]}, options, seeds=range(10), **kw))
+    sweep(case, {"V": [20.0]}, scenario, options, seeds=range(2), **kw)
+    serial = _timed(lambda: sweep(case, {"V": [20.0]}, scenario, options, seeds=range(10), **kw))
     with ProcessPoolExecutor(max_workers=2) as pool:
-        sweep(case, {"V": [20.0]}, options, seeds=range(2), executor=pool, **kw)
+        sweep(case, {"V": [20.0]}, scenario, options, seeds=range(2), executor=pool, **kw)
         start = time.perf_counter()
-        rows = sweep(case, {"V": [20.0]}, options, seeds=range(roads), executor=pool, **kw)
+        rows = sweep(case, {"V": [20.0]}, scenario, options, seeds=range(roads),
+                     executor=pool, **kw)
         pooled = time.perf_counter() - start
     lost = sum(r["contact_lost"] for r in rows)
     return [f"{roads} crossings on 2 processes: {pooled:.1f} s ({roads / pooled:.0f} per "

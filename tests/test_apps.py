@@ -48,7 +48,7 @@ def test_oscillator_limits_bracket_the_oscillator():
     case = load_case("moving-oscillator")
     from vbi.model.options import SolverOptions
 
-    limits = apps.oscillator_limits(case, SolverOptions(model="linear"))
+    limits = apps.oscillator_limits(case, SolverOptions())
     stiff = simulate(case.replace(kappa=40.0, zeta_v=0.0), ics="static", static=False)
     _, _, dd_mass = apps.response_factors(limits["moving mass"], case)
     _, _, dd_stiff = apps.response_factors(stiff, case)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from test_solver import FreeBeam  # the unloaded beam of the energy tests
 
-from vbi import SolverOptions, VbiInputError, load_case
+from vbi import Scenario, SolverOptions, VbiInputError, load_case
 from vbi.errors import ParameterError
 from vbi.model import galerkin as gal
 from vbi.model.galerkin import BeamConstants, galerkin_system
@@ -54,7 +54,7 @@ def free_decay_ratio(beam, mode, n=4, periods=8, steps_per_period=400):
     problem = FreeBeam(sys_, V=1.0, t0=0.0, t_end=periods * T, dt=T / steps_per_period)
     problem.q0 = np.zeros(n)
     problem.q0[mode - 1] = 1e-3
-    _, X, *_ = newmark(problem, SolverOptions(model="linear", n_modes=n))
+    _, X, *_ = newmark(problem, SolverOptions(n_modes=n))
     others = np.delete(X, mode - 1, axis=1)
     assert not others.any()  # proportional damping: the modes stay uncoupled
     q = X[:, mode - 1]
@@ -166,7 +166,7 @@ def test_kelvin_voigt_arrays_are_those_of_before(model):
         np.testing.assert_array_equal(getattr(new, name), array, err_msg=name)
     # the solver's default beam is this one
     case = TABLE2.replace(P_ratio=BEAM.P_ratio)
-    assert build_problem(case, SolverOptions(model=model, n_modes=4)).beam is new
+    assert build_problem(case, Scenario(model=model), SolverOptions(n_modes=4)).beam is new
 
 
 def test_kelvin_voigt_ratio_is_eta_omega0_squared_over_2_omega():
@@ -225,7 +225,7 @@ def test_beam_constants_stay_hashable_cache_keys():
      ["'rayleigh_modes'", "modal"]),
 ])
 def test_options_refuse_bad_damping_with_a_clear_message(kwargs, needles):
-    for make in (SolverOptions, lambda **kw: constants(**kw)):
+    for make in (Scenario, lambda **kw: constants(**kw)):
         with pytest.raises(ParameterError) as info:
             make(**kwargs)
         for needle in needles:
@@ -233,11 +233,11 @@ def test_options_refuse_bad_damping_with_a_clear_message(kwargs, needles):
 
 
 def test_options_accept_and_normalise_the_damping():
-    o = SolverOptions(damping="rayleigh", damping_ratio="0.03", rayleigh_modes=("3", 1))
+    o = Scenario(damping="rayleigh", damping_ratio="0.03", rayleigh_modes=("3", 1))
     assert (o.damping, o.damping_ratio, o.rayleigh_modes) == ("rayleigh", 0.03, (1, 3))
-    o = SolverOptions()
+    o = Scenario()
     assert (o.damping, o.damping_ratio, o.rayleigh_modes) == ("kelvin-voigt", None, None)
-    assert SolverOptions.coerce({"damping": "modal", "damping_ratio": 0}).damping_ratio == 0.0
+    assert Scenario.coerce({"damping": "modal", "damping_ratio": 0}).damping_ratio == 0.0
 
 
 def test_the_extra_modal_zeta_is_refused_with_another_damping_model():
@@ -250,8 +250,8 @@ def test_validation_cases_keep_their_own_damping(case):
     with pytest.raises(VbiInputError, match=f"{case}.*own beam damping"):
         simulate(case, damping="modal", damping_ratio=ZETA)
     with pytest.raises(VbiInputError, match="own beam damping"):
-        sweep(case, {"damping_ratio": [0.01, 0.02]}, SolverOptions(damping="modal",
-                                                                   damping_ratio=0.0),
+        sweep(case, {"damping_ratio": [0.01, 0.02]}, Scenario(damping="modal",
+                                                              damping_ratio=0.0),
               progress=False)
 
 
@@ -283,7 +283,7 @@ def test_sweeps_and_studies_vary_the_damping():
     assert parse_values("damping", "modal, rayleigh") == ["modal", "rayleigh"]
     rows = sweep("moving-force", {"damping_ratio": [0.0, 0.1], "damping": ["modal",
                                                                            "rayleigh"]},
-                 SolverOptions(damping="modal", damping_ratio=0.0, t_end=0.5),
+                 Scenario(damping="modal", damping_ratio=0.0), SolverOptions(t_end=0.5),
                  progress=False)
     assert [(r["damping"], r["damping_ratio"]) for r in rows] == [
         ("modal", 0.0), ("rayleigh", 0.0), ("modal", 0.1), ("rayleigh", 0.1)]

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import vbi
-from vbi import ParameterError, SolverOptions, VbiInputError, load_case
+from vbi import ParameterError, Scenario, VbiInputError, load_case
 from vbi.cli import main
 from vbi.errors import NumericalError, VbiWarning, WorkLimitError
 from vbi.solve.solver import simulate
@@ -161,8 +161,8 @@ def test_a_numerical_failure_exits_1_in_one_line(capsys, monkeypatch):
 
     real = solver.simulate
 
-    def capped(case, options, **kw):
-        return real(case, options.replace(newton_max_iter=1), **kw)
+    def capped(case, scenario, options, **kw):
+        return real(case, scenario, options.replace(newton_max_iter=1), **kw)
 
     monkeypatch.setattr(solver, "simulate", capped)
     code = main("simulate moving-force --set F=1e8 --model local --dt 0.01".split())
@@ -266,7 +266,7 @@ def test_every_summary_records_road_sn0_and_seed():
 def test_an_explicit_sn0_changes_the_result_and_the_label():
     """The old defect: with --road B two rows labelled Sn0 = 1e-6 and 1e-3 were identical.
     Without a class, Sn0 is the road, so the rows differ as the roughness does."""
-    rows = sweep("table2", {"Sn0": [1e-6, 1e-3]}, SolverOptions(model="linear"),
+    rows = sweep("table2", {"Sn0": [1e-6, 1e-3]}, Scenario(model="linear"),
                  progress=False)
     assert [r["Sn0"] for r in rows] == [1e-6, 1e-3]
     assert [r["road"] for r in rows] == ["custom", "custom"]
@@ -325,12 +325,14 @@ def test_a_wheel_that_lifts_off_during_the_crossing_is_reported():
     (lambda: simulate(vbi.Beam), "case must be"),
     (lambda: load_case(["table2"]), "must be a string"),
     (lambda: simulate("table2", options=5), "options must be"),
+    (lambda: simulate("table2", scenario=5), "scenario must be"),
     (lambda: simulate("table2", options={"modle": "linear"}), "unknown solver option"),
-    (lambda: simulate("table2", bogus=1), "unknown solver option 'bogus'"),
+    (lambda: simulate("table2", scenario={"modle": "linear"}), "unknown scenario setting"),
+    (lambda: simulate("table2", bogus=1), "unknown setting 'bogus'"),
     (lambda: simulate("table2", static="yes"), "'static'"),
     (lambda: simulate("table2", road_profile="B"), "RoadProfile"),
-    (lambda: SolverOptions(seed=2**53 + 0.5), "'seed'"),
-    (lambda: SolverOptions(seed=1e20), "'seed'"),
+    (lambda: Scenario(seed=2**53 + 0.5), "'seed'"),
+    (lambda: Scenario(seed=1e20), "'seed'"),
 ])
 def test_api_surprises_raise_the_packages_error(call, needle):
     with pytest.raises(VbiInputError, match=needle):
@@ -339,11 +341,11 @@ def test_api_surprises_raise_the_packages_error(call, needle):
 
 @pytest.mark.timeout(300)
 def test_options_may_be_a_dict_and_seeds_are_exact_integers():
-    a = simulate("table2", options={"model": "linear", "seed": 2**53 + 1}, t_end=0.5)
-    b = simulate("table2", options={"model": "linear", "seed": 2**53}, t_end=0.5)
+    a = simulate("table2", {"model": "linear", "seed": 2**53 + 1}, {"t_end": 0.5})
+    b = simulate("table2", scenario={"model": "linear", "seed": 2**53}, t_end=0.5)
     assert a.summary()["seed"] == 2**53 + 1  # not rounded to 2**53 through a float
     assert not np.array_equal(a.X, b.X)  # and a different road
-    assert SolverOptions(seed="9007199254740993").seed == 2**53 + 1
+    assert Scenario(seed="9007199254740993").seed == 2**53 + 1
 
 
 @pytest.mark.timeout(300)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from vbi import ParameterError, SolverOptions, load_case
+from vbi import ParameterError, Scenario, load_case
 from vbi.model.road import N0, RoadProfile, psd
 from vbi.solve.solver import build_problem
 
@@ -93,10 +93,10 @@ def test_profile_repeats_far_beyond_any_wheel_path():
 
 def test_table2_uses_its_class_b_road_by_default():
     case = load_case("table2")
-    assert build_problem(case, SolverOptions()).road.Sn0 == 64e-6
-    assert build_problem(case, SolverOptions(road="none")).road is None
-    assert build_problem(case, SolverOptions(road="D")).road.Sn0 == 1024e-6
-    assert build_problem(case.replace(Sn0=0.0), SolverOptions()).road is None
+    assert build_problem(case, Scenario()).road.Sn0 == 64e-6
+    assert build_problem(case, Scenario(road="none")).road is None
+    assert build_problem(case, Scenario(road="D")).road.Sn0 == 1024e-6
+    assert build_problem(case.replace(Sn0=0.0)).road is None
 
 
 def test_bad_road_inputs():

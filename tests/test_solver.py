@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from vbi import G, SolverOptions, VbiInputError, load_case
+from vbi import G, Scenario, SolverOptions, VbiInputError, load_case
 from vbi.errors import ConvergenceError, VbiWarning
 from vbi.model.galerkin import BeamConstants, galerkin_system
 from vbi.solve.newmark import BETA, GAMMA, newmark
@@ -55,7 +55,7 @@ def fryba_midspan(beam, F, V, t, n, c_modal):
 def _force_run(beam, F, V, n, dt):
     sys_ = galerkin_system("linear", n, beam)
     problem = MovingForceProblem(sys_, V=V, t0=0.0, t_end=beam.L / V, F=F, dt=dt)
-    t, X, *_ = newmark(problem, SolverOptions(model="linear", n_modes=n))
+    t, X, *_ = newmark(problem, SolverOptions(n_modes=n))
     return t, X[:, :n] @ sys_.phi(beam.L / 2)
 
 
@@ -121,7 +121,7 @@ def _free_run(model, eta, q0, periods, steps_per_period):
     T1 = 2 * math.pi / sys_.omega[0]
     problem = FreeBeam(sys_, V=1.0, t0=0.0, t_end=periods * T1, dt=T1 / steps_per_period)
     problem.q0 = q0
-    t, X, Xd, *_ = newmark(problem, SolverOptions(model=model, newton_tol=1e-11))
+    t, X, Xd, *_ = newmark(problem, SolverOptions(newton_tol=1e-11))
     return t, _energy(sys_, X, Xd)
 
 
@@ -407,11 +407,11 @@ def test_compiled_loop_equals_the_numpy_reference(case, model, road, unilateral,
     from vbi.solve.solver import build_problem
 
     c = load_case(case)
-    options = SolverOptions(model=model, road=road, seed=3, unilateral=unilateral)
+    scenario = Scenario(model=model, road=road, seed=3, unilateral=unilateral)
     out = {}
     for name in (engine, "numpy"):
-        problem = build_problem(c, options)
-        out[name] = newmark(problem, options, engine=name)
+        problem = build_problem(c, scenario)
+        out[name] = newmark(problem, engine=name)
     for a, b in zip(out[engine][1:4], out["numpy"][1:4], strict=True):
         scale = np.max(np.abs(b), axis=0)
         assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(scale, 1e-300)), \
@@ -430,10 +430,11 @@ def test_compiled_halfcar_loop_equals_the_reference_with_approach_and_a_short_la
     from vbi.solve.solver import build_problem
 
     c = load_case("table2")
-    options = SolverOptions(model="local", road="C", seed=1, t_end=1.2345, unilateral=True)
+    scenario = Scenario(model="local", road="C", seed=1, unilateral=True)
+    options = SolverOptions(t_end=1.2345)
     out = {}
     for name in (engine, "numpy"):
-        problem = build_problem(c, options, approach=5.0)
+        problem = build_problem(c, scenario, options, approach=5.0)
         out[name] = newmark(problem, options, engine=name)
     t = out["numpy"][0]
     assert t[0] < 0 and t[-1] == pytest.approx(1.2345) and t[-1] - t[-2] < 1e-3 - 1e-9
@@ -451,14 +452,14 @@ def test_a_convoy_with_lifting_tyres_on_the_c_loop_equals_the_numpy_reference(en
     from vbi.solve.solver import build_problem, traffic_of
 
     c = load_case("table2", V=20.0)
-    options = SolverOptions(model="integrated", road="E", seed=2, unilateral=True,
-                            ics="static", t_end=1.5)
+    scenario = Scenario(model="integrated", road="E", seed=2, unilateral=True, ics="static")
+    options = SolverOptions(t_end=1.5)
     out = {}
     for name in (engine, "numpy"):
         traffic = traffic_of(c, ["tractor-semitrailer", "half-car", "quarter-car"],
                              directions=[1, -1, 1], seed_offsets=[0, 1, 0], spacing=3.0)
-        problem = build_problem(c, options, traffic=traffic)
-        out[name] = newmark(problem, options, engine=name)
+        problem = build_problem(c, scenario, options, traffic=traffic)
+        out[name] = newmark(problem, options, problem.initial_state("static"), engine=name)
     for a, b in zip(out[engine][1:4], out["numpy"][1:4], strict=True):
         scale = np.max(np.abs(b), axis=0)
         assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(scale, 1e-300))
@@ -475,8 +476,7 @@ def test_the_tyre_map_of_the_half_car_description_gives_the_papers_coupled_matri
     from vbi.solve.solver import build_problem
 
     c = load_case("table2")
-    options = SolverOptions(model="local", n_modes=4)
-    problem = build_problem(c, options)
+    problem = build_problem(c, Scenario(model="local"), SolverOptions(n_modes=4))
     beam, car = problem.beam, c.vehicle
     rng = np.random.default_rng(11)
     t = np.array([-0.1, 0.3, 1.2, 1.5])  # rear off / both on / front off the beam

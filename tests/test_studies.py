@@ -114,7 +114,7 @@ def test_sweep_accepts_named_options_and_refuses_two_end_times():
 
     assert parse_values("model", "linear, local") == ["linear", "local"]
     with pytest.raises(VbiInputError, match="not both"):
-        sweep("table2", {"V": [10.0]}, vbi_options(t_end=2.0), progress=False,
+        sweep("table2", {"V": [10.0]}, options=vbi_options(t_end=2.0), progress=False,
               t_end_rule=until_clear)
 
 

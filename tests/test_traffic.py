@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from vbi import SolverOptions, VbiInputError, load_case
+from vbi import Scenario, SolverOptions, VbiInputError, load_case
 from vbi.solve.solver import simulate
 from vbi.studies.paper import vehicles_until_clear
 
@@ -193,7 +193,7 @@ def test_a_large_convoy_reads_its_tyres_in_smaller_blocks_with_the_same_numbers(
     if engine == "c" and backends.load() is None:
         pytest.skip("no C compiler here")
 
-    options = SolverOptions(road="B", t_end=0.6, model="local")
+    scenario, options = Scenario(road="B", model="local"), SolverOptions(t_end=0.6)
     traffic = traffic_of(CASE, ["tractor-semitrailer"] * 3, spacing=2.0)
     sizes = []
     original = VehiclesProblem.grid_inputs
@@ -204,15 +204,16 @@ def test_a_large_convoy_reads_its_tyres_in_smaller_blocks_with_the_same_numbers(
 
     mp = pytest.MonkeyPatch()
     mp.setattr(VehiclesProblem, "grid_inputs", recording)
-    problem = build_problem(CASE, options, traffic=traffic)
+    problem = build_problem(CASE, scenario, options, traffic=traffic)
     per_step = (problem.tyre_map.tyres * (problem.n + 2) if engine == "c"
                 else problem.size**2)  # 15 tyres, 27 unknowns
     try:
-        a = newmark.newmark(problem, options, engine)
+        a = newmark.newmark(problem, options, engine=engine)
         assert max(sizes) == 600  # the whole run in one block
         sizes.clear()
         mp.setattr(newmark, "_BLOCK_NUMBERS", 7 * per_step)  # 7 steps per block
-        b = newmark.newmark(build_problem(CASE, options, traffic=traffic), options, engine)
+        b = newmark.newmark(build_problem(CASE, scenario, options, traffic=traffic), options,
+                            engine=engine)
         assert max(sizes) == 7
     finally:
         mp.undo()

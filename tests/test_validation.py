@@ -4,9 +4,9 @@ import math
 
 import pytest
 
-from vbi import ParameterError, SolverOptions, VbiInputError, load_case
+from vbi import ParameterError, Scenario, SolverOptions, VbiInputError, load_case
 from vbi.model.cases import CASE_TYPES, parse_assignments
-from vbi.model.options import parse_values
+from vbi.model.options import SCENARIO_FIELDS, parse_values
 from vbi.model.params import Table2Case
 
 
@@ -135,7 +135,7 @@ def test_time_step_longer_than_the_run_is_rejected():
 ])
 def test_unknown_option_names(field, value, match):
     with pytest.raises(VbiInputError, match=match):
-        SolverOptions(**{field: value})
+        Scenario(**{field: value})
 
 
 @pytest.mark.parametrize(("field", "value"), [
@@ -144,14 +144,17 @@ def test_unknown_option_names(field, value, match):
     ("newton_max_iter", 0), ("unilateral", "yes"),
 ])
 def test_bad_option_values_name_the_option(field, value):
+    """Each setting is checked by the class it belongs to (the scenario: seed, unilateral;
+    the solver options: the rest), naming it."""
+    kind = Scenario if field in SCENARIO_FIELDS else SolverOptions
     with pytest.raises(ParameterError) as err:
-        SolverOptions(**{field: value})
+        kind(**{field: value})
     assert err.value.name == field
 
 
 def test_option_strings_from_the_command_line_are_converted():
-    opts = SolverOptions(n_modes="5", seed="7", dt="1e-3", t_end="3")
-    assert (opts.n_modes, opts.seed, opts.dt, opts.t_end) == (5, 7, 1e-3, 3.0)
+    opts = SolverOptions(n_modes="5", dt="1e-3", t_end="3")
+    assert (opts.n_modes, Scenario(seed="7").seed, opts.dt, opts.t_end) == (5, 7, 1e-3, 3.0)
 
 
 def test_set_assignments_and_sweep_values_parse():

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from vbi import G, SolverOptions, VbiInputError, load_case
+from vbi import G, Scenario, SolverOptions, VbiInputError, load_case
 from vbi.vehicles import from_dict, list_vehicles, load_vehicle
 
 LIBRARY = list_vehicles()
@@ -271,7 +271,7 @@ def test_the_paper_case_on_its_description_is_the_crossing_of_the_papers_equatio
             return car.static_axle_loads
 
     paper = PaperHalfCar(p.beam, p.V, p.t0, p.t_end, dof_names=p.dof_names, dt=p.dt)
-    b = run(paper, a.case, a.options)
+    b = run(paper, a.case, a.scenario, a.options)
     scale = np.maximum(np.abs(a.X).max(axis=0), 1e-300)
     assert np.all(np.abs(a.X - b.X) <= 1e-12 * scale)
     np.testing.assert_allclose(b.contact_force, a.contact_force, rtol=0,
@@ -295,7 +295,7 @@ def test_the_cases_vehicle_parameters_change_the_vehicle_that_runs(capsys):
     assert a.problem.vehicles[0].bodies[0].mass == 3e4
     assert a.problem.vehicles[0].groups[0].position == -1.5
     assert a.summary()["w_mid_peak"] > 1.1 * base.summary()["w_mid_peak"]
-    rows = sweep("table2", {"m1": [1e4, 3e4]}, SolverOptions(model="linear"),
+    rows = sweep("table2", {"m1": [1e4, 3e4]}, Scenario(model="linear"),
                  progress=False)
     assert rows[1]["w_mid_peak"] > 1.5 * rows[0]["w_mid_peak"]
     assert main(["simulate", "table2", "--vehicles", "half-car", "--set", "m1=3e4",
@@ -584,10 +584,8 @@ def test_a_sweep_over_a_vehicle_number_equals_single_runs_of_the_changed_vehicle
     from vbi.vehicles import with_value
 
     values = [1.0e4, 4.0e4]
-    from vbi import SolverOptions
-
     rows = sweep("table2", {"quarter-car.axle.stiffness": values},
-                 SolverOptions(model="linear", t_end=2.0), vehicles=["quarter-car"],
+                 Scenario(model="linear"), SolverOptions(t_end=2.0), vehicles=["quarter-car"],
                  progress=False)
     q = load_vehicle("quarter-car")
     for row, k in zip(rows, values, strict=True):
@@ -609,8 +607,8 @@ def test_two_moving_forces_far_apart_on_a_linear_beam_are_the_sum_of_the_single_
     from vbi.solve.solver import build_problem
 
     case = load_case("moving-force")
-    options = SolverOptions(model="linear", t_end=4.0)
-    base = build_problem(case, options)
+    options = SolverOptions(t_end=4.0)
+    base = build_problem(case, Scenario(model="linear"), options)
     kw = {"V": base.V, "t0": base.t0, "t_end": 4.0, "dt": 1e-3}
     pair = MovingForceProblem(base.beam, **kw, forces=(2e5, 1e5), offsets=(0.0, 30.0))
     first = MovingForceProblem(base.beam, **kw, forces=(2e5,), offsets=(0.0,))

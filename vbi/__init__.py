@@ -9,7 +9,7 @@ are :func:`vbi.load_case`, :func:`vbi.simulate`, :func:`vbi.sweep`; the layers `
 
 from vbi.errors import ParameterError, VbiInputError
 from vbi.model.cases import case_entries, list_cases, load_case, roughness_classes
-from vbi.model.options import MODELS, SolverOptions
+from vbi.model.options import MODELS, Scenario, SolverOptions
 from vbi.model.params import (
     Beam,
     G,
@@ -45,7 +45,7 @@ def __getattr__(name):
 
 __all__ = [
     "G", "MODELS", "Beam", "BeamConstants", "GalerkinSystem", "HalfCar", "MovingForceCase",
-    "MovingMassCase", "MovingOscillatorCase", "ParameterError", "SolverOptions",
+    "MovingMassCase", "MovingOscillatorCase", "ParameterError", "Scenario", "SolverOptions",
     "Table2Case", "VbiInputError", "case_entries", "coupled_halfcar_matrices",
     "galerkin_system", "list_cases", "load_case", "roughness_classes", "simulate", "sweep",
 ]

@@ -24,6 +24,7 @@ from vbi.model.options import (
     INITIAL_CONDITIONS,
     MAX_STEPS,
     MODELS,
+    Scenario,
     SolverOptions,
     parse_values,
     road_names,
@@ -152,22 +153,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _case_and_options(args, swept=None) -> tuple[object, SolverOptions]:
-    """The case and the options of the command line; a swept (``swept``: parsed values)
-    ``damping`` or ``damping_ratio`` takes its first value in the base options."""
+def _case_and_options(args, swept=None) -> tuple[object, Scenario, SolverOptions]:
+    """The case, scenario and options of the command line; a swept (``swept``: parsed
+    values) ``damping`` or ``damping_ratio`` takes its first value in the base scenario."""
     given = [a for group in args.assignments for a in group]
     case = load_case(args.case, **parse_assignments(given))
     modes = (None if args.rayleigh_modes is None
              else tuple(m.strip() for m in args.rayleigh_modes.split(",")))
     damping = {"damping": args.damping, "damping_ratio": args.damping_ratio}
     damping.update({k: v[0] for k, v in (swept or {}).items() if k in damping and v})
-    options = SolverOptions(model=args.model, **damping, rayleigh_modes=modes, ics=args.ics,
-                            n_modes=args.modes, dt=args.dt, t_end=args.t_end, road=args.road,
-                            seed=args.seed, unilateral=args.unilateral, max_steps=args.max_steps)
+    scenario = Scenario(model=args.model, **damping, rayleigh_modes=modes, ics=args.ics,
+                        road=args.road, seed=args.seed, unilateral=args.unilateral)
+    options = SolverOptions(n_modes=args.modes, dt=args.dt, t_end=args.t_end,
+                            max_steps=args.max_steps)
     if args.road is not None and any(a.partition("=")[0].strip() == "Sn0" for a in given):
         raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give one: "
                             "--road names a class of Table 1 (or none), --set Sn0 any S(n0)")
-    return case, options
+    return case, scenario, options
 
 
 def _strict(value):
@@ -266,8 +268,8 @@ def _cmd_simulate(args) -> int:
         raise VbiInputError("--csv - and --json both want standard output; write the CSV to "
                             "a file, or leave out --json")
     target = _check_output(args.csv) if args.csv else None
-    case, options = _case_and_options(args)
-    result = simulate(case, options, approach=to_number("approach", args.approach),
+    case, scenario, options = _case_and_options(args)
+    result = simulate(case, scenario, options, approach=to_number("approach", args.approach),
                       vehicles=_vehicle_list(args.vehicles), **_traffic(args))
     if args.csv == "-":
         result.to_csv(sys.stdout)
@@ -325,13 +327,13 @@ def _cmd_sweep(args) -> int:
     target = _check_output(args.csv) if args.csv else None
     params = {name: parse_values(name, text)
               for name, text in zip(args.param, args.values, strict=True)}
-    case, options = _case_and_options(args, params)
+    case, scenario, options = _case_and_options(args, params)
     seeds = None
     if args.seeds is not None:
         count = to_integer("seeds", args.seeds)
         if count < 1:
             raise VbiInputError(f"--seeds must be a whole number >= 1, got '{args.seeds}'")
-        seeds = range(options.seed, options.seed + count)
+        seeds = range(scenario.seed, scenario.seed + count)
     max_runs = MAX_RUNS if args.max_runs is None else to_integer("max_runs", args.max_runs)
     if max_runs < 1:
         raise VbiInputError(f"--max-runs must be a whole number >= 1, got '{args.max_runs}'")
@@ -368,7 +370,7 @@ def _cmd_sweep(args) -> int:
                 rule = functools.partial(vehicles_until_clear, vehicles=more["vehicles"],
                                          spacing=more["spacing"], speeds=more["speeds"],
                                          directions=more["directions"])
-        sweep(case, params, options, seeds=seeds, progress=sys.stderr.isatty(),
+        sweep(case, params, scenario, options, seeds=seeds, progress=sys.stderr.isatty(),
               approach=to_number("approach", args.approach), max_runs=max_runs,
               on_row=on_row, t_end_rule=rule, **more)
     except SweepInterrupted as exc:

@@ -1,5 +1,6 @@
-"""Solver options (model, damping, initial conditions, modes, time step, road) with
-validation: the physics of each option is in docs/MODEL.md sections 2-5.
+"""What a run simulates (:class:`Scenario`: beam model, damping, initial conditions, road,
+tyres) and how it is integrated (:class:`SolverOptions`: modes, time step, end, Newton), with
+validation: the physics of each setting is in docs/MODEL.md sections 2-5.
 """
 
 from __future__ import annotations
@@ -43,15 +44,11 @@ def road_names() -> tuple[str, ...]:
 def check_damping(damping: object, damping_ratio: object = None,
                   rayleigh_modes: object = None
                   ) -> tuple[str, float | None, tuple[int, int] | None]:
-    """Validate a damping model with its parameters; returns them normalised.
-
-    ``damping_ratio`` ζ (dimensionless, in [0, 1)) is required by ``"modal"`` and
-    ``"rayleigh"`` and refused by ``"kelvin-voigt"`` (whose damping is set by ``eta``);
-    ``rayleigh_modes`` are the two distinct modes (>= 1) where Rayleigh damping has the
-    ratio ζ (``None``: :data:`DEFAULT_RAYLEIGH_MODES`), refused by the other models.
-    Returns ``(damping, damping_ratio, rayleigh_modes)``: the ratio a float or ``None``, the
-    modes a sorted pair of ints or ``None``. Raises :class:`ParameterError`.
-    """
+    """``(damping, damping_ratio, rayleigh_modes)`` validated and normalised (the ratio a
+    float or None, the modes a sorted pair or None), else :class:`ParameterError`: ζ in
+    [0, 1) is required by "modal" and "rayleigh", refused by "kelvin-voigt" (set by
+    ``eta``); the modes (two distinct, >= 1; None: :data:`DEFAULT_RAYLEIGH_MODES`) only
+    by "rayleigh"."""
     if not isinstance(damping, str) or damping not in DAMPING_MODELS:
         raise ParameterError("damping", damping, "one of " + ", ".join(
             f"'{m}'" for m in DAMPING_MODELS), "the beam's damping model")
@@ -98,37 +95,58 @@ def check_damping(damping: object, damping_ratio: object = None,
     return damping, ratio, tuple(sorted(modes))
 
 
-@dataclass(frozen=True)
-class SolverOptions:
-    """How to integrate a crossing (each option as its field's comment says)."""
+class _Settings:
+    """What :class:`Scenario` and :class:`SolverOptions` share: validated copies."""
 
-    #: beam model of docs/MODEL.md section 2; None: the case's own ("local" for table2 and
-    #: moving-force, "linear" for the validation cases moving-mass and moving-oscillator)
+    def _convert(self, name: str, convert, ok=lambda v: True, allowed: str = "") -> None:
+        """Store field ``name`` converted by ``convert``, or raise unless ``ok(value)``."""
+        value = convert(name, getattr(self, name))
+        if not ok(value):
+            raise ParameterError(name, getattr(self, name), allowed)
+        object.__setattr__(self, name, value)
+
+    def replace(self, **changes):
+        """A validated copy with some fields changed; an unknown name is an input error."""
+        names = tuple(f.name for f in fields(self))
+        unknown = [k for k in changes if k not in names]
+        if unknown:
+            raise VbiInputError(f"unknown {self._KIND} '{unknown[0]}'; the "
+                                f"{self._KIND}s are: {', '.join(names)}")
+        return replace(self, **changes)
+
+    @classmethod
+    def coerce(cls, value: object):
+        """``value`` as this class: itself, ``None`` (the defaults) or a mapping of names."""
+        if value is None:
+            return cls()
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, Mapping):
+            return cls().replace(**value)
+        raise VbiInputError(f"{cls._ARG} must be a {cls.__name__}, a dict of "
+                            f"{cls._KIND} names or None, not {type(value).__name__}")
+
+
+@dataclass(frozen=True)
+class Scenario(_Settings):
+    """What is simulated beyond the case's parameters: the beam model and its damping, the
+    initial conditions, the road and the tyres (each as its field's comment says)."""
+
+    _KIND, _ARG = "scenario setting", "scenario"
+    #: beam model (docs/MODEL.md section 2); None: the case's own ("linear" for the
+    #: validation cases moving-mass and moving-oscillator, else "local")
     model: str | None = None
-    #: the beam's damping model (:class:`vbi.model.galerkin.BeamConstants`): "kelvin-voigt"
-    #: (the paper's, from the case's eta), or "modal" and "rayleigh" (table2 and moving-force)
+    #: the beam's damping model: "kelvin-voigt" (the paper's, from the case's eta), or
+    #: "modal" or "rayleigh" (table2 and moving-force)
     damping: str = "kelvin-voigt"
-    #: damping ratio ζ (0 <= ζ < 1) of "modal" and "rayleigh", required by them; refused by
-    #: "kelvin-voigt"
-    damping_ratio: float | None = None
+    damping_ratio: float | None = None  #: ζ in [0, 1) of "modal" and "rayleigh" (only)
     #: the two distinct modes (>= 1) where Rayleigh damping has the ratio ζ; None: (1, 2)
     rayleigh_modes: tuple[int, int] | None = None
     ics: str = "zero"  #: initial conditions "zero" (the paper's) or "static" (MODEL.md sec. 5)
-    n_modes: int = 3  #: number of sine modes, 1..50 (3 as the paper)
-    dt: float | None = None  #: time step, s (> 0); None: the case's converged default
-    #: end time, s (t = 0 when the front load reaches the beam; later than the start, which
-    #: is negative with an approach run-in); None: per case
-    t_end: float | None = None
-    #: road roughness: None, the case's own Sn0 (table2: class B); "none", a smooth road; a
-    #: letter "A".."E", that class of Table 1
+    #: road: None, the case's own Sn0 (table2: class B); "none", smooth; "A".."E", a class
     road: str | None = None
     seed: int = 0  #: seed of the road's random phases (>= 0): the same seed, the same road
     unilateral: bool = False  #: tyres cannot pull: contact force max(0, .), free in the air
-    newton_tol: float = 1e-10  #: Newton-Raphson tolerance on the relative residual, in (0, 1)
-    newton_max_iter: int = 30  #: Newton-Raphson iteration cap per step, >= 1
-    #: the most time steps one run may take; a longer run is refused before it starts, with
-    #: the steps and memory it would need
-    max_steps: int = MAX_STEPS
 
     def __post_init__(self) -> None:
         if self.model is not None:
@@ -141,9 +159,28 @@ class SolverOptions:
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
+        self._convert("seed", to_integer, lambda v: v >= 0, "an integer >= 0")
+        if not isinstance(self.unilateral, bool):
+            raise ParameterError("unilateral", self.unilateral, "True or False")
+
+
+@dataclass(frozen=True)
+class SolverOptions(_Settings):
+    """How a crossing is integrated (each option as its field's comment says); what is
+    integrated is the case and its :class:`Scenario`."""
+
+    _KIND, _ARG = "solver option", "options"
+    n_modes: int = 3  #: number of sine modes, 1..50 (3 as the paper)
+    dt: float | None = None  #: time step, s (> 0); None: the case's converged default
+    #: end time, s (t = 0: the front load reaches the beam); None: per case
+    t_end: float | None = None
+    newton_tol: float = 1e-10  #: Newton-Raphson tolerance on the relative residual, in (0, 1)
+    newton_max_iter: int = 30  #: Newton-Raphson iteration cap per step, >= 1
+    max_steps: int = MAX_STEPS  #: the most steps of one run (a longer one is refused first)
+
+    def __post_init__(self) -> None:
         self._convert("n_modes", to_integer, lambda n: 1 <= n <= MAX_MODES,
                       f"an integer from 1 to {MAX_MODES}")
-        self._convert("seed", to_integer, lambda v: v >= 0, "an integer >= 0")
         if self.dt is not None:
             self._convert("dt", to_number, lambda v: v > 0, "a finite number of seconds > 0")
         if self.t_end is not None:
@@ -152,40 +189,23 @@ class SolverOptions:
             raise ParameterError("dt", self.dt, f"smaller than t_end = {self.t_end:g} s")
         self._convert("newton_tol", to_number, lambda v: 0 < v < 1, "a number in (0, 1)")
         self._convert("newton_max_iter", to_integer, lambda v: v >= 1, "an integer >= 1")
-        if not isinstance(self.unilateral, bool):
-            raise ParameterError("unilateral", self.unilateral, "True or False")
         self._convert("max_steps", to_integer, lambda v: v >= 1, "an integer >= 1")
-
-    def _convert(self, name: str, convert, ok=lambda v: True, allowed: str = "") -> None:
-        """Store option ``name`` converted by ``convert``, or raise unless ``ok(value)``."""
-        value = convert(name, getattr(self, name))
-        if not ok(value):
-            raise ParameterError(name, getattr(self, name), allowed)
-        object.__setattr__(self, name, value)
-
-    def replace(self, **changes) -> SolverOptions:
-        """A validated copy with some options changed; an unknown name is an input error."""
-        unknown = [k for k in changes if k not in OPTION_FIELDS]
-        if unknown:
-            raise VbiInputError(f"unknown solver option '{unknown[0]}'; the options are: "
-                                f"{', '.join(OPTION_FIELDS)}")
-        return replace(self, **changes)
-
-    @classmethod
-    def coerce(cls, options: object) -> SolverOptions:
-        """``options`` as a :class:`SolverOptions`: itself, ``None`` (the defaults) or a
-        mapping of option names to values."""
-        if options is None:
-            return cls()
-        if isinstance(options, cls):
-            return options
-        if isinstance(options, Mapping):
-            return cls().replace(**options)
-        raise VbiInputError(f"options must be a SolverOptions, a dict of option names or "
-                            f"None, not {type(options).__name__}")
 
 
 OPTION_FIELDS = tuple(f.name for f in fields(SolverOptions))
+SCENARIO_FIELDS = tuple(f.name for f in fields(Scenario))
+
+
+def split_settings(values: Mapping) -> tuple[dict, dict]:
+    """``(scenario changes, option changes)`` of a mapping of names (each name in one of
+    :data:`SCENARIO_FIELDS`, :data:`OPTION_FIELDS`); any other name is an input error."""
+    unknown = [k for k in values if k not in SCENARIO_FIELDS + OPTION_FIELDS]
+    if unknown:
+        raise VbiInputError(f"unknown setting '{unknown[0]}'; the scenario's are: "
+                            f"{', '.join(SCENARIO_FIELDS)}; the solver options are: "
+                            f"{', '.join(OPTION_FIELDS)}")
+    return ({k: v for k, v in values.items() if k in SCENARIO_FIELDS},
+            {k: v for k, v in values.items() if k in OPTION_FIELDS})
 
 #: exact integers in floating point go up to 2**53
 _EXACT = 2**53

@@ -78,11 +78,14 @@ def _memory(steps: float, size: int) -> str:
     return f"{mb / 1000:.1f} GB" if mb >= 1000 else f"{mb:.0f} MB"
 
 
-def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
-    """Integrate ``problem`` over :func:`time_grid` (``options``: initial conditions, Newton
-    tolerance and cap, step cap; ``engine``: one of :data:`vbi.solve.backends.ENGINES`).
+def newmark(problem: Problem, options: SolverOptions | None = None, initial=None,
+            engine: str = "compiled"):
+    """Integrate ``problem`` over :func:`time_grid` from ``initial = (X0, Xd0)`` (default:
+    the problem at rest, ``problem.initial_state("zero")``); ``options``: Newton's tolerance
+    and cap, the step cap; ``engine``: one of :data:`vbi.solve.backends.ENGINES`.
     Returns ``(t, X, Xd, Xdd, newton_iterations, contact_active)``; ``contact_active`` (T,
     tyres): 1 where a unilateral tyre is on the road, 0 in the air, else ``None``."""
+    options = SolverOptions() if options is None else options
     lib = backends.backend(engine)
     dt = problem.dt
     if dt is None:
@@ -94,7 +97,7 @@ def newmark(problem: Problem, options: SolverOptions, engine: str = "compiled"):
     h[-1] = t[-1] - t[-2]
     X, Xd, Xdd = (np.zeros((steps + 1, problem.size)) for _ in range(3))
     iters = np.zeros(steps, dtype=np.int64)
-    X[0], Xd[0] = problem.initial_state(options.ics)
+    X[0], Xd[0] = problem.initial_state("zero") if initial is None else initial
     tm = problem.tyre_map
     flags = None
     if tm is not None and problem.unilateral:

@@ -15,7 +15,7 @@ import numpy as np
 
 from vbi.errors import ParameterError, VbiInputError
 from vbi.model.galerkin import GalerkinSystem
-from vbi.model.options import SolverOptions
+from vbi.model.options import Scenario, SolverOptions
 from vbi.model.params import MovingMassCase, MovingOscillatorCase, Parameters
 from vbi.model.road import road_label
 from vbi.solve.problems import Problem
@@ -23,31 +23,22 @@ from vbi.solve.problems import Problem
 
 @dataclass(eq=False)
 class Result:
-    """The history of one crossing.
-
-    Attributes
-    ----------
-    t : ndarray, shape (T,)
-        Times, s (``t = 0``: front load at ``x = 0``).
-    X, Xd, Xdd : ndarray, shape (T, n + m)
-        State, its rate and acceleration; the first ``n`` columns are the modal
-        coordinates ``q`` (sqrt(kg) m), the rest the vehicle DOFs ``dof_names``.
-    contact_force : ndarray, shape (T, n_contacts)
-        Force of each load point, N (downward positive): on the beam while on it, on the
-        rigid road off it; per unit ρA (m²/s²) for the moving mass.
-    newton_iterations : ndarray, shape (T - 1,)
-        Newton iterations (linear solves) at each step.
-    """
+    """The history of one crossing (each field as its comment says)."""
 
     case: Parameters
+    scenario: Scenario
     options: SolverOptions
     problem: Problem
-    t: np.ndarray
+    t: np.ndarray  #: (T,) times, s (``t = 0``: the front load at ``x = 0``)
+    #: (T, n + m) state, its rate and acceleration: the modal coordinates ``q`` (sqrt(kg)
+    #: m) first, then the vehicle DOFs ``problem.dof_names``
     X: np.ndarray
     Xd: np.ndarray
     Xdd: np.ndarray
+    #: (T, contacts) force of each load point, N, downward positive (on the rigid road off
+    #: the beam; per unit ρA, m²/s², for the moving mass)
     contact_force: np.ndarray
-    newton_iterations: np.ndarray
+    newton_iterations: np.ndarray  #: (T - 1,) linear solves at each step
     wall_s: float
     static: dict | None = None
     contact_active: np.ndarray | None = None  #: (T, 2) tyre in contact (unilateral only)
@@ -151,8 +142,8 @@ class Result:
         acc = self.w_tt(self.beam.beam.L / 2)
         out = {
             "case": self.case.case_name,
-            "model": self.options.model,
-            "ics": self.options.ics,
+            "model": self.scenario.model,
+            "ics": self.scenario.ics,
             "w_mid_min": float(mid.min()),
             "w_mid_max": float(mid.max()),
             "w_mid_peak": float(abs(mid[i_peak])),
@@ -242,7 +233,7 @@ class Result:
     def road(self) -> tuple[str, float, int]:
         """``(road, Sn0, seed)``: the road's class letter, ``"none"`` or ``"custom"``; its
         S(n0) in m^3 (0 for a smooth road); the seed of its phases."""
-        return road_label(self.problem.road, self.options.seed, self.explicit_road)
+        return road_label(self.problem.road, self.scenario.seed, self.explicit_road)
 
     def to_csv(self, path) -> None:
         """Write the time histories (midspan w, w_t, w_tt; vehicle DOFs; contact forces) to
@@ -258,8 +249,8 @@ class Result:
             cols[f"contact_force_{a + 1}_N"] = self.contact_force[:, a]
         road = self.problem.road
         road = f"S(n0) {road.Sn0:g} m^3, seed {road.seed}" if road is not None else "smooth"
-        header = (f"# vbi {self.case.case_name}, model {self.options.model}, ics "
-                  f"{self.options.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")
+        header = (f"# vbi {self.case.case_name}, model {self.scenario.model}, ics "
+                  f"{self.scenario.ics}, n_modes {self.n}, dt {self.dt:g} s, road {road}\n")
         data = np.column_stack(list(cols.values()))
         # an open text stream (e.g. sys.stdout) is written, not closed
         with nullcontext(path) if hasattr(path, "write") else open(path, "w") as fh:

@@ -17,7 +17,7 @@ import numpy as np
 
 from vbi.errors import NumericalError, ParameterError, VbiInputError, VbiWarning
 from vbi.model.galerkin import BeamConstants, GalerkinSystem, galerkin_system
-from vbi.model.options import SolverOptions
+from vbi.model.options import Scenario, SolverOptions, split_settings
 from vbi.model.params import MovingForceCase, Parameters, Table2Case, to_number
 from vbi.model.road import RoadProfile
 from vbi.solve.newmark import count_steps, newmark
@@ -31,34 +31,34 @@ from vbi.solve.result import Result
 from vbi.solve.static import static_crossing
 from vbi.solve.traffic import Traffic
 
-#: The beam model of each case when none is asked for (see SolverOptions.model).
+#: The beam model of each case when none is asked for (see Scenario.model).
 DEFAULT_MODEL = {"table2": "local", "moving-force": "local", "moving-mass": "linear",
                  "moving-oscillator": "linear"}
 
 
-def resolve_options(case: Parameters, options: SolverOptions) -> SolverOptions:
+def resolve_scenario(case: Parameters, scenario: Scenario) -> Scenario:
     """Fill in the case's default model and check that the model and the damping model
     fit the case (the validation cases keep their own damping and linear beam)."""
-    if options.damping != "kelvin-voigt" and case.own_damping:
-        raise VbiInputError(f"damping = '{options.damping}' applies to the table2 and "
+    if scenario.damping != "kelvin-voigt" and case.own_damping:
+        raise VbiInputError(f"damping = '{scenario.damping}' applies to the table2 and "
                             f"moving-force cases only: the {case.case_name} case is a "
                             f"validation case with its own beam damping, "
                             f"{case.own_damping}; leave damping at 'kelvin-voigt'")
-    if options.model is None:
-        return options.replace(model=DEFAULT_MODEL[case.case_name])
-    if options.model != "linear" and case.own_damping:
+    if scenario.model is None:
+        return scenario.replace(model=DEFAULT_MODEL[case.case_name])
+    if scenario.model != "linear" and case.own_damping:
         raise VbiInputError(f"the {case.case_name} case is a linear validation case (the "
                             f"paper gives its beam no axial stiffness EA); use --model "
-                            f"linear, not '{options.model}'")
-    return options
+                            f"linear, not '{scenario.model}'")
+    return scenario
 
 
-def beam_constants(case: Table2Case | MovingForceCase, options: SolverOptions) -> BeamConstants:
+def beam_constants(case: Table2Case | MovingForceCase, scenario: Scenario) -> BeamConstants:
     """The beam of a ``table2`` or ``moving-force`` run with the damping model of
-    ``options`` (``damping``, ``damping_ratio``, ``rayleigh_modes``)."""
-    return BeamConstants.from_beam(case.beam, damping=options.damping,
-                                   damping_ratio=options.damping_ratio,
-                                   rayleigh_modes=options.rayleigh_modes)
+    ``scenario`` (``damping``, ``damping_ratio``, ``rayleigh_modes``)."""
+    return BeamConstants.from_beam(case.beam, damping=scenario.damping,
+                                   damping_ratio=scenario.damping_ratio,
+                                   rayleigh_modes=scenario.rayleigh_modes)
 
 
 def reversed_cubic_sign(beam: GalerkinSystem) -> GalerkinSystem:
@@ -95,68 +95,72 @@ def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
     return TimeSpan(t0, t_end, dt)
 
 
-def build_problem(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
+def build_problem(case: Parameters, scenario: Scenario | None = None,
+                  options: SolverOptions | None = None, *, approach: float = 0.0,
                   convective: bool = True, inertia: bool = True, t_end: float | None = None,
                   road: RoadProfile | None = None, reverse_cubic_sign: bool = False,
                   traffic: Traffic | None = None, road_lattice: bool = True) -> Problem:
-    """The :class:`~vbi.solve.problems.Problem` of ``case`` under ``options``.
+    """The :class:`~vbi.solve.problems.Problem` of ``case`` in ``scenario`` with the time
+    grid and modes of ``options`` (either a mapping, or None for the defaults).
 
     ``traffic`` (table2 only, from :func:`traffic_of`): the vehicles and how each drives;
     ``None``: the case's own vehicle (the paper's half-car, under the paper's DOF names).
     ``approach`` (m): the integration starts at ``t0 = −approach/V``. The other arguments:
     as :func:`simulate`.
     """
-    options = resolve_options(case, options)
+    scenario = resolve_scenario(case, Scenario.coerce(scenario))
+    options = SolverOptions.coerce(options)
     span = plan(case, options, approach=approach, t_end=t_end)
-    for name, given in (("--road", options.road not in (None, "none")),
-                        ("--unilateral", options.unilateral),
+    for name, given in (("--road", scenario.road not in (None, "none")),
+                        ("--unilateral", scenario.unilateral),
                         ("--vehicles (library vehicles)", traffic is not None)):
         if given and not case.on_road:
             raise VbiInputError(f"{name} applies to the table2 case only, not "
                                 f"'{case.case_name}'")
-    if reverse_cubic_sign and options.model == "linear":
+    if reverse_cubic_sign and scenario.model == "linear":
         raise VbiInputError("reverse_cubic_sign needs a nonlinear model (local or integrated)")
     common = {"V": case.speed, "t0": span.t0, "t_end": span.t_end, "dt": span.dt}
     build = _BUILDERS[case.case_name]
-    return build(case, options, common, road=road, traffic=traffic, convective=convective,
-                 inertia=inertia, reverse_cubic_sign=reverse_cubic_sign,
+    return build(case, scenario, options.n_modes, common, road=road, traffic=traffic,
+                 convective=convective, inertia=inertia, reverse_cubic_sign=reverse_cubic_sign,
                  road_lattice=road_lattice)
 
 
-def _beam(case, options, reverse):
-    beam = galerkin_system(options.model, options.n_modes, beam_constants(case, options))
+def _beam(case, scenario, n_modes, reverse):
+    beam = galerkin_system(scenario.model, n_modes, beam_constants(case, scenario))
     return reversed_cubic_sign(beam) if reverse else beam
 
 
-def _table2_problem(case, options, common, *, road, traffic, reverse_cubic_sign,
+def _table2_problem(case, scenario, n_modes, common, *, road, traffic, reverse_cubic_sign,
                     road_lattice, **_):
     """The vehicles of ``traffic`` (default: the case's own) on the Table 2 beam and road."""
     from vbi.solve.vehicle_problem import VehiclesProblem
 
-    beam = _beam(case, options, reverse_cubic_sign)
-    road = road_for(case, options, lattice=road_lattice) if road is None else road
+    beam = _beam(case, scenario, n_modes, reverse_cubic_sign)
+    road = road_for(case, scenario, lattice=road_lattice) if road is None else road
     traffic = traffic or dataclasses.replace(Traffic.of(case_vehicle(case)), own=True)
     own = traffic.vehicles[0]  # the paper's names of its DOFs (u1, theta, u2, u3)
     aliases = dict(own.dof_aliases)
     names = tuple(aliases.get(d, d) for d in own.equations().dofs) if traffic.own else ()
-    return VehiclesProblem(beam, **common, unilateral=options.unilateral, traffic=traffic,
+    return VehiclesProblem(beam, **common, unilateral=scenario.unilateral, traffic=traffic,
                            road=road, dof_names=names)
 
 
-def _moving_force_problem(case, options, common, *, reverse_cubic_sign, **_):
-    return MovingForceProblem(_beam(case, options, reverse_cubic_sign), **common, F=case.F)
+def _moving_force_problem(case, scenario, n_modes, common, *, reverse_cubic_sign, **_):
+    return MovingForceProblem(_beam(case, scenario, n_modes, reverse_cubic_sign), **common,
+                              F=case.F)
 
 
-def _moving_mass_problem(case, options, common, *, convective, inertia, **_):
-    beam = galerkin_system(options.model, options.n_modes,
+def _moving_mass_problem(case, scenario, n_modes, common, *, convective, inertia, **_):
+    beam = galerkin_system(scenario.model, n_modes,
                            BeamConstants(L=case.L, rhoA=1.0, EI=case.EI_per_rhoA, c_d=case.Cd))
     return MovingMassProblem(beam, **common, mass=case.mass_ratio * case.L,
                              convective=convective, inertia=inertia)
 
 
-def _moving_oscillator_problem(case, options, common, **_):
+def _moving_oscillator_problem(case, scenario, n_modes, common, **_):
     a = case.absolute()
-    beam = galerkin_system("linear", options.n_modes,
+    beam = galerkin_system("linear", n_modes,
                            BeamConstants(L=case.L, rhoA=case.rhoA, EI=case.EI, zeta=case.zeta))
     return MovingOscillatorProblem(beam, **common, dof_names=("z2",), m1=a["m1"],
                                    m2=a["m2"], k=a["k"], c=a["c"])
@@ -168,49 +172,53 @@ _BUILDERS = {"table2": _table2_problem, "moving-force": _moving_force_problem,
              "moving-oscillator": _moving_oscillator_problem}
 
 
-def road_for(case: Table2Case, options: SolverOptions, *,
+def road_for(case: Table2Case, scenario: Scenario, *,
              lattice: bool = True) -> RoadProfile | None:
     """The road of a table2 run (``None``: smooth; ``lattice``: see
-    :class:`~vbi.model.road.RoadProfile`): the case's ``Sn0`` unless ``options.road`` names
+    :class:`~vbi.model.road.RoadProfile`): the case's ``Sn0`` unless ``scenario.road`` names
     a class of Table 1 or ``"none"``; a class and a changed ``Sn0`` together are an error.
     """
-    check_road(case, options)
-    if options.road == "none":
+    check_road(case, scenario)
+    if scenario.road == "none":
         return None
-    if options.road is None:
-        return RoadProfile(case.Sn0, options.seed, lattice=lattice) if case.Sn0 > 0 else None
-    return RoadProfile.from_class(options.road, options.seed, lattice=lattice)
+    if scenario.road is None:
+        return RoadProfile(case.Sn0, scenario.seed, lattice=lattice) if case.Sn0 > 0 else None
+    return RoadProfile.from_class(scenario.road, scenario.seed, lattice=lattice)
 
 
-def check_road(case: Parameters, options: SolverOptions) -> None:
+def check_road(case: Parameters, scenario: Scenario) -> None:
     """Refuse a road class given together with a changed ``Sn0`` (see :func:`road_for`)."""
-    if options.road is None or not case.on_road:
+    if scenario.road is None or not case.on_road:
         return
     from vbi.model.cases import load_case
 
     default = load_case(case.case_name).Sn0
     if case.Sn0 != default:
         raise VbiInputError(
-            f"both a road class (road = '{options.road}') and Sn0 = {case.Sn0:g} m^3 were "
+            f"both a road class (road = '{scenario.road}') and Sn0 = {case.Sn0:g} m^3 were "
             f"given; give one: a class of Table 1 or 'none' (--road), or any S(n0) "
             f"(--set Sn0=...), which then defines the road")
 
 
-def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
+def simulate(case: Parameters | str, scenario: Scenario | None = None,
+             options: SolverOptions | None = None, *,
              approach: float = 0.0, convective: bool = True, inertia: bool = True,
              road_profile: RoadProfile | None = None, static: bool = True,
              reverse_cubic_sign: bool = False, vehicles=None, spacing: float = 0.0,
              accel=0.0, directions=None, seed_offsets=None, speeds=None,
-             road_lattice: bool = True, **option_overrides) -> Result:
-    """Simulate one crossing.
+             road_lattice: bool = True, **settings) -> Result:
+    """Simulate one crossing: its :class:`~vbi.solve.result.Result`.
 
     Parameters
     ----------
     case : Parameters or str
         A case object (:func:`vbi.load_case`) or a case name.
+    scenario : Scenario, optional
+        Beam model, damping, initial conditions, road, tyres (or a dict of them).
     options : SolverOptions, optional
-        Model, initial conditions, modes, time step, road...; keyword arguments override
-        single options (``simulate("table2", model="linear", n_modes=5)``).
+        Modes, time step, end time, Newton's settings (or a dict of them). Keyword
+        arguments change single settings of either (``simulate("table2", model="linear",
+        n_modes=5)``).
     approach : float
         Run-in distance on the approach road before the beam, m.
     convective : bool
@@ -218,7 +226,7 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     inertia : bool
         Moving mass only: ``False`` drops the mass's inertia (a moving force ``m g``).
     road_profile : RoadProfile, optional
-        An explicit road (overrides ``options.road``/``seed``), e.g. ``RoadProfile(S_n0)``.
+        An explicit road (overrides ``scenario.road``/``seed``), e.g. ``RoadProfile(S_n0)``.
     static : bool
         Also compute the static crossing (for the impact factor).
     vehicles : str, Vehicle or list of them, optional
@@ -240,15 +248,12 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
     reverse_cubic_sign : bool
         REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the
         cubic stiffness (:func:`reversed_cubic_sign`).
-
-    Returns
-    -------
-    Result
     """
     case = as_case(case)
-    options = SolverOptions.coerce(options)
-    if option_overrides:
-        options = options.replace(**option_overrides)
+    scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
+    if settings:
+        changes, option_changes = split_settings(settings)
+        scenario, options = scenario.replace(**changes), options.replace(**option_changes)
     for name, flag in (("convective", convective), ("inertia", inertia), ("static", static),
                        ("reverse_cubic_sign", reverse_cubic_sign),
                        ("road_lattice", road_lattice)):
@@ -258,15 +263,15 @@ def simulate(case: Parameters | str, options: SolverOptions | None = None, *,
         raise VbiInputError(f"road_profile must be a vbi.model.road.RoadProfile or None, not "
                             f"{type(road_profile).__name__}")
     approach = to_number("approach", approach)
-    options = resolve_options(case, options)
+    scenario = resolve_scenario(case, scenario)
     start = _time.perf_counter()
     traffic = traffic_of(case, vehicles, spacing=spacing, accel=accel,
                          directions=directions, seed_offsets=seed_offsets, speeds=speeds)
-    problem = build_problem(case, options, approach=approach, convective=convective,
+    problem = build_problem(case, scenario, options, approach=approach, convective=convective,
                             inertia=inertia, road=road_profile,
                             reverse_cubic_sign=reverse_cubic_sign, traffic=traffic,
                             road_lattice=road_lattice)
-    return run(problem, case, options, static=static, start=start,
+    return run(problem, case, scenario, options, static=static, start=start,
                explicit_road=road_profile is not None)
 
 
@@ -329,8 +334,8 @@ def as_case(case: object) -> Parameters:
                         f"{type(case).__name__}")
 
 
-def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: bool = True,
-        start: float | None = None, explicit_road: bool = False) -> Result:
+def run(problem: Problem, case: Parameters, scenario: Scenario, options: SolverOptions, *,
+        static: bool = True, start: float | None = None, explicit_road: bool = False) -> Result:
     """Integrate a ready :class:`Problem` (e.g. a limit case built by hand on the beam of
     ``case``) and collect the :class:`Result`."""
     start = _time.perf_counter() if start is None else start
@@ -338,7 +343,8 @@ def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: b
     _warn_if_coarse(problem, dt)
     try:
         with np.errstate(all="ignore"):  # non-finite values are caught below, not warned
-            t, X, Xd, Xdd, iters, flags = newmark(problem, options)
+            t, X, Xd, Xdd, iters, flags = newmark(problem, options,
+                                                  problem.initial_state(scenario.ics))
             tyres = {} if problem.tyre_map is None else {  # tyres on a road
                 "contact_active": flags, "road": problem.road_at_steps(t, dt, np.arange(len(t)))}
             forces = problem.contact_forces(t, X, Xd, Xdd, **tyres)
@@ -351,7 +357,7 @@ def run(problem: Problem, case: Parameters, options: SolverOptions, *, static: b
         raise NumericalError(f"the arithmetic overflowed ({exc}); the parameters are "
                              f"outside what the model can represent") from None
     _check_finite(t, X, Xd, Xdd, forces, static_result, dt)
-    result = Result(case, options, problem, t, X, Xd, Xdd, forces, iters, 0.0,
+    result = Result(case, scenario, options, problem, t, X, Xd, Xdd, forces, iters, 0.0,
                     contact_active=flags, static=static_result, explicit_road=explicit_road)
     result.wall_s = _time.perf_counter() - start
     return result

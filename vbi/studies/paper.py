@@ -13,7 +13,7 @@ import numpy as np
 
 from vbi.common import reproducing as full_grids
 from vbi.model.cases import load_case
-from vbi.model.options import SolverOptions
+from vbi.model.options import split_settings
 from vbi.model.params import MovingForceCase, Table2Case
 from vbi.studies.sweep import sweep
 
@@ -32,16 +32,17 @@ def impact_sweep(param: str, values, models=("linear", "local"), case=None, seed
                  progress=True, executor=None, simulate_kwargs=None,
                  **opts) -> dict[str, np.ndarray]:
     """Impact factor against one parameter for each model: ``{model: IP array}`` (with
-    ``seeds``: shape (len(values), len(seeds))). ``opts`` are solver options (e.g.
-    ``damping="modal", damping_ratio=0.05``), ``simulate_kwargs`` go to
+    ``seeds``: shape (len(values), len(seeds))). ``opts`` are scenario settings or solver
+    options (e.g. ``damping="modal", damping_ratio=0.05``), ``simulate_kwargs`` go to
     :func:`vbi.solve.solver.simulate` (e.g. ``approach``)."""
     case = case or load_case("table2")
     values = list(values)
     if param in ("damping", "damping_ratio") and param not in opts and values:
         opts[param] = values[0]  # a valid base; every run sets its own value
     out = {}
+    scenario, options = split_settings(opts)
     for model in models:
-        rows = sweep(case, {param: values}, SolverOptions(model=model, **opts), seeds=seeds,
+        rows = sweep(case, {param: values}, dict(scenario, model=model), options, seeds=seeds,
                      progress=progress, executor=executor, t_end_rule=until_clear,
                      **(simulate_kwargs or {}))
         ip = np.array([r["impact_factor"] for r in rows])
@@ -127,7 +128,7 @@ def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
 
 def vehicle_impact(vehicles, speeds, case=None, spacing: float = 0.0, **opts) -> np.ndarray:
     """Impact factor of ``vehicles`` (a list crossing together, front one first) at each
-    speed; ``opts`` are solver options (model, ics, road, seed...)."""
+    speed; ``opts`` are scenario settings (model, ics, road, seed...) or solver options."""
     from vbi.solve.solver import simulate
 
     case = case or load_case("table2")

@@ -11,10 +11,10 @@ from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 
 from vbi.errors import VbiInputError, WorkLimitError
-from vbi.model.options import SolverOptions, to_integer
+from vbi.model.options import Scenario, SolverOptions, split_settings, to_integer
 from vbi.model.params import Parameters, to_number
 
-#: names a sweep may vary besides the case parameters
+#: names a sweep may vary besides the case parameters (scenario settings and solver options)
 OPTION_NAMES = ("n_modes", "seed", "model", "ics", "road", "dt", "damping", "damping_ratio")
 
 
@@ -44,26 +44,29 @@ def _with_vehicle_values(kwargs: dict, values: dict) -> dict:
     return {**kwargs, "vehicles": parts}
 
 
-def _run_of(case, options, values: dict):
-    """The case and options of one run: ``values`` split into case parameters and solver
-    options (vehicle numbers go to the run's vehicles, :func:`_with_vehicle_values`)."""
+def _run_of(case, scenario, options, values: dict):
+    """The case, scenario and options of one run: ``values`` split into case parameters,
+    scenario settings and solver options (vehicle numbers go to the run's vehicles,
+    :func:`_with_vehicle_values`)."""
     case_values = {k: v for k, v in values.items()
                    if k not in OPTION_NAMES and not _is_vehicle_parameter(k)}
-    option_values = {k: v for k, v in values.items() if k in OPTION_NAMES}
+    changes, option_changes = split_settings({k: v for k, v in values.items()
+                                              if k in OPTION_NAMES})
     return (case.replace(**case_values) if case_values else case,
-            options.replace(**option_values) if option_values else options)
+            scenario.replace(**changes) if changes else scenario,
+            options.replace(**option_changes) if option_changes else options)
 
 
 def _one(job) -> dict:
     from vbi.solve.solver import simulate
 
-    case, options, values, kwargs = job
+    case, scenario, options, values, kwargs = job
     kwargs = _with_vehicle_values(kwargs, values)
-    run_case, run_options = _run_of(case, options, values)
+    run_case, run_scenario, run_options = _run_of(case, scenario, options, values)
     t_end = kwargs.pop("t_end_rule", None)
     if t_end is not None:
         run_options = run_options.replace(t_end=t_end(run_case))
-    return {**values, **simulate(run_case, run_options, **kwargs).summary()}
+    return {**values, **simulate(run_case, run_scenario, run_options, **kwargs).summary()}
 
 
 def _batch(jobs) -> list[dict]:
@@ -105,8 +108,9 @@ def _values(name: str, values) -> list:
     return out
 
 
-def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: SolverOptions |
-          None = None, *, seeds: Iterable[int] | None = None, executor: Executor | None = None,
+def sweep(case: Parameters | str, params: Mapping[str, Sequence],
+          scenario: Scenario | None = None, options: SolverOptions | None = None, *,
+          seeds: Iterable[int] | None = None, executor: Executor | None = None,
           progress: bool = True, t_end_rule=None, max_runs: int = MAX_RUNS, on_row=None,
           **simulate_kwargs) -> list[dict]:
     """Run ``case`` for every combination of ``params`` (and every seed), every run checked
@@ -114,12 +118,13 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     ``seeds``: every seed of the first combination, then of the next...).
 
     ``params`` maps names to lists of values: case parameters (docs/MODEL.md section 7),
-    solver options (:data:`OPTION_NAMES`) or, with ``vehicles=[...]``, a library vehicle's
-    number as ``vehicle.part.field`` (``quarter-car.axle.stiffness``,
-    :func:`vbi.vehicles.with_value`). ``options``: everything not swept. ``seeds``: repeat
-    every combination for these road seeds (integers >= 0). ``executor``: where to run (a
-    ``ProcessPoolExecutor()``, a Dask ``Client``; serial if None). ``progress``: a tqdm bar.
-    ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle has left the beam).
+    scenario settings or solver options (:data:`OPTION_NAMES`) or, with ``vehicles=[...]``,
+    a library vehicle's number as ``vehicle.part.field`` (``quarter-car.axle.stiffness``,
+    :func:`vbi.vehicles.with_value`). ``scenario``, ``options``: what is not swept.
+    ``seeds``: repeat every combination for these road seeds (integers >= 0). ``executor``:
+    where to run (a ``ProcessPoolExecutor()``, a Dask ``Client``; serial if None).
+    ``progress``: a tqdm bar. ``t_end_rule(case) -> t_end`` per run (e.g. until the vehicle
+    has left the beam).
     ``max_runs``: the cap (:data:`MAX_RUNS`). ``on_row(row)``: called as each row is
     finished, in grid order or, with ``seeds``, seed by seed. ``simulate_kwargs`` go to
     :func:`vbi.solve.solver.simulate` (``approach``, ``static``...). Ctrl-C raises
@@ -128,25 +133,26 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence], options: Solve
     from vbi.solve.solver import as_case
 
     case = as_case(case)
-    options = SolverOptions.coerce(options)
-    combos, n_per = _combinations(case, options, params, seeds, t_end_rule, max_runs,
-                                  simulate_kwargs)
+    scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
+    combos, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
+                                  max_runs, simulate_kwargs)
     kwargs = dict(simulate_kwargs)
     if t_end_rule is not None:
         kwargs["t_end_rule"] = t_end_rule
     if seeds is not None and len(combos) == n_per:  # every road crossed once
         kwargs.setdefault("road_lattice", False)
-    jobs = [(case, options, values, dict(kwargs)) for values in combos]
+    jobs = [(case, scenario, options, values, dict(kwargs)) for values in combos]
     # the order of work: with seeds, seed by seed, one task per seed on an executor
     groups = [list(range(g, len(jobs), n_per)) for g in range(n_per)] if seeds is not None \
         else [[i] for i in range(len(jobs))]
     return _execute(jobs, groups, executor, progress, on_row, case.case_name)
 
 
-def _combinations(case, options, params, seeds, t_end_rule, max_runs, simulate_kwargs):
+def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
+                  simulate_kwargs):
     """Every run of a sweep (swept values, with ``seed``), each checked before any starts;
     and the seeds per combination."""
-    from vbi.solve.solver import check_road, plan, resolve_options
+    from vbi.solve.solver import check_road, plan, resolve_scenario
 
     if not isinstance(params, Mapping):
         raise VbiInputError(f"params must be a mapping of names to lists of values, not "
@@ -157,7 +163,7 @@ def _combinations(case, options, params, seeds, t_end_rule, max_runs, simulate_k
     for name in params:
         if name not in allowed and not _is_vehicle_parameter(name):
             raise VbiInputError(f"cannot sweep '{name}': not a parameter of case '{case.case_name}'"
-                                f" nor a solver option ({', '.join(OPTION_NAMES)})")
+                                f" nor a setting of the run ({', '.join(OPTION_NAMES)})")
     params = {name: _values(name, values) for name, values in params.items()}
     seeds, n_seeds = _seed_list(seeds)
     total = math.prod(len(v) for v in params.values()) * (1 if seeds is None else n_seeds)
@@ -175,9 +181,8 @@ def _combinations(case, options, params, seeds, t_end_rule, max_runs, simulate_k
     approach = to_number("approach", simulate_kwargs.get("approach", 0.0))
     for values in combos:  # validate every run before starting any
         _with_vehicle_values(simulate_kwargs, values)
-        run_case, run_options = _run_of(case, options, values)
-        run_options = resolve_options(run_case, run_options)
-        check_road(run_case, run_options)
+        run_case, run_scenario, run_options = _run_of(case, scenario, options, values)
+        check_road(run_case, resolve_scenario(run_case, run_scenario))
         t_end = t_end_rule(run_case) if t_end_rule is not None else None
         plan(run_case, run_options, approach=approach, t_end=t_end)
     return combos, n_seeds

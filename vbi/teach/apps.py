@@ -17,7 +17,7 @@ import numpy as np
 
 from vbi.model.cases import load_case
 from vbi.model.galerkin import BeamConstants, galerkin_system
-from vbi.model.options import SolverOptions
+from vbi.model.options import Scenario, SolverOptions
 from vbi.model.params import G
 from vbi.solve.problems import MovingForceProblem, MovingMassProblem
 from vbi.solve.solver import run, simulate
@@ -130,8 +130,8 @@ def moving_mass_app() -> FigureApp:
     def draw(Cd, V, mass_ratio, n_modes, convective):
         c = case.replace(Cd=Cd, V=V, mass_ratio=mass_ratio)
         opts = SolverOptions(n_modes=n_modes)
-        mass = simulate(c, opts, convective=convective, static=False)
-        force = simulate(c, opts, inertia=False, static=False)
+        mass = simulate(c, options=opts, convective=convective, static=False)
+        force = simulate(c, options=opts, inertia=False, static=False)
         fig, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")
         rows = []
         for label, r, style in (("moving mass", mass, "-"),
@@ -149,7 +149,7 @@ def moving_mass_app() -> FigureApp:
 
 
 # ----------------------------------------------------------------- notebook 03: Fig. 6
-def oscillator_limits(case, options: SolverOptions):
+def oscillator_limits(case, options: SolverOptions, scenario: Scenario | None = None):
     """The limits of a moving-oscillator case on its beam: its weight ``(m1 + m2) g`` as a
     constant force (a very soft spring) and ``m1 + m2`` rigidly attached (``k → ∞``).
     Returns ``{"moving force": Result, "moving mass": Result}``."""
@@ -161,7 +161,9 @@ def oscillator_limits(case, options: SolverOptions):
     total = a["m1"] + a["m2"]
     problems = {"moving force": MovingForceProblem(beam, **common, F=total * G),
                 "moving mass": MovingMassProblem(beam, **common, mass=total)}
-    return {name: run(p, case, options, static=False) for name, p in problems.items()}
+    scenario = Scenario(model="linear") if scenario is None else scenario
+    return {name: run(p, case, scenario, options, static=False)
+            for name, p in problems.items()}
 
 
 def response_factors(result, case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -238,7 +240,7 @@ def time_history_app(quantity: str = "beam", extra=()) -> FigureApp:
     return FigureApp(controls, draw)
 
 
-#: damping choices of the impact app: label -> solver options
+#: damping choices of the impact app: label -> scenario settings
 DAMPING_CHOICES = {
     "Kelvin-Voigt (η)": {},
     "modal ζ = 0.02": {"damping": "modal", "damping_ratio": 0.02},
@@ -263,7 +265,7 @@ def _extra_controls(case, extra) -> dict:
 
 
 def _apply_extra(case, values: dict) -> tuple[object, dict]:
-    """The case and the solver options of the extra controls' ``values``."""
+    """The case and the scenario settings of the extra controls' ``values``."""
     changes = {k: values[k] for k in ("eta", "V", "P_ratio") if k in values}
     options = dict(DAMPING_CHOICES[values["damping"]]) if "damping" in values else {}
     return (case.replace(**changes) if changes else case), options
