@@ -167,3 +167,17 @@ def test_set_assignments_and_sweep_values_parse():
     for bad in ["5:85", "85:5:1", "5:85:0", "", "a,b"]:
         with pytest.raises(VbiInputError):
             parse_values("V", bad)
+
+
+def test_settings_split_into_the_scenario_and_the_solver_options():
+    """What is simulated is the run's Scenario, how it is integrated its SolverOptions:
+    each keyword goes to the one that has it, a keyword neither has is refused naming
+    both lists, and the integrator's options carry nothing of the scenario."""
+    from vbi.solve.solver import simulate
+
+    r = simulate("table2", model="linear", road="none", dt=2e-3, t_end=0.2, static=False)
+    assert (r.scenario.model, r.scenario.road, r.options.dt, r.options.t_end) == (
+        "linear", "none", 2e-3, 0.2)
+    assert not hasattr(r.options, "model") and not hasattr(r.scenario, "dt")
+    with pytest.raises(VbiInputError, match="unknown setting 'dtt'.*scenario.*solver options"):
+        simulate("table2", dtt=1e-3)
