@@ -255,7 +255,7 @@ class RoadProfile:
                 n = int(steps.max()) + q * (count - 1) + 1
                 if _fast_length(size + n) >= starts.size * _fast_length(size + count):
                     break
-                r, s = self._on_grid(starts[:1] * 0.0 + starts.min(), h / q, n, (n,))
+                r, s = self._on_grid(np.array([starts.min()]), h / q, n, (n,))
                 index = steps.astype(np.int64)[:, None] + q * np.arange(count)
                 return r[index].reshape(shape), s[index].reshape(shape)
         return self._on_grid(starts, h, count, shape)
