@@ -199,7 +199,7 @@ def test_a_large_convoy_reads_its_tyres_in_smaller_blocks_with_the_same_numbers(
     original = VehiclesProblem.grid_inputs
 
     def recording(self, t, dt, index):
-        sizes.append(len(index))
+        sizes.append(np.arange(len(t))[index].size)  # index: steps, or a slice of them
         return original(self, t, dt, index)
 
     mp = pytest.MonkeyPatch()

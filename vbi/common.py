@@ -1,10 +1,12 @@
 """What every layer of the package shares: gravity, where the data files are
 (``data/`` of the repository -- cases, vehicles, roughness classes -- or the copy a built
-wheel carries in ``vbi/_data``), and whether ``make reproduce`` is running."""
+wheel carries in ``vbi/_data``), whether ``make reproduce`` is running, and BLAS on one
+thread."""
 
 from __future__ import annotations
 
 import os
+from functools import cache
 from pathlib import Path
 
 #: Gravitational acceleration used throughout, m/s^2. The paper does not state its value;
@@ -23,3 +25,17 @@ def data_dir() -> Path:
 def reproducing() -> bool:
     """True under ``make reproduce`` (``VBI_REPRODUCE=1``): the full-resolution grids."""
     return os.environ.get("VBI_REPRODUCE") == "1"
+
+
+@cache
+def _threadpools():
+    from threadpoolctl import ThreadpoolController  # on first use: it inspects the process
+
+    return ThreadpoolController()
+
+
+def one_blas_thread():
+    """A context in which BLAS runs on one thread: for products too small to gain from
+    threads (which then spin on the other cores, where a second process or worker could
+    run), and in each worker of a pool (the workers are the parallelism)."""
+    return _threadpools().limit(limits=1, user_api="blas")

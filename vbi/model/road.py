@@ -19,6 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from vbi.common import one_blas_thread
 from vbi.errors import ParameterError
 from vbi.model.cases import roughness_classes
 from vbi.model.params import check_limits, check_rule, to_number
@@ -158,7 +159,8 @@ class RoadProfile:
         high = np.exp(2j * np.pi * np.mod(np.outer(u * B, m), 1.0))  # u B: exact
         z = (high[:, :, None] * low[:, None, :]).reshape(flat.size, -1)[:, :n.size]
         z *= np.exp(2j * np.pi * np.mod(flat * n[0], 1.0))[:, None]
-        return (z @ c).real.reshape(x.shape), (z @ cs).real.reshape(x.shape)
+        with one_blas_thread():  # a few dot products (each one thread's on any count)
+            return (z @ c).real.reshape(x.shape), (z @ cs).real.reshape(x.shape)
 
     def interpolated(self, x) -> tuple[np.ndarray, np.ndarray]:
         """``r`` and ``dr/dx`` at any points ``x`` (m) within LATTICE_MAX_SPAN of each

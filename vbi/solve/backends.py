@@ -40,8 +40,8 @@ HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "kernel.c"
 FLAGS = ("-O2", "-ffp-contract=off", "-std=c99", "-fPIC", "-shared")
 
-#: every field of ``struct run``: (name, C type). ``M0, C0, K0`` the beam's modal matrices
-#: (n x n); ``Mv, Cv, Kv, fg`` the vehicles' own matrices without their tyres and gravity;
+#: every field of ``struct run``: (name, C type). ``K0`` the beam's modal stiffness (n x
+#: n); ``Mb, Cb, Kb, Fb`` the coupled system's matrices without its tyres (N x N, N);
 #: ``Bptr, Bcol, Bval`` the tyre map ``B`` row by row (its nonzeros); ``kt, ct`` the tyres'
 #: stiffness and damping; ``P, D`` (count, tyres, n) mode values and slopes under the
 #: tyres, ``R, S, U, V`` (count, tyres) road height, slope, the tyre's velocity along x
@@ -51,9 +51,9 @@ RUN_FIELDS = (
     ("N", "int"), ("n", "int"), ("nblocks", "int"), ("blocks", "const int *"),
     ("tyres", "int"), ("coupled", "int"), ("nonlinear", "int"), ("unilateral", "int"),
     ("start", "int"), ("count", "int"), ("max_iter", "int"), ("tol", "double"),
-    ("M0", "const double *"), ("C0", "const double *"), ("K0", "const double *"),
-    ("Mv", "const double *"), ("Cv", "const double *"), ("Kv", "const double *"),
-    ("fg", "const double *"), ("Bptr", "const int *"), ("Bcol", "const int *"),
+    ("K0", "const double *"), ("Mb", "const double *"), ("Cb", "const double *"),
+    ("Kb", "const double *"), ("Fb", "const double *"), ("Bptr", "const int *"),
+    ("Bcol", "const int *"),
     ("Bval", "const double *"), ("kt", "const double *"), ("ct", "const double *"),
     ("P", "const double *"), ("D", "const double *"), ("R", "const double *"),
     ("S", "const double *"), ("U", "const double *"), ("V", "const double *"),
@@ -64,9 +64,9 @@ RUN_FIELDS = (
 )
 _SCALARS = {"int": ctypes.c_int, "double": ctypes.c_double, "int64_t": ctypes.c_int64}
 _NUMPY = {"int": np.intc, "double": np.float64, "int64_t": np.int64}
-#: the ctypes type of each C type of RUN_FIELDS (a pointer to the scalar its base names)
-_CTYPES = {kind: ctypes.POINTER(_SCALARS[kind.replace("const ", "").rstrip(" *")])
-           if kind.endswith("*") else _SCALARS[kind] for _, kind in RUN_FIELDS}
+#: the ctypes type of each C type of RUN_FIELDS (any pointer an address: ctypes checks none)
+_CTYPES = {kind: ctypes.c_void_p if kind.endswith("*") else _SCALARS[kind]
+           for _, kind in RUN_FIELDS}
 
 
 class RunArgs(ctypes.Structure):
@@ -88,25 +88,30 @@ def source() -> str:
     return header() + SOURCE.read_text()
 
 
+#: per field: the C type a pointer points to (None: a number), whether C writes it
+_FILL = {name: (kind.replace("const ", "").rstrip(" *") if kind.endswith("*") else None,
+                not kind.startswith("const") and kind.endswith("*"))
+         for name, kind in RUN_FIELDS}
+
+
 def fill(**values) -> tuple[RunArgs, list]:
     """A :class:`RunArgs` from NumPy arrays and numbers (missing pointers are NULL); the
     list keeps the arrays (C-contiguous copies where needed) alive while C runs."""
+    if unknown := set(values) - _FILL.keys():
+        raise ValueError(f"unknown kernel fields: {sorted(unknown)}")
     args, keep = RunArgs(), []
-    for name, kind in RUN_FIELDS:
-        if name not in values or values[name] is None:
+    for name, value in values.items():
+        if value is None:
             continue
-        value = values[name]
-        if kind.endswith("*"):
-            base = kind.replace("const ", "").rstrip(" *")
+        base, written = _FILL[name]
+        if base is not None:
             array = np.ascontiguousarray(value, dtype=_NUMPY[base])
-            if not kind.startswith("const") and array is not value:
+            if written and array is not value:
                 raise ValueError(f"{name}: the kernel writes it in place; pass a "
                                  f"C-contiguous {base} array")
             keep.append(array)
-            value = array.ctypes.data_as(_CTYPES[kind])
+            value = array.ctypes.data
         setattr(args, name, value)
-    if unknown := set(values) - {name for name, _ in RUN_FIELDS}:
-        raise ValueError(f"unknown kernel fields: {sorted(unknown)}")
     return args, keep
 
 

@@ -42,6 +42,16 @@ class TyreMap:
     def tyres(self) -> int:
         return self.B.shape[0]
 
+    def untyred(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, C, K, F)`` of the coupled system without its tyres: the beam's and the
+        vehicles' own matrices on the diagonal, gravity on the vehicle DOFs."""
+        n, N = self.n, self.size
+        M, C, K, F = np.zeros((N, N)), np.zeros((N, N)), np.zeros((N, N)), np.zeros(N)
+        for a, beam, own in ((M, self.M0, self.Mv), (C, self.C0, self.Cv), (K, self.K0, self.Kv)):
+            a[:n, :n], a[n:, n:] = beam, own
+        F[n:] = self.fg
+        return M, C, K, F
+
     def sparse_B(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``B`` row by row as its nonzeros: ``(row pointers, columns, values)``."""
         rows, cols = np.nonzero(self.B)

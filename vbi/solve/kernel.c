@@ -1,19 +1,16 @@
-/* The Newmark-Newton loop in C (docs/MODEL.md section 5), compiled by vbi.solve.backends.
-
-   The same algorithm, step for step, as the NumPy reference loop of vbi.solve.newmark; the tests
-   compare the two to 1e-12. vbi.solve.backends prepends the definitions this file uses from its
-   one table: BETA, GAMMA, SINGULAR_RES and `struct run` (every array and number of a run).
+/* The Newmark-Newton loop in C (docs/MODEL.md section 5), compiled by vbi.solve.backends: the
+   same algorithm, step for step, as the NumPy reference loop of vbi.solve.newmark (the tests
+   compare the two to 1e-12). vbi.solve.backends prepends what this file uses from its one
+   table: BETA, GAMMA, SINGULAR_RES and `struct run` (every array and number of a run).
    Arrays are C-contiguous doubles, matrices row-major.
 
    The unknowns are X = (q_1..q_n, vehicle DOFs). The vehicles' DOFs fall into diagonal
    blocks (one per vehicle, blocks[b] .. blocks[b + 1] - 1) coupled only to the beam's n
    modes, so a step's linear system is block-arrow shaped: solve() eliminates the blocks
-   first (pivoting inside each) and then the beam's n x n Schur complement; entries outside
-   the pattern are zero and never touched.
-
-   Two kinds of problem: with tyres (r->coupled), each step's coupled matrices are assembled
-   here from the tyre map (assemble()) and a unilateral tyre's active set is decided here too
-   (tyre_flags()); without, the matrices of each step are given (r->J, C, K, F). Return codes:
+   first (pivoting inside each), then the beam's n x n Schur complement; entries outside the
+   pattern are zero and never touched. With tyres (r->coupled) each step's matrices are
+   assembled here from the tyre map (assemble()), and a unilateral tyre's active set is
+   decided here too (tyre_flags()); without, they are given (r->J, C, K, F). Return codes:
    -1 success, else the failing step k with *res the relative residual, or SINGULAR_RES for a
    singular linear system. */
 #include <math.h>
@@ -67,7 +64,8 @@ static int solve(int N, int n, int nblocks, const int *nb, double *A, const doub
     return 1;
 }
 
-/* N_i = sum (K3_ijkl q_k q_l + C3_ijkl q_k qd_l) q_j and its Jacobians */
+/* N_i = sum (K3_ijkl q_k q_l + C3_ijkl q_k qd_l) q_j and, unless dq is NULL, its Jacobians
+   (two loop nests: the force alone is a third less work) */
 static void cubic(int n, const double *K3, const double *C3, const double *q,
                   const double *qd, double *Nq, double *dq, double *dqd)
 {
@@ -76,15 +74,23 @@ static void cubic(int n, const double *K3, const double *C3, const double *q,
         Nq[i] = 0.0;
         for (int j = 0; j < n; j++) {
             double t2 = 0.0, u2 = 0.0, d = 0.0;
-            for (int k = 0; k < n; k++)
-                for (int m = 0; m < n; m++) {
-                    t2 += K3[i * n3 + j * n2 + k * n + m] * q[k] * q[m];
-                    u2 += C3[i * n3 + j * n2 + k * n + m] * q[k] * qd[m];
-                    d += C3[i * n3 + k * n2 + m * n + j] * q[k] * q[m];
-                }
+            if (dq) {
+                for (int k = 0; k < n; k++)
+                    for (int m = 0; m < n; m++) {
+                        t2 += K3[i * n3 + j * n2 + k * n + m] * q[k] * q[m];
+                        u2 += C3[i * n3 + j * n2 + k * n + m] * q[k] * qd[m];
+                        d += C3[i * n3 + k * n2 + m * n + j] * q[k] * q[m];
+                    }
+                dq[i * n + j] = 3.0 * t2 + 2.0 * u2;
+                dqd[i * n + j] = d;
+            } else {
+                for (int k = 0; k < n; k++)
+                    for (int m = 0; m < n; m++) {
+                        t2 += K3[i * n3 + j * n2 + k * n + m] * q[k] * q[m];
+                        u2 += C3[i * n3 + j * n2 + k * n + m] * q[k] * qd[m];
+                    }
+            }
             Nq[i] += (t2 + u2) * q[j];
-            dq[i * n + j] = 3.0 * t2 + 2.0 * u2;
-            dqd[i * n + j] = d;
         }
     }
 }
@@ -103,9 +109,10 @@ static void matvec(int N, int n, const int *lo, const int *hi, const double *A,
     }
 }
 
-/* out = A on the pattern (entries outside it are zero in both) */
+/* out = A on the pattern (entries outside it are zero in both; one vehicle: every entry) */
 static void copy_pattern(int N, int n, const int *lo, const int *hi, const double *A, double *out)
 {
+    if (lo[N - 1] == n) { memcpy(out, A, sizeof(double) * N * N); return; }
     for (size_t i = 0; i < (size_t)N; i++) {
         memcpy(out + i * N, A + i * N, sizeof(double) * n);
         memcpy(out + i * N + lo[i], A + i * N + lo[i], sizeof(double) * (hi[i] - lo[i]));
@@ -150,7 +157,8 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
     memcpy(A, a, sizeof(double) * N);
     for (int it = 0; it <= r->max_iter; it++) {
         for (int i = 0; i < N; i++) { Xn[i] = xp[i] + bdt2 * A[i]; Vn[i] = vp[i] + gdt * A[i]; }
-        cubic(n, r->K3, r->C3, Xn, Vn, Nq, dq, dqd);
+        /* the tangents at it = 0 (a step always iterates), else once the residual asks */
+        cubic(n, r->K3, r->C3, Xn, Vn, Nq, it ? NULL : dq, dqd);
         matvec(N, n, lo, hi, J, A, JA);
         double big = fmax(s0, 1e-300), worst = 0.0;
         for (int i = 0; i < N; i++) {
@@ -162,6 +170,7 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
         *res = worst / big;
         if (*res <= r->tol && it > 0) { memcpy(An, A, sizeof(double) * N); return it; }
         if (it == r->max_iter) break;
+        if (it) cubic(n, r->K3, r->C3, Xn, Vn, Nq, dq, dqd);
         copy_pattern(N, n, lo, hi, J, Jt);
         for (int i = 0; i < n; i++) /* the cubic force's tangents on the beam's block */
             for (int j = 0; j < n; j++)
@@ -173,7 +182,8 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
 }
 
 /* The coupled matrices of row c of the tyre inputs (step k) with the tyres' factors s
-   (1 in contact, 0 in the air), as vbi.solve.coupling.assemble does for many steps:
+   (1 in contact, 0 in the air), as vbi.solve.coupling.assemble does for many steps, added to
+   the matrices without tyres r->Cb, Kb, Fb (M = r->Mb has no tyre terms):
      beam   C += sum_a s c_a P_a P_a',  K += sum_a s k_a P_a P_a' + s c_a U_a P_a D_a'
      cross  C_bv = -sum s c_a P_a B_a,  K_bv = -sum s k_a P_a B_a,  C_vb = C_bv'
             K_vb = -sum_a (s k_a B_a' P_a' + s c_a U_a B_a' D_a')
@@ -181,22 +191,13 @@ static int step(const struct run *r, const int *lo, const int *hi, const double 
      loads  F_b = -sum_a p_a P_a,  F_v = f_g + sum_a p_a B_a',  p_a = s (k_a r_a + c_a V_a r'_a)
    and J = M + GAMMA h C + BETA h^2 K. B is given row by row as its nonzeros. */
 static void assemble(const struct run *r, const int *lo, const int *hi, int c, const double *s,
-                     double hk, double *M, double *C, double *K, double *F, double *J)
+                     double hk, double *C, double *K, double *F, double *J)
 {
-    const int N = r->N, n = r->n, m = N - n;
-    double *const out[3] = {M, C, K};
-    const double *const beam[3] = {r->M0, r->C0, r->K0}, *const own[3] = {r->Mv, r->Cv, r->Kv};
-    /* without tyres: the beam's rows M0, C0, K0, a vehicle's its block of Mv, Cv, Kv, else 0 */
-    for (int i = 0; i < N; i++) {
-        F[i] = i < n ? 0.0 : r->fg[i - n];
-        for (int q = 0; q < 3; q++) {
-            double *row = out[q] + (size_t)i * N;
-            memset(row, 0, sizeof(double) * (i < n ? N : n));
-            if (i < n) memcpy(row, beam[q] + (size_t)i * n, sizeof(double) * n);
-            else memcpy(row + lo[i], own[q] + (size_t)(i - n) * m + lo[i] - n,
-                        sizeof(double) * (hi[i] - lo[i]));
-        }
-    }
+    const int N = r->N, n = r->n;
+    const double *M = r->Mb;
+    copy_pattern(N, n, lo, hi, r->Cb, C);
+    copy_pattern(N, n, lo, hi, r->Kb, K);
+    memcpy(F, r->Fb, sizeof(double) * N);
     for (int a = 0; a < r->tyres; a++) {
         const size_t at = (size_t)c * r->tyres + a;
         const double *P = r->P + at * n, *D = r->D + at * n;
@@ -260,23 +261,23 @@ int run(const struct run *r, double *res)
 {
     const int N = r->N, n = r->n, A = r->tyres;
     const size_t NN = (size_t)N * N, nn = (size_t)n * n;
-    /* M, C, K, J, F, the tyres' factors s and nw, the sets tried, then step()'s workspace;
+    /* C, K, J, F, the tyres' factors s and nw, the sets tried, then step()'s workspace;
        zeroed: the matrices are written on the block-arrow pattern only */
-    double *buf = calloc(5 * NN + 9 * (size_t)N + n + 2 * nn + 12 * (size_t)A + 4, sizeof(double));
+    double *buf = calloc(4 * NN + 9 * (size_t)N + n + 2 * nn + 12 * (size_t)A + 4, sizeof(double));
     int *lo = malloc(sizeof(int) * 2 * (size_t)N), *hi = lo ? lo + N : NULL, failed = -1;
     if (buf == NULL || lo == NULL) { free(buf); free(lo); *res = SINGULAR_RES; return r->start; }
     for (int i = 0; i < N; i++) { lo[i] = n; hi[i] = N; } /* the beam's rows: full */
     for (int b = 0; b < r->nblocks; b++) /* a vehicle's rows: its own block */
         for (int i = r->blocks[b]; i < r->blocks[b + 1]; i++)
             { lo[i] = r->blocks[b]; hi[i] = r->blocks[b + 1]; }
-    double *M = buf, *C = M + NN, *K = C + NN, *J = K + NN, *F = J + NN;
+    double *C = buf, *K = C + NN, *J = K + NN, *F = J + NN;
     double *s = F + N, *nw = s + A + 1, *tried = nw + A + 1, *ws = tried + 8 * (size_t)A + A;
     for (int c = 0; c < r->count; c++) {
         const int k = r->start + c;
         for (int t = 0; t < A; t++) s[t] = r->unilateral ? r->flags[(size_t)(k - 1) * A + t] : 1.0;
         int ntried = 0, last = 0; /* last: the set is final, step once more with it */
         for (;;) { /* without tyres (!r->coupled) the step's matrices are given: one step */
-            if (r->coupled) assemble(r, lo, hi, c, s, r->h[k], M, C, K, F, J);
+            if (r->coupled) assemble(r, lo, hi, c, s, r->h[k], C, K, F, J);
             int it = r->coupled ? step(r, lo, hi, J, C, K, F, k, ws, res)
                                 : step(r, lo, hi, r->J + c * NN, r->C + c * NN, r->K + c * NN,
                                        r->F + (size_t)c * N, k, ws, res);

@@ -114,11 +114,10 @@ def newmark(problem: Problem, options: SolverOptions | None = None, initial=None
               "iters": iters, "blocks": np.array(problem.blocks, dtype=np.intc),
               "nblocks": len(problem.blocks) - 1}
     if tm is not None:
-        B = tm.sparse_B()
+        (Bptr, Bcol, Bval), (Mb, Cb, Kb, Fb) = tm.sparse_B(), tm.untyred()
         common.update(coupled=1, tyres=tm.tyres, unilateral=int(flags is not None),
-                      flags=flags, M0=tm.M0, C0=tm.C0, K0=tm.K0, Mv=tm.Mv, Cv=tm.Cv,
-                      Kv=tm.Kv, fg=tm.fg, Bptr=B[0], Bcol=B[1], Bval=B[2], kt=tm.k,
-                      ct=tm.c)
+                      flags=flags, Mb=Mb, Cb=Cb, Kb=Kb, Fb=Fb, Bptr=Bptr, Bcol=Bcol,
+                      Bval=Bval, kt=tm.k, ct=tm.c)
     chunk = _block(problem, lib is not None)
     for start in range(1, steps + 1, chunk):
         index = np.arange(start, min(start + chunk, steps + 1))
@@ -126,7 +125,7 @@ def newmark(problem: Problem, options: SolverOptions | None = None, initial=None
             _reference_loop(problem, t, dt, h, index, X, Xd, Xdd, iters, flags, options)
             continue
         if tm is not None:
-            x = problem.grid_inputs(t, dt, index)
+            x = problem.grid_inputs(t, dt, slice(start, index[-1] + 1))  # views, no copy
             given = {"P": x.P, "D": x.D, "R": x.R, "S": x.S, "U": x.U, "V": x.V}
         else:
             J, _, C, K, F = _matrices(problem, t, dt, h, index)

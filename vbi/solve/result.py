@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from contextlib import nullcontext
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -86,7 +87,7 @@ class Result:
                                  "no deflection to report")
         return np.einsum("ti,...i->t...", A[:, :self.n], self.beam.phi(x))
 
-    @property
+    @cached_property
     def midspan(self) -> np.ndarray:
         """``w(L/2, t)``, m."""
         return self.w(self.beam.beam.L / 2)

@@ -10,6 +10,7 @@ exact at constant speed, interpolated between lattice values for a vehicle chang
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -34,27 +35,21 @@ class VehiclesProblem(LoadProblem):
     _lanes: dict = field(default_factory=dict, init=False, repr=False)
     _modes_kept: tuple | None = field(default=None, init=False, repr=False)
     _grid_kept: tuple | None = field(default=None, init=False, repr=False)
+    _motion_kept: tuple | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
         traffic = self.traffic
         self.vehicles, self.starts = traffic.vehicles, traffic.starts()
         self.seed_offsets, self.directions = traffic.seed_offsets, traffic.directions
         self.accelerations, self.speeds = traffic.accelerations, traffic.speeds_at(self.V)
-        eqs = [v.equations() for v in self.vehicles]
-        self.M_v, self.C_v, self.K_v, self.B = (_block_diagonal([getattr(e, k) for e in eqs])
-                                                 for k in ("M", "C", "K", "B"))
-        self.f_g, self.k_t, self.c_t = (np.concatenate([getattr(e, k) for e in eqs])
-                                        for k in ("f_g", "k_tyre", "c_tyre"))
-        xi = [v.tyre_positions() for v in self.vehicles]
-        self.offsets = np.concatenate([x.max() - x for x in xi])
-        self.owner = np.repeat(np.arange(len(eqs)), [e.B.shape[0] for e in eqs])
+        parts = _vehicle_parts(self.vehicles)
+        self.M_v, self.C_v, self.K_v, self.B, self.f_g, self.k_t, self.c_t, self.offsets, \
+            self.owner = (parts[k] for k in ("M", "C", "K", "B", "f_g", "k_tyre", "c_tyre",
+                                             "offsets", "owner"))
         # the vehicles' own matrices without their tyres (added per step, with s_a)
-        self.tyre_map = TyreMap(
-            self.beam.mass, self.beam.damping, self.beam.stiffness, self.M_v,
-            self.C_v - self.B.T @ (self.c_t[:, None] * self.B),
-            self.K_v - self.B.T @ (self.k_t[:, None] * self.B), self.f_g, self.B,
-            self.k_t, self.c_t,
-            tuple(self.n + np.concatenate([[0], np.cumsum([e.M.shape[0] for e in eqs])])))
+        self.tyre_map = TyreMap(self.beam.mass, self.beam.damping, self.beam.stiffness,
+                                self.M_v, parts["C_own"], parts["K_own"], self.f_g, self.B,
+                                self.k_t, self.c_t, tuple(self.n + parts["starts"]))
         for a, v in zip(self.accelerations, self.speeds, strict=True):
             self._check_kinematics(float(a), float(v))
         self.x_front, self.sign, self.accel, self.v0 = (
@@ -63,9 +58,7 @@ class VehiclesProblem(LoadProblem):
         self.steady = not np.any(self.accel)
         self._check_no_collision()
         if not self.dof_names:
-            self.dof_names = tuple(f"{v.name}[{k}].{d}" for k, (v, e) in
-                                   enumerate(zip(self.vehicles, eqs, strict=True))
-                                   for d in e.dofs)
+            self.dof_names = parts["dof_names"]
 
     @property
     def own_vehicle(self) -> bool:
@@ -107,8 +100,18 @@ class VehiclesProblem(LoadProblem):
 
     def _motion(self, t):
         """Distance travelled since t = 0 and speed of every tyre, (len(t), n_tyres):
-        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing."""
-        t = np.asarray(t, dtype=float)[:, None]
+        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing;
+        those of the last times asked for are kept (read-only)."""
+        t = np.asarray(t, dtype=float)
+        kept = self._motion_kept
+        if kept is None or kept[0].shape != t.shape or not np.array_equal(kept[0], t):
+            motion = self._travel(t[:, None])
+            for a in motion:
+                a.setflags(write=False)
+            self._motion_kept = kept = (t.copy(), *motion)
+        return kept[1], kept[2]
+
+    def _travel(self, t):
         v0 = self.v0
         if self.steady:
             return v0 * t, np.broadcast_to(v0, (t.shape[0], self.n_tyres)).copy()
@@ -176,9 +179,9 @@ class VehiclesProblem(LoadProblem):
         if kept is not None and kept[0].shape == t.shape and np.array_equal(kept[0], t):
             return kept[1], kept[2]
         x = self.contact_positions(t)
-        on = (x >= 0.0) & (x <= self.beam.beam.L)
-        P, D = (np.zeros((*x.shape, self.n)) for _ in range(2))
-        P[on], D[on] = self.beam.phi(x[on]), self.beam.dphi(x[on])  # on the beam only
+        on = ((x >= 0.0) & (x <= self.beam.beam.L))[..., None]
+        x = np.clip(x, 0.0, self.beam.beam.L)
+        P, D = (np.where(on, f(x), 0.0) for f in (self.beam.phi, self.beam.dphi))
         for a in (P, D):
             a.setflags(write=False)
         self._modes_kept = (t.copy(), P, D)
@@ -244,8 +247,9 @@ class VehiclesProblem(LoadProblem):
         return TyreInputs(P, D, r, s, V * self.sign, V)
 
     def grid_inputs(self, t, dt, index) -> TyreInputs:
-        """:meth:`inputs` at the steps ``index`` of the integration grid ``t``, from those
-        of the whole grid (kept) where it takes at most :data:`WHOLE_GRID` numbers."""
+        """:meth:`inputs` at the steps ``index`` (indices or a slice) of the integration
+        grid ``t``, from the whole grid's (kept) where they take at most :data:`WHOLE_GRID`
+        numbers."""
         if len(t) * self.n_tyres * self.n > WHOLE_GRID:
             return self.inputs(t[index], road=self.road_at_steps(t, dt, index))
         key = (len(t), float(t[0]), float(t[-1]), dt)
@@ -280,6 +284,31 @@ class VehiclesProblem(LoadProblem):
             if self.beam.K3.any():
                 X = static_newton(self.beam, K, F, X)
         return X, Xd
+
+
+@lru_cache(maxsize=64)
+def _vehicle_parts(vehicles: tuple) -> dict:
+    """What a problem takes from its vehicles alone, read-only (kept: a sweep builds a
+    problem per run): their block-diagonal ``M, C, K`` (tyres included), ``C_own, K_own``
+    without the tyres, ``B``, ``f_g, k_t, c_t`` and each tyre's ``offset`` behind its
+    vehicle's front tyre and ``owner`` (tyres listed vehicle by vehicle), where each
+    vehicle's DOFs start among the vehicles' (then the end), and the DOF names."""
+    eqs = [v.equations() for v in vehicles]
+    out = {k: _block_diagonal([getattr(e, k) for e in eqs]) for k in ("M", "C", "K", "B")}
+    out.update({k: np.concatenate([getattr(e, k) for e in eqs])
+                for k in ("f_g", "k_tyre", "c_tyre")})
+    B, k_t, c_t = out["B"], out["k_tyre"], out["c_tyre"]
+    xi = [v.tyre_positions() for v in vehicles]
+    out.update(C_own=out["C"] - B.T @ (c_t[:, None] * B),
+               K_own=out["K"] - B.T @ (k_t[:, None] * B),
+               offsets=np.concatenate([x.max() - x for x in xi]),
+               owner=np.repeat(np.arange(len(eqs)), [e.B.shape[0] for e in eqs]),
+               starts=np.concatenate([[0], np.cumsum([e.M.shape[0] for e in eqs])]))
+    for a in out.values():
+        a.setflags(write=False)
+    out["dof_names"] = tuple(f"{v.name}[{k}].{d}" for k, (v, e)
+                             in enumerate(zip(vehicles, eqs, strict=True)) for d in e.dofs)
+    return out
 
 
 def _block_diagonal(blocks):

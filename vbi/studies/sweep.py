@@ -10,6 +10,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import Executor
 
+from vbi.common import one_blas_thread
 from vbi.errors import VbiInputError, WorkLimitError
 from vbi.model.options import Scenario, SolverOptions, split_settings, to_integer
 from vbi.model.params import Parameters, to_number
@@ -58,23 +59,18 @@ def _run_of(case, scenario, options, values: dict):
 
 
 def _one(job) -> dict:
+    """One run of a sweep: ``(case, scenario, options, values, kwargs)`` as
+    :func:`_combinations` checked them; its row."""
     from vbi.solve.solver import simulate
 
     case, scenario, options, values, kwargs = job
-    kwargs = _with_vehicle_values(kwargs, values)
-    run_case, run_scenario, run_options = _run_of(case, scenario, options, values)
-    t_end = kwargs.pop("t_end_rule", None)
-    if t_end is not None:
-        run_options = run_options.replace(t_end=t_end(run_case))
-    return {**values, **simulate(run_case, run_scenario, run_options, **kwargs).summary()}
+    return {**values, **simulate(case, scenario, options, **kwargs).summary()}
 
 
 def _batch(jobs) -> list[dict]:
     """Several runs in one task on an executor (one road seed's runs, sharing the worker's
     caches), BLAS on one thread: the workers are the parallelism."""
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         return [_one(job) for job in jobs]
 
 
@@ -134,14 +130,11 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
 
     case = as_case(case)
     scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
-    combos, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
-                                  max_runs, simulate_kwargs)
-    kwargs = dict(simulate_kwargs)
-    if t_end_rule is not None:
-        kwargs["t_end_rule"] = t_end_rule
-    if seeds is not None and len(combos) == n_per:  # every road crossed once
-        kwargs.setdefault("road_lattice", False)
-    jobs = [(case, scenario, options, values, dict(kwargs)) for values in combos]
+    jobs, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
+                                max_runs, simulate_kwargs)
+    if seeds is not None and len(jobs) == n_per:  # every road crossed once
+        for job in jobs:
+            job[4].setdefault("road_lattice", False)
     # the order of work: with seeds, seed by seed, one task per seed on an executor
     groups = [list(range(g, len(jobs), n_per)) for g in range(n_per)] if seeds is not None \
         else [[i] for i in range(len(jobs))]
@@ -150,8 +143,9 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
 
 def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
                   simulate_kwargs):
-    """Every run of a sweep (swept values, with ``seed``), each checked before any starts;
-    and the seeds per combination."""
+    """Every run of a sweep, each checked before any starts, as ``(case, scenario,
+    options, values, simulate's other arguments)`` (``values``: the swept ones, with
+    ``seed``); and the seeds per combination."""
     from vbi.solve.solver import check_road, plan, resolve_scenario
 
     if not isinstance(params, Mapping):
@@ -179,13 +173,16 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
         seeds = [to_integer("seed", s) for s in seeds]
         combos = [dict(c, seed=s) for c in combos for s in seeds]
     approach = to_number("approach", simulate_kwargs.get("approach", 0.0))
+    runs = []
     for values in combos:  # validate every run before starting any
-        _with_vehicle_values(simulate_kwargs, values)
+        kwargs = dict(_with_vehicle_values(simulate_kwargs, values))
         run_case, run_scenario, run_options = _run_of(case, scenario, options, values)
         check_road(run_case, resolve_scenario(run_case, run_scenario))
-        t_end = t_end_rule(run_case) if t_end_rule is not None else None
-        plan(run_case, run_options, approach=approach, t_end=t_end)
-    return combos, n_seeds
+        if t_end_rule is not None:
+            run_options = run_options.replace(t_end=t_end_rule(run_case))
+        plan(run_case, run_options, approach=approach)
+        runs.append((run_case, run_scenario, run_options, values, kwargs))
+    return runs, n_seeds
 
 
 def _seed_list(seeds):
