@@ -198,8 +198,7 @@ def main(argv=None) -> int:
     vbi/vehicles/_generated.py, or (``--check``) exit 1 if either differs from what the
     derivations print now."""
     argv = sys.argv[1:] if argv is None else argv
-    text = render()
-    vehicles = render_vehicles()
+    text, vehicles = render(), render_vehicles()
     if "--check" in argv:
         same = []
         for name, path, new in (("model", GENERATED, text),

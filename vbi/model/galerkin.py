@@ -3,12 +3,8 @@
 Scope: the closed forms of :mod:`vbi.model.symbolic` (NumPy functions from
 :mod:`vbi.model.codegen`) evaluated for ``n`` modes and for given contact positions, cached
 in memory. Conventions (docs/MODEL.md sections 1-2): displacements positive upward;
-mass-normalised modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``; modal equation of mode ``i``::
-
-    q̈_i + Σ_j C_ij q̇_j + Σ_j K_ij q_j + Σ_jkl K_ijkl q_j q_k q_l
-        + Σ_jkl C_ijkl q_j q_k q̇_l = Σ_a −F_a φ_i(x_a)
-
-with ``K_ijkl`` symmetric in ``j, k, l``, ``C_ijkl`` in ``j, k``. Array index 0 is mode 1.
+mass-normalised modes ``φ_i(x) = sqrt(2/(ρA L)) sin(iπx/L)``; the modal equation of section
+2.3, ``K_ijkl`` symmetric in ``j, k, l``, ``C_ijkl`` in ``j, k``. Array index 0 is mode 1.
 """
 
 from __future__ import annotations
@@ -28,12 +24,10 @@ from vbi.model.params import Beam, G, HalfCar, check_rule, to_number
 class BeamConstants:
     """The numbers a beam equation needs (SI units), with its damping model.
 
-    Damping (docs/MODEL.md section 2): ``"kelvin-voigt"`` (default, the paper's) projects the
-    PDE terms ``η EI w_xxxxt`` and ``η EA (...)_t``: modal coefficient ``η ω_i0²`` (``ω_i0² =
-    EI (iπ/L)⁴ / ρA``) plus the cubic ``C_ijkl``. ``"modal"``: ``C = diag(2 ζ ω_i)``, ``ω_i =
-    sqrt(K_ii)`` with prestress. ``"rayleigh"``: ``C = a M + b K`` with the ratio ζ at the
-    ``rayleigh_modes``, fitted on the closed-form frequencies :meth:`omega` (any modes, kept
-    or not). The last two are modal assumptions: ``eta`` unused, ``C_ijkl = 0``.
+    Damping (docs/MODEL.md section 2.5): ``"kelvin-voigt"`` (default, the paper's) projected
+    from the PDE, cubic ``C_ijkl`` included; ``"modal"``, ``C = diag(2 ζ ω_i)``, and
+    ``"rayleigh"``, ``C = a M + b K`` fitted on :meth:`omega` at the ``rayleigh_modes``: modal
+    assumptions, ``eta`` unused, ``C_ijkl = 0``.
     """
 
     L: float  #: span, m (> 0)
@@ -211,8 +205,7 @@ class GalerkinSystem:
         """Consistent tangents ``(∂N/∂q, ∂N/∂q̇)`` of :meth:`cubic_force`, each (n, n)."""
         dq = 3.0 * np.einsum("ijkl,k,l->ij", self.K3, q, q)
         dq += 2.0 * np.einsum("ijkl,k,l->ij", self.C3, q, qd)  # C symmetric in j, k
-        dqd = np.einsum("ijkl,j,k->il", self.C3, q, q)
-        return dq, dqd
+        return dq, np.einsum("ijkl,j,k->il", self.C3, q, q)
 
     def cubic_terms(self, q, qd) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(N, ∂N/∂q, ∂N/∂q̇)`` together, by reshaped matrix products (the solver's hot
@@ -258,8 +251,7 @@ def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
 
 @lru_cache(maxsize=256)
 def _build(model: str, n: int, beam: BeamConstants) -> GalerkinSystem:
-    f = _lambdified(model)
-    p = beam.symbol_values()
+    f, p = _lambdified(model), beam.symbol_values()
     I2, J2 = _grid(n, 2)
     I4, J4, K4, L4 = _grid(n, 4)
     # damping from the PDE: Kelvin-Voigt and c_d (eta is 0 in p for modal/rayleigh: C3 = 0)
@@ -318,12 +310,9 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
     n = system.n_modes
     x1, x2 = (np.asarray(xa, dtype=float) for xa in x_contacts)
     shape = np.broadcast(x1, x2).shape
-    L = system.beam.L
-    phi, dphi = [], []
-    for xa in (x1, x2):
-        on = ((xa >= 0.0) & (xa <= L)).astype(float)[..., None]
-        phi.append(on * system.phi(xa))
-        dphi.append(on * system.dphi(xa))
+    on = [((xa >= 0.0) & (xa <= system.beam.L)).astype(float)[..., None] for xa in (x1, x2)]
+    phi = [o * system.phi(xa) for o, xa in zip(on, (x1, x2), strict=True)]
+    dphi = [o * system.dphi(xa) for o, xa in zip(on, (x1, x2), strict=True)]
     # every element of every block of vbi.model.symbolic.coupled_halfcar_blocks, in one call
     layout, kernel = _functions().HALFCAR_LAYOUT, _functions().halfcar_blocks
     vals = list(halfcar_values(car))
@@ -338,23 +327,19 @@ def coupled_halfcar_matrices(system: GalerkinSystem, car: HalfCar, V: float,
     # kernel's flat output (blocks in layout order, each block row-major)
     full = np.empty((*shape, n, n))
     E = np.stack(np.broadcast_arrays(*(np.asarray(e, dtype=float) for e in out), full)[:-1])
-    at, pos = {}, 0
-    for name, (rows, cols) in layout:
-        at[name] = slice(pos, pos + rows * cols)
-        pos += rows * cols
+    sizes = [rows * cols for _, (rows, cols) in layout]
+    at = {name: slice(sum(sizes[:m]), sum(sizes[:m + 1])) for m, (name, _) in enumerate(layout)}
     N = n + 4
     M, C, K = (np.zeros((*shape, N, N)) for _ in range(3))
     F = np.zeros((*shape, N))
     M[..., :n, :n] = system.mass
-    C[..., :n, :n] = system.damping + E[at["C_bb"]][0]
-    K[..., :n, :n] = system.stiffness + E[at["K_bb"]][0]
     F[..., :n] = E[at["F_b"]][0][..., :, 0]
-    # beam rows, vehicle columns: element m is a column over the modes
-    C[..., :n, n:] = np.moveaxis(E[at["C_bv"]][..., :, 0], 0, -1)
-    K[..., :n, n:] = np.moveaxis(E[at["K_bv"]][..., :, 0], 0, -1)
-    # vehicle rows, beam columns: element m is a row over the modes
-    C[..., n:, :n] = np.moveaxis(E[at["C_vb"]][..., 0, :], 0, -2)
-    K[..., n:, :n] = np.moveaxis(E[at["K_vb"]][..., 0, :], 0, -2)
+    for name, target, modal in (("C", C, system.damping), ("K", K, system.stiffness)):
+        target[..., :n, :n] = modal + E[at[f"{name}_bb"]][0]
+        # beam rows, vehicle columns: element m is a column over the modes; vehicle rows,
+        # beam columns: a row over the modes
+        target[..., :n, n:] = np.moveaxis(E[at[f"{name}_bv"]][..., :, 0], 0, -1)
+        target[..., n:, :n] = np.moveaxis(E[at[f"{name}_vb"]][..., 0, :], 0, -2)
     F[..., n:] = np.moveaxis(E[at["F_v"]][..., 0, 0], 0, -1)
     for name, target in (("M_vv", M), ("C_vv", C), ("K_vv", K)):
         target[..., n:, n:] = np.moveaxis(E[at[name]][..., 0, 0], 0, -1).reshape(*shape, 4, 4)

@@ -52,8 +52,7 @@ def check_damping(damping: object, damping_ratio: object = None,
     if not isinstance(damping, str) or damping not in DAMPING_MODELS:
         raise ParameterError("damping", damping, "one of " + ", ".join(
             f"'{m}'" for m in DAMPING_MODELS), "the beam's damping model")
-    ratio = None
-    allowed = "a finite number in [0, 1)"
+    ratio, allowed = None, "a finite number in [0, 1)"
     if damping == "kelvin-voigt" and damping_ratio is not None:
         raise ParameterError(
             "damping_ratio", damping_ratio, "None (not given) with damping = "
@@ -207,9 +206,6 @@ def split_settings(values: Mapping) -> tuple[dict, dict]:
     return ({k: v for k, v in values.items() if k in SCENARIO_FIELDS},
             {k: v for k, v in values.items() if k in OPTION_FIELDS})
 
-#: exact integers in floating point go up to 2**53
-_EXACT = 2**53
-
 
 def to_integer(name: str, raw: object) -> int:
     """An exact integer: a Python or NumPy integer, a string of digits, or a float with an
@@ -224,7 +220,7 @@ def to_integer(name: str, raw: object) -> int:
         except ValueError:
             pass
     value = to_number(name, raw)
-    if value != math.floor(value) or abs(value) >= _EXACT:
+    if value != math.floor(value) or abs(value) >= 2**53:
         raise ParameterError(name, raw, "an integer, written as one (e.g. 7)"
                              if isinstance(raw, str) else "an exact integer")
     return int(value)
@@ -246,9 +242,7 @@ def parse_values(name: str, text: str) -> list:
             raise VbiInputError(f"--values for '{name}': expected A:B:STEP, got '{text}'")
         a, b, step = (to_number(name, p) for p in parts)
         if step <= 0 or b < a:
-            raise VbiInputError(
-                f"--values for '{name}': need STEP > 0 and B >= A, got '{text}'"
-            )
+            raise VbiInputError(f"--values for '{name}': need STEP > 0 and B >= A, got '{text}'")
         count = math.floor((b - a) / step + 1e-9) + 1
         if count > 100_000:
             raise VbiInputError(f"--values for '{name}': {count} values is too many")

@@ -100,10 +100,8 @@ class Parameters:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if "rule" not in f.metadata:
-                continue
             raw = getattr(self, f.name)
-            if raw is None and f.metadata["optional"]:
+            if "rule" not in f.metadata or (raw is None and f.metadata["optional"]):
                 continue
             value = to_number(f.name, raw)
             check_rule(f.name, value, f.metadata["rule"])
@@ -161,8 +159,7 @@ class Parameters:
     def _build(cls, values: Mapping[str, object]):
         kwargs = {}
         for f in fields(cls):
-            sub = _group_type(f)
-            if sub is not None:
+            if (sub := _group_type(f)) is not None:
                 kwargs[f.name] = sub._build(values)
             elif f.name in values:
                 kwargs[f.name] = values[f.name]
@@ -288,7 +285,8 @@ class MovingLoad:
 
     @property
     def span(self) -> float:
-        return self.L
+        """The beam's span, m (``L``, or the ``beam``'s)."""
+        return self.beam.L if hasattr(self, "beam") else self.L
 
     @property
     def speed(self) -> float:
@@ -317,10 +315,6 @@ class Table2Case(MovingLoad, Parameters):
     vehicle_dofs: ClassVar[int] = 4
     on_road: ClassVar[bool] = True  #: as MovingLoad.on_road
 
-    @property
-    def span(self) -> float:
-        return self.beam.L
-
     def default_t_end(self) -> float:
         """3 s, the duration of Fig. 7."""
         return 3.0
@@ -347,10 +341,6 @@ class MovingForceCase(MovingLoad, Parameters):
     beam: Beam
     F: float = param("N", "positive", "downward force", limits=(1.0, 1e8))
     V: float = param("m/s", "positive", "speed", limits=(0.01, 340.0))
-
-    @property
-    def span(self) -> float:
-        return self.beam.L
 
 
 @dataclass(frozen=True)

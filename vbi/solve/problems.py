@@ -31,25 +31,18 @@ class Problem(Protocol):
 
     @property
     def n(self) -> int: ...  #: modes
-
     @property
     def size(self) -> int: ...  #: unknowns, modes first
-
     @property
     def blocks(self) -> tuple[int, ...]: ...  #: where each vehicle's DOFs start, then size
-
-    def initial_state(self, ics: str) -> tuple[np.ndarray, np.ndarray]: ...
-
-    def matrices(self, t: np.ndarray): ...  #: (M, C, K, F) at the times t (no tyre map)
-
-    def grid_inputs(self, t: np.ndarray, dt: float, index): ...  #: tyre map: TyreInputs
-
-    def contact_positions(self, t: np.ndarray) -> np.ndarray: ...
-
-    def on_beam(self, x: np.ndarray) -> np.ndarray: ...
-
     @property
     def static_loads(self) -> tuple[float, ...]: ...
+
+    def initial_state(self, ics: str) -> tuple[np.ndarray, np.ndarray]: ...
+    def matrices(self, t: np.ndarray): ...  #: (M, C, K, F) at the times t (no tyre map)
+    def grid_inputs(self, t: np.ndarray, dt: float, index): ...  #: tyre map: TyreInputs
+    def contact_positions(self, t: np.ndarray) -> np.ndarray: ...
+    def on_beam(self, x: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(eq=False)
@@ -224,15 +217,9 @@ class MovingOscillatorProblem(LoadProblem):
         C[:, :n, :n] = self.beam.damping + 2 * m1 * V * _outer(phi, dphi) + c * _outer(phi, phi)
         K[:, :n, :n] = (self.beam.stiffness + m1 * V**2 * _outer(phi, ddphi)
                         + k * _outer(phi, phi) + c * V * _outer(phi, dphi))
-        C[:, :n, n] = -c * phi
-        K[:, :n, n] = -k * phi
-        F[:, :n] = -m1 * G * phi
-        M[:, n, n] = m2
-        C[:, n, n] = c
-        K[:, n, n] = k
-        C[:, n, :n] = -c * phi
-        K[:, n, :n] = -(k * phi + c * V * dphi)
-        F[:, n] = -m2 * G
+        C[:, :n, n], K[:, :n, n], F[:, :n] = -c * phi, -k * phi, -m1 * G * phi
+        M[:, n, n], C[:, n, n], K[:, n, n], F[:, n] = m2, c, k, -m2 * G
+        C[:, n, :n], K[:, n, :n] = -c * phi, -(k * phi + c * V * dphi)
         return M, C, K, F
 
     def initial_state(self, ics):

@@ -83,15 +83,13 @@ def _newton_block(beam, F, q, tol, max_iter, offset, positions):
 def _nonlinear_static(beam, F, q, positions):
     """:func:`static_newton_batch`, or the same Newton in the C kernel (a failure is then
     reported by the batch solver, which names the load position)."""
-    lib = backends.backend()
-    if lib is None:
-        return static_newton_batch(beam, F, q, positions=positions)
-    out = np.ascontiguousarray(q, dtype=float).copy()
-    with np.errstate(all="ignore"):
-        failed = backends.static_crossing(lib, beam.stiffness, beam.K3, F, out)
-    if failed >= 0:
-        return static_newton_batch(beam, F, q, positions=positions)  # raises, naming x
-    return out
+    if (lib := backends.backend()) is not None:
+        out = np.ascontiguousarray(q, dtype=float).copy()
+        with np.errstate(all="ignore"):
+            failed = backends.static_crossing(lib, beam.stiffness, beam.K3, F, out)
+        if failed < 0:
+            return out
+    return static_newton_batch(beam, F, q, positions=positions)  # after a failure: raises
 
 
 #: static crossings kept in a process (the runs of a study over roads share them)
@@ -103,9 +101,7 @@ def static_crossing(problem: Problem, t: np.ndarray) -> dict:
     """Quasi-static crossing (docs/MODEL.md section 6): the midspan deflection history
     ``w_mid`` (read-only) and its largest magnitude ``peak`` (``R_s``), m. Kept, keyed by
     the beam's arrays, the static loads and the load positions (not the road)."""
-    beam = problem.beam
-    x = problem.contact_positions(t)
-    loads = problem.static_loads
+    beam, x, loads = problem.beam, problem.contact_positions(t), problem.static_loads
     digest = hashlib.blake2b(digest_size=20)
     for part in (beam.stiffness, beam.K3, beam.phi(beam.beam.L / 2), x):
         digest.update(np.ascontiguousarray(part, dtype=float).tobytes())
@@ -122,8 +118,7 @@ def static_crossing(problem: Problem, t: np.ndarray) -> dict:
 
 
 def _static_crossing(problem, beam, x, loads) -> dict:
-    n = beam.n_modes
-    F = np.zeros((len(x), n))
+    F = np.zeros((len(x), beam.n_modes))
     for a, load in enumerate(loads):
         on = problem.on_beam(x[:, a])[:, None]
         F -= load * on * beam.phi(np.clip(x[:, a], 0, beam.beam.L))

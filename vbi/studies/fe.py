@@ -123,8 +123,7 @@ def moving_force_midspan(fe: FEBeam, F: float, V: float, t: np.ndarray) -> np.nd
             ops.remove("loadPattern", 1)
         if 0.0 <= x <= fe.L:
             e = min(int(x / h), fe.elements - 1)
-            xi = (x - e * h) / h
-            vi, ti, vj, tj = _hermite(xi, h)
+            vi, ti, vj, tj = _hermite((x - e * h) / h, h)
             ops.pattern("Plain", 1, 1)
             ops.load(e, 0.0, -F * vi, -F * ti)
             ops.load(e + 1, 0.0, -F * vj, -F * tj)

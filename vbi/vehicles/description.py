@@ -82,8 +82,7 @@ class Vehicle:
     def set(self, **values) -> Vehicle:
         """A validated copy with numbers changed by their :attr:`aliases`
         (``half_car.set(m1=2e4)``); an unknown name is an input error."""
-        paths = dict(self.aliases)
-        out = self
+        paths, out = dict(self.aliases), self
         for name, value in values.items():
             if name not in paths:
                 raise VbiInputError(f"vehicle '{self.name}' has no number named '{name}' "
