@@ -1,7 +1,7 @@
 """What every layer of the package shares: gravity, where the data files are
 (``data/`` of the repository -- cases, vehicles, roughness classes -- or the copy a built
-wheel carries in ``vbi/_data``), whether ``make reproduce`` is running, and BLAS on one
-thread."""
+wheel carries in ``vbi/_data``), whether ``make reproduce`` is running, read-only arrays
+and BLAS on one thread."""
 
 from __future__ import annotations
 
@@ -27,6 +27,13 @@ def reproducing() -> bool:
     return os.environ.get("VBI_REPRODUCE") == "1"
 
 
+def read_only(*arrays):
+    """``arrays``, made read-only."""
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
+
+
 @cache
 def _threadpools():
     from threadpoolctl import ThreadpoolController  # on first use: it inspects the process
@@ -35,7 +42,6 @@ def _threadpools():
 
 
 def one_blas_thread():
-    """A context in which BLAS runs on one thread: for products too small to gain from
-    threads (which then spin on the other cores, where a second process or worker could
-    run), and in each worker of a pool (the workers are the parallelism)."""
+    """A context in which BLAS runs on one thread: in a pool's workers (they are the
+    parallelism), and for products too small to gain from threads (which then spin)."""
     return _threadpools().limit(limits=1, user_api="blas")

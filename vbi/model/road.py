@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from vbi.common import one_blas_thread
+from vbi.common import one_blas_thread, read_only
 from vbi.errors import ParameterError
 from vbi.model.cases import roughness_classes
 from vbi.model.params import check_limits, check_rule, to_number
@@ -47,7 +47,7 @@ def _spectrum(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     source = seed if lane == 0 else np.random.SeedSequence(seed, spawn_key=(lane,))
     rng = np.random.Generator(np.random.PCG64(source))
     phases = rng.uniform(0.0, 2.0 * np.pi, size=n_harmonics)
-    return _read_only(n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
+    return read_only(n, np.sqrt(2.0 * psd(n, Sn0) * dn), phases)
 
 
 @lru_cache(maxsize=32)
@@ -56,7 +56,7 @@ def _weights(Sn0: float, seed: int, n_harmonics: int, lane: int = 0):
     the slope is the real part of the second sum; read-only, one per road."""
     n, a, theta = _spectrum(Sn0, seed, n_harmonics, lane)
     c = a * np.exp(1j * theta)
-    return _read_only(c, c * (2j * np.pi * n))
+    return read_only(c, c * (2j * np.pi * n))
 
 
 #: bytes of grid evaluations kept, least recently used first out
@@ -240,7 +240,7 @@ class RoadProfile:
             start = (b * _LATTICE_BLOCK - _LATTICE_OFFSET) * LATTICE_STEP
             r, s = self._on_grid(np.array([start]), LATTICE_STEP, _LATTICE_BLOCK,
                                  (_LATTICE_BLOCK,))
-            return _read_only(r, s)
+            return read_only(r, s)
 
         return _cached(("lattice", self.Sn0, self.seed, self.n_harmonics, self.lane, b),
                        evaluate)
@@ -290,13 +290,6 @@ def _cached(key, evaluate):
     return _GRIDS[key]
 
 
-def _read_only(*arrays):
-    """``arrays``, made read-only."""
-    for a in arrays:
-        a.setflags(write=False)
-    return arrays
-
-
 def _fast_length(n: int) -> int:
     """The least 2^a 3^b 5^c >= n (NumPy's FFT is fastest on such lengths)."""
     best = 1 << (n - 1).bit_length()
@@ -334,7 +327,7 @@ def _czt_plan(size: int, count: int, turns: float):
     kernel = np.zeros(length, dtype=complex)
     kernel[:count] = np.conj(chirp[:count])
     kernel[length - size + 1:] = np.conj(chirp[1:size])[::-1]
-    return (length, *_read_only(chirp, np.fft.fft(kernel)))
+    return (length, *read_only(chirp, np.fft.fft(kernel)))
 
 
 def road_label(road: RoadProfile | None, seed: int, explicit: bool = False) -> tuple[str, float,

@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from vbi.common import read_only
 from vbi.errors import VbiInputError
 from vbi.model.road import RoadProfile
 from vbi.solve.coupling import TyreInputs, TyreMap, assemble, tyre_forces, tyre_kinematics
@@ -98,18 +99,20 @@ class VehiclesProblem(LoadProblem):
                                 f"before t0 = {self.t0:g} s (a shorter approach, or a "
                                 f"smaller acceleration)")
 
+    def _kept(self, slot: str, t, compute):
+        """``compute(t)`` (a pair of arrays, made read-only), kept in ``slot`` for the last
+        times ``t`` asked for."""
+        t = np.asarray(t, dtype=float)
+        kept = getattr(self, slot)
+        if kept is None or kept[0].shape != t.shape or not np.array_equal(kept[0], t):
+            kept = (t.copy(), read_only(*compute(t)))
+            setattr(self, slot, kept)
+        return kept[1]
+
     def _motion(self, t):
         """Distance travelled since t = 0 and speed of every tyre, (len(t), n_tyres):
-        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing;
-        those of the last times asked for are kept (read-only)."""
-        t = np.asarray(t, dtype=float)
-        kept = self._motion_kept
-        if kept is None or kept[0].shape != t.shape or not np.array_equal(kept[0], t):
-            motion = self._travel(t[:, None])
-            for a in motion:
-                a.setflags(write=False)
-            self._motion_kept = kept = (t.copy(), *motion)
-        return kept[1], kept[2]
+        ``V t + a t²/2`` until a braking vehicle stops at ``t = −V/a``, then standing."""
+        return self._kept("_motion_kept", t, lambda t: self._travel(t[:, None]))
 
     def _travel(self, t):
         v0 = self.v0
@@ -174,18 +177,13 @@ class VehiclesProblem(LoadProblem):
     def modes_under_tyres(self, t):
         """``φ_i`` and ``φ_i'`` under every tyre at the times ``t``, zero off the beam;
         each (len(t), tyres, n), read-only; those of the last times asked for are kept."""
-        t = np.asarray(t, dtype=float)
-        kept = self._modes_kept
-        if kept is not None and kept[0].shape == t.shape and np.array_equal(kept[0], t):
-            return kept[1], kept[2]
-        x = self.contact_positions(t)
-        on = ((x >= 0.0) & (x <= self.beam.beam.L))[..., None]
-        x = np.clip(x, 0.0, self.beam.beam.L)
-        P, D = (np.where(on, f(x), 0.0) for f in (self.beam.phi, self.beam.dphi))
-        for a in (P, D):
-            a.setflags(write=False)
-        self._modes_kept = (t.copy(), P, D)
-        return P, D
+        def modes(t):
+            x = self.contact_positions(t)
+            on = ((x >= 0.0) & (x <= self.beam.beam.L))[..., None]
+            x = np.clip(x, 0.0, self.beam.beam.L)
+            return tuple(np.where(on, f(x), 0.0) for f in (self.beam.phi, self.beam.dphi))
+
+        return self._kept("_modes_kept", t, modes)
 
     def _rough_lanes(self):
         """``(vehicle, its tyres' columns, its lane's road)`` of each vehicle on a rough
@@ -288,11 +286,9 @@ class VehiclesProblem(LoadProblem):
 
 @lru_cache(maxsize=64)
 def _vehicle_parts(vehicles: tuple) -> dict:
-    """What a problem takes from its vehicles alone, read-only (kept: a sweep builds a
-    problem per run): their block-diagonal ``M, C, K`` (tyres included), ``C_own, K_own``
-    without the tyres, ``B``, ``f_g, k_t, c_t`` and each tyre's ``offset`` behind its
-    vehicle's front tyre and ``owner`` (tyres listed vehicle by vehicle), where each
-    vehicle's DOFs start among the vehicles' (then the end), and the DOF names."""
+    """A problem's arrays of its vehicles alone, read-only (kept: a sweep builds a problem
+    per run): as :class:`VehiclesProblem` names them, ``C_own, K_own`` without the tyres,
+    where each vehicle's DOFs start among the vehicles' (then the end), the DOF names."""
     eqs = [v.equations() for v in vehicles]
     out = {k: _block_diagonal([getattr(e, k) for e in eqs]) for k in ("M", "C", "K", "B")}
     out.update({k: np.concatenate([getattr(e, k) for e in eqs])
@@ -304,8 +300,7 @@ def _vehicle_parts(vehicles: tuple) -> dict:
                offsets=np.concatenate([x.max() - x for x in xi]),
                owner=np.repeat(np.arange(len(eqs)), [e.B.shape[0] for e in eqs]),
                starts=np.concatenate([[0], np.cumsum([e.M.shape[0] for e in eqs])]))
-    for a in out.values():
-        a.setflags(write=False)
+    read_only(*out.values())
     out["dof_names"] = tuple(f"{v.name}[{k}].{d}" for k, (v, e)
                              in enumerate(zip(vehicles, eqs, strict=True)) for d in e.dofs)
     return out
