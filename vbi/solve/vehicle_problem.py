@@ -100,8 +100,7 @@ class VehiclesProblem(LoadProblem):
                                 f"smaller acceleration)")
 
     def _kept(self, slot: str, t, compute):
-        """``compute(t)`` (a pair of arrays, made read-only), kept in ``slot`` for the last
-        times ``t`` asked for."""
+        """``compute(t)``, arrays made read-only, kept in ``slot`` for the last ``t`` asked."""
         t = np.asarray(t, dtype=float)
         kept = getattr(self, slot)
         if kept is None or kept[0].shape != t.shape or not np.array_equal(kept[0], t):
@@ -179,9 +178,10 @@ class VehiclesProblem(LoadProblem):
         each (len(t), tyres, n), read-only; those of the last times asked for are kept."""
         def modes(t):
             x = self.contact_positions(t)
-            on = ((x >= 0.0) & (x <= self.beam.beam.L))[..., None]
-            x = np.clip(x, 0.0, self.beam.beam.L)
-            return tuple(np.where(on, f(x), 0.0) for f in (self.beam.phi, self.beam.dphi))
+            on = (x >= 0.0) & (x <= self.beam.beam.L)
+            P, D, x = np.zeros((*x.shape, self.n)), np.zeros((*x.shape, self.n)), x[on]
+            P[on], D[on] = self.beam.phi(x), self.beam.dphi(x)  # on the beam only
+            return P, D
 
         return self._kept("_modes_kept", t, modes)
 
