@@ -331,3 +331,25 @@ def test_vbi_student_writes_the_edition_and_refuses_a_missing_folder(tmp_path, c
                  str(tmp_path / "s")]) == 0
     assert sorted(p.name for p in (tmp_path / "s").glob("*.ipynb")) == \
         [p.name for p in NOTEBOOKS]
+
+
+def test_vbi_student_never_writes_into_its_source(tmp_path, capsys):
+    """The committed notebooks are the answer key: an output folder that is the source,
+    holds it or lies inside it is refused, and so is a file, with nothing written."""
+    pytest.importorskip("nbgrader")
+    from vbi.cli import main
+
+    src = tmp_path / "course" / "notebooks"
+    src.mkdir(parents=True)
+    key = src / "01.ipynb"
+    key.write_bytes((ROOT / "notebooks" / NOTEBOOKS[0].name).read_bytes())
+    before = key.read_bytes()
+    (tmp_path / "a-file").write_text("x")
+    for out in (src, src / "student", tmp_path / "course", tmp_path, src / ".." / "notebooks",
+                tmp_path / "a-file"):
+        assert main(["student", "--notebooks", str(src), "--out", str(out)]) == 2, out
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--out" in err and "Traceback" not in err, err
+        assert key.read_bytes() == before and not (src / "student").exists()
+    assert main(["student", "--notebooks", str(src), "--out", str(tmp_path / "s")]) == 0
+    assert key.read_bytes() == before and (tmp_path / "s" / "01.ipynb").exists()

@@ -6,6 +6,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vbi.cli import main
 
@@ -150,3 +152,23 @@ def test_sweep_until_clear_gives_the_monte_carlo_table_of_the_notebook():
                 ["moving-mass", "--until-clear"]):
         out = run("sweep", *bad, "--param", "V", "--values", "10")
         assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.one_of(st.floats(allow_nan=False, width=32), st.integers(-10**6, 10**6),
+                          st.sampled_from(["-inf", "inf", "nan", "-nan", "-1e0", "-.5"])),
+                min_size=1, max_size=5),
+       st.sampled_from(["--accel", "--direction", "--speeds", "--seed-offsets", "--approach",
+                        "--values"]))
+def test_a_negative_number_or_list_after_an_option_is_its_value(values, option):
+    """``--accel -2,-2`` (not only ``--accel=-2,-2``): argparse would read any text that
+    starts with '-' and is not ``-2`` or ``-2.5`` as an option ("expected one argument")."""
+    from vbi.cli import build_parser
+
+    text = ",".join(str(v) for v in values)
+    head = ["sweep", "table2", "--param", "V"] if option == "--values" else ["simulate", "table2"]
+    args = build_parser().parse_args([*head, option, text])
+    dest = {"--direction": "directions", "--seed-offsets": "seed_offsets"}.get(option,
+                                                                            option[2:])
+    got = getattr(args, dest)
+    assert (got[0] if option == "--values" else got) == text

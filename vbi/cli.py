@@ -13,6 +13,7 @@ import functools
 import json
 import math
 import os
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -35,8 +36,20 @@ from vbi.model.params import to_number
 EXIT_OK, EXIT_NUMERICAL, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 130, 141
 
 
+#: a number or a comma-separated list of numbers, any of them negative (``-2,-2``,
+#: ``-1e0``, ``-inf``): the value of an option, not an option
+_NUMBERS = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?(,\s*[-+]?((\d+\.?\d*|\.\d+)"
+                      r"(e[-+]?\d+)?|inf|nan))*$|^-(inf|nan)(,.*)?$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error in one line (exit code 2)."""
+    """argparse that reports a usage error in one line (exit code 2) and reads a negative
+    number or list of numbers after an option as its value (argparse's own test takes
+    only ``-2`` or ``-2.5``, so ``--accel -2,-2`` was "expected one argument")."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBERS  # no option of ours looks like a number
 
     def error(self, message: str):  # noqa: D102 (argparse API)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")

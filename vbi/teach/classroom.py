@@ -41,7 +41,17 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
     paths = sorted(notebooks.glob("*.ipynb")) if notebooks.is_dir() else []
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it")
-    out.mkdir(parents=True, exist_ok=True)
+    source, target = notebooks.resolve(), out.resolve()
+    if target == source or source in target.parents or target in source.parents:
+        raise VbiInputError(f"--out {out}: it is, holds or lies inside --notebooks "
+                            f"{notebooks}, whose notebooks (the answer key) it would "
+                            f"overwrite; give a folder outside it")
+    if out.exists() and not out.is_dir():
+        raise VbiInputError(f"--out {out}: not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise VbiInputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
     for path in paths:
         nb, resources = nbformat.read(str(path), as_version=4), {}
         for pre in _preprocessors():
