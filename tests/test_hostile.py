@@ -506,3 +506,75 @@ def test_any_input_is_refused_or_gives_finite_or_null_numbers(args):
         assert value is None or isinstance(value, str | bool | int) or math.isfinite(value), \
             (key, value)
     assert np.isfinite(r.X).all() and np.isfinite(r.contact_force).all()
+
+
+def _target_kinds(tmp_path):
+    """Output targets of every kind but a device: (name, path, reader) (a FIFO needs one)."""
+    real = tmp_path / "real.csv"
+    real.write_text("old\n")
+    (tmp_path / "link.csv").symlink_to(real)
+    fifo = tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    return [("new file", tmp_path / "new.csv"), ("regular file", real),
+            ("link", tmp_path / "link.csv"), ("fifo", fifo),
+            ("254-byte name", tmp_path / ("n" * 250 + ".csv"))]
+
+
+@pytest.mark.parametrize("command", [["simulate", "table2", "--t-end", "0.05"],
+                                     ["sweep", "table2", "--param", "V", "--values", "10,20",
+                                      "--t-end", "0.05"]])
+def test_an_output_target_is_written_through_never_replaced(tmp_path, command):
+    """A regular file gets the CSV (whole, for simulate); a link still links and its file
+    gets the CSV; a FIFO stays a FIFO and its reader gets every line; nothing is left
+    beside them. A device or a pipe is never replaced by a file."""
+    import stat
+    import threading
+
+    for kind, path in _target_kinds(tmp_path):
+        got = []
+        reader = None
+        if kind == "fifo":
+            reader = threading.Thread(target=lambda p=path, g=got: g.append(p.read_text()))
+            reader.start()
+        done = subprocess.run([sys.executable, "-m", "vbi", *command, "--csv", str(path)],
+                              capture_output=True, text=True, timeout=120)
+        if reader is not None:
+            reader.join(timeout=60)
+        assert done.returncode == 0, (kind, done.stderr)
+        text = got[0] if kind == "fifo" else path.read_text()
+        assert ("\nt_s," in text or text.startswith("V,")) and text.count("\n") > 2, kind
+        mode = os.lstat(path).st_mode
+        expected = {"link": stat.S_ISLNK, "fifo": stat.S_ISFIFO}.get(kind, stat.S_ISREG)
+        assert expected(mode), kind
+    assert "old" not in (tmp_path / "real.csv").read_text()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_a_full_device_or_a_name_too_long_is_one_line_and_no_device_is_replaced(tmp_path):
+    """/dev/full as --csv or as standard output: one line, exit 1, the device intact (only
+    run where the check classifies it as a device: a replace there would destroy it); a
+    name longer than the folder takes: refused before the run (exit 2)."""
+    from vbi.cli import _check_output
+
+    long = str(tmp_path / ("x" * 300 + ".csv"))
+    done = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--csv", long],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1
+    assert "File name too long" in done.stderr
+    if not os.path.exists("/dev/full") or _check_output("/dev/full").resolve().is_file():
+        pytest.skip("no /dev/full device here")
+    before = os.stat("/dev/full")
+    runs = [(["simulate", "table2", "--t-end", "0.05", "--csv", "/dev/full"], None),
+            (["sweep", "table2", "--param", "V", "--values", "10,20", "--t-end", "0.05",
+              "--csv", "/dev/full"], None),
+            (["simulate", "table2", "--t-end", "0.05", "--json"], "/dev/full"),
+            (["sweep", "table2", "--param", "V", "--values", "10", "--t-end", "0.05"],
+             "/dev/full")]
+    for args, stdout in runs:
+        with open(stdout or os.devnull, "w") as out:
+            done = subprocess.run([sys.executable, "-m", "vbi", *args], stdout=out,
+                                  stderr=subprocess.PIPE, text=True, timeout=120)
+        assert done.returncode == 1, (args, done.stderr)
+        assert done.stderr.count("\n") == 1 and "No space left" in done.stderr, done.stderr
+        after = os.stat("/dev/full")
+        assert (after.st_mode, after.st_rdev) == (before.st_mode, before.st_rdev)

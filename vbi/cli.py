@@ -9,7 +9,9 @@ and a closed output pipe (``vbi sweep ... | head``) ends quietly with 141.
 from __future__ import annotations
 
 import argparse
+import errno
 import functools
+import hashlib
 import json
 import math
 import os
@@ -201,23 +203,50 @@ def _json(value) -> str:
 
 
 def _check_output(path: str) -> Path | None:
-    """Check before any work that ``path`` can be written (``-``: standard output, None)."""
+    """Check before any work that ``path`` can be written (``-``: standard output, None).
+    A symbolic link stands for the file it names; a device or a pipe is written through."""
     if path == "-":
         return None
     target = Path(path)
-    if target.is_dir():
-        raise VbiInputError(f"--csv {path}: is a folder; give a file name")
-    folder = target.parent
-    if not folder.is_dir():
-        raise VbiInputError(f"--csv {path}: the folder {folder}/ does not exist")
-    import tempfile
-
-    try:  # a real write in the folder: os.access says yes for root even where it fails
-        with tempfile.NamedTemporaryFile(dir=folder, prefix=".vbi-check-"):
-            pass
+    try:
+        if target.is_dir():
+            raise VbiInputError(f"--csv {path}: is a folder; give a file name")
+        real = target.resolve()
+        if real.exists() and not real.is_file():
+            return target  # a device or a pipe: written through, never replaced
+        if not real.parent.is_dir():
+            raise VbiInputError(f"--csv {path}: the folder {target.parent}/ does not exist")
+        if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
+            raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
+        # a real write of the very name used: os.access says yes for root where it fails
+        os.close(os.open(_partial(real), os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.unlink(_partial(real))
     except OSError as exc:
         raise VbiInputError(f"--csv {path}: cannot write there ({exc.strerror})") from None
     return target
+
+
+def _partial(real: Path) -> Path:
+    """The temporary file beside ``real`` (a short name: ``real``'s may take the limit)."""
+    digest = hashlib.sha256(os.fsencode(real.name)).hexdigest()[:16]
+    return real.with_name(f".vbi-{digest}.partial")
+
+
+def _write_output(target: Path, write) -> None:
+    """``write(fh)`` into ``target``: a regular file whole or not at all (written beside it,
+    then moved onto it; a link: onto the file it names); a device or a pipe directly."""
+    real = target.resolve()
+    if real.exists() and not real.is_file():
+        with open(real, "w", newline="") as fh:
+            write(fh)
+        return
+    tmp = _partial(real)
+    try:
+        with open(tmp, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, real)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def _cmd_cases(args) -> int:
@@ -288,9 +317,7 @@ def _cmd_simulate(args) -> int:
         result.to_csv(sys.stdout)
         return EXIT_OK
     if target is not None:
-        tmp = target.with_name(f".{target.name}.partial")
-        result.to_csv(tmp)
-        os.replace(tmp, target)
+        _write_output(target, result.to_csv)
     summary = result.summary()
     per_vehicle = result.vehicle_summaries()
     if args.json:
@@ -437,7 +464,9 @@ def main(argv: list[str] | None = None) -> int:
     shown = warnings.showwarning
     warnings.showwarning = _one_line_warning
     try:
-        return _COMMANDS[args.command](args)
+        code = _COMMANDS[args.command](args)
+        sys.stdout.flush()  # here, where a full disk is one line, not at the exit
+        return code
     except VbiInputError as exc:
         print(f"{name}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -451,6 +480,10 @@ def main(argv: list[str] | None = None) -> int:
         # the reader went away (`vbi sweep ... | head`): stdout to /dev/null for the final flush
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_PIPE
+    except OSError as exc:  # the output cannot take it (a full disk, /dev/full)
+        print(f"{name}: error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_NUMERICAL
     except MemoryError:
         print(f"{name}: out of memory; shorten the run or lower --max-steps", file=sys.stderr)
         return EXIT_NUMERICAL
