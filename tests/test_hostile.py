@@ -391,7 +391,10 @@ def _vbi(*args, **kw):
 
 
 @pytest.mark.timeout(240)
-def test_ctrl_c_during_a_sweep_keeps_the_finished_rows_and_exits_130(tmp_path):
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143),
+                                       (signal.SIGHUP, 129)])
+def test_a_signal_during_a_sweep_keeps_the_finished_rows_in_one_line(tmp_path, sig, code):
+    """Ctrl-C exits 130, SIGTERM 143, SIGHUP 129; the rows finished are kept."""
     path = tmp_path / "rows.csv"
     proc = _vbi("sweep", "table2", "--model", "linear", "--param", "V", "--values",
                 "5:85:1", "--csv", str(path))
@@ -402,9 +405,9 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_rows_and_exits_130(tmp_path):
         if proc.poll() is not None:
             pytest.fail(f"the sweep ended early: {proc.communicate()}")
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
+    assert proc.returncode == code, err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err
     done = int(lines[0].split("interrupted after ")[1].split(" of ")[0])
@@ -412,6 +415,21 @@ def test_ctrl_c_during_a_sweep_keeps_the_finished_rows_and_exits_130(tmp_path):
     rows = path.read_text().splitlines()
     assert len(rows) == 1 + done and done >= 2
     assert all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)
+
+
+@pytest.mark.timeout(240)
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_the_start_up_is_one_line(sig, code):
+    """From 0.1 s after the start (the interpreter's own first ~20 ms are before any of
+    vbi's code): one line, the signal's exit code, never a traceback."""
+    for delay in (0.1, 0.2, 0.3, 0.5):
+        proc = _vbi("sweep", "table2", "--model", "linear", "--param", "V", "--values",
+                    "5:85:1")
+        time.sleep(delay)
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=60)
+        assert proc.returncode == code, (delay, err)
+        assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err, err
 
 
 @pytest.mark.timeout(240)

@@ -7,23 +7,17 @@ are :func:`vbi.load_case`, :func:`vbi.simulate`, :func:`vbi.sweep`; the layers `
 < ``model`` < ``solve`` < ``studies`` < ``teach`` < the command line (tests/test_layout.py).
 """
 
-from vbi.errors import ParameterError, VbiInputError
-from vbi.model.cases import case_entries, list_cases, load_case, roughness_classes
-from vbi.model.options import MODELS, Scenario, SolverOptions
-from vbi.model.params import (
-    Beam,
-    G,
-    HalfCar,
-    MovingForceCase,
-    MovingMassCase,
-    MovingOscillatorCase,
-    Table2Case,
-)
-
-#: the entry points and numerical names, imported on first use
+#: every name, imported on first use: ``import vbi`` loads nothing else (the command line
+#: then catches a Ctrl-C during its start-up, :mod:`vbi.__main__`)
 _LAZY = {"simulate": "vbi.solve.solver", "sweep": "vbi.studies.sweep",
          **dict.fromkeys(("galerkin_system", "BeamConstants", "GalerkinSystem",
-                          "coupled_halfcar_matrices"), "vbi.model.galerkin")}
+                          "coupled_halfcar_matrices"), "vbi.model.galerkin"),
+         **dict.fromkeys(("ParameterError", "VbiInputError"), "vbi.errors"),
+         **dict.fromkeys(("case_entries", "list_cases", "load_case", "roughness_classes"),
+                         "vbi.model.cases"),
+         **dict.fromkeys(("MODELS", "Scenario", "SolverOptions"), "vbi.model.options"),
+         **dict.fromkeys(("Beam", "G", "HalfCar", "MovingForceCase", "MovingMassCase",
+                          "MovingOscillatorCase", "Table2Case"), "vbi.model.params")}
 
 
 def __getattr__(name):

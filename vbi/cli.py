@@ -2,7 +2,8 @@
 ``sweep``, ``reproduce``, ``student``).
 
 Every failure and warning is one line on stderr, never a traceback: bad input exits with
-code 2, a numerical failure with 1, Ctrl-C with 130 (a sweep keeps the rows it finished),
+code 2, a numerical failure with 1, Ctrl-C with 130 (SIGTERM 143, SIGHUP 129: see
+:mod:`vbi.__main__`; a sweep keeps the rows it finished),
 and a closed output pipe (``vbi sweep ... | head``) ends quietly with 141.
 """
 
@@ -417,7 +418,7 @@ def _cmd_sweep(args) -> int:
         where = f"; the finished rows are in {args.csv}" if target is not None else ""
         print(f"vbi sweep: interrupted after {len(exc.rows)} of {exc.total} runs{where}",
               file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return getattr(exc.__context__, "code", EXIT_INTERRUPTED)
     finally:
         if fh is not None and fh is not sys.stdout:
             fh.close()
@@ -473,9 +474,10 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalError as exc:
         print(f"{name}: numerical failure: {exc}", file=sys.stderr)
         return EXIT_NUMERICAL
-    except KeyboardInterrupt:
-        print(f"{name}: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP (vbi.__main__)
+        print(f"{name}: interrupted{f' by {exc}' if hasattr(exc, 'code') else ''}",
+              file=sys.stderr)
+        return getattr(exc, "code", EXIT_INTERRUPTED)
     except BrokenPipeError:
         # the reader went away (`vbi sweep ... | head`): stdout to /dev/null for the final flush
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
