@@ -37,6 +37,7 @@ class VehiclesProblem(LoadProblem):
     _modes_kept: tuple | None = field(default=None, init=False, repr=False)
     _grid_kept: tuple | None = field(default=None, init=False, repr=False)
     _motion_kept: tuple | None = field(default=None, init=False, repr=False)
+    _positions_kept: tuple | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
         traffic = self.traffic
@@ -166,8 +167,11 @@ class VehiclesProblem(LoadProblem):
 
     def contact_positions(self, t):
         """(len(t), n_tyres), m: every tyre on the beam's axis, front vehicle first."""
-        s = self.travel_positions(t)
-        return np.where(self.sign > 0, s, self.beam.beam.L - s)
+        def positions(t):
+            s = self.travel_positions(t)
+            return (np.where(self.sign > 0, s, self.beam.beam.L - s),)
+
+        return self._kept("_positions_kept", t, positions)[0]
 
     def tyre_speeds(self, t):
         """(len(t), n_tyres), m/s (along each vehicle's own direction)."""
@@ -272,7 +276,7 @@ class VehiclesProblem(LoadProblem):
     @property
     def static_loads(self):
         """Each tyre's load at rest on a rigid road, N (what the static crossing moves)."""
-        return tuple(np.concatenate([v.static_tyre_forces() for v in self.vehicles]))
+        return _vehicle_parts(self.vehicles)["static_loads"]
 
     def initial_state(self, ics):
         X, Xd = super().initial_state(ics)
@@ -288,7 +292,8 @@ class VehiclesProblem(LoadProblem):
 def _vehicle_parts(vehicles: tuple) -> dict:
     """A problem's arrays of its vehicles alone, read-only (kept: a sweep builds a problem
     per run): as :class:`VehiclesProblem` names them, ``C_own, K_own`` without the tyres,
-    where each vehicle's DOFs start among the vehicles' (then the end), the DOF names."""
+    where each vehicle's DOFs start among the vehicles' (then the end), the DOF names and
+    static tyre loads."""
     eqs = [v.equations() for v in vehicles]
     out = {k: _block_diagonal([getattr(e, k) for e in eqs]) for k in ("M", "C", "K", "B")}
     out.update({k: np.concatenate([getattr(e, k) for e in eqs])
@@ -301,6 +306,7 @@ def _vehicle_parts(vehicles: tuple) -> dict:
                owner=np.repeat(np.arange(len(eqs)), [e.B.shape[0] for e in eqs]),
                starts=np.concatenate([[0], np.cumsum([e.M.shape[0] for e in eqs])]))
     read_only(*out.values())
+    out["static_loads"] = tuple(np.concatenate([v.static_tyre_forces() for v in vehicles]))
     out["dof_names"] = tuple(f"{v.name}[{k}].{d}" for k, (v, e)
                              in enumerate(zip(vehicles, eqs, strict=True)) for d in e.dofs)
     return out
