@@ -4,6 +4,8 @@ moment one line too: Ctrl-C exits 130, SIGTERM 143, SIGHUP 129 (a sweep keeps it
 import signal
 import sys
 
+_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM or SIGHUP, ending a run as Ctrl-C does (exit 128 + the signal's number)."""
@@ -17,18 +19,36 @@ def _terminate(signum, frame):
     raise Terminated(signum)
 
 
-def console() -> int:
-    """The command line, signals included (see the module docstring)."""
-    try:
-        for sig in (signal.SIGTERM, signal.SIGHUP):
-            signal.signal(sig, _terminate)
-        from vbi.cli import main
+def _interrupted(signum: int) -> int:
+    by = "" if signum == signal.SIGINT else f" by {signal.Signals(signum).name}"
+    print(f"vbi: interrupted{by}", file=sys.stderr)
+    return 130 if signum == signal.SIGINT else 128 + signum
 
+
+def console() -> int:
+    """The command line, signals included (see the module docstring). A signal during the
+    start-up is kept until the command's imports are done (:data:`vbi.cli.PRELOAD`): raised
+    inside an import, it can surface as another error (an exception in ``__set_name__``
+    becomes a RuntimeError) or make Python kill itself at the exit (one inside a dataclass's
+    generated code marks the interrupt unhandled)."""
+    pending = []
+    for sig in _SIGNALS:
+        signal.signal(sig, lambda signum, frame: pending.append(signum))
+    import importlib
+
+    from vbi.cli import PRELOAD, main
+
+    for name in PRELOAD.get(sys.argv[1] if len(sys.argv) > 1 else "", ()):
+        importlib.import_module(name)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for sig in _SIGNALS[1:]:
+        signal.signal(sig, _terminate)
+    if pending:
+        return _interrupted(pending[0])
+    try:
         return main()
-    except KeyboardInterrupt as exc:  # during the start-up, before main() catches it
-        print(f"vbi: interrupted{f' by {exc}' if hasattr(exc, 'code') else ''}",
-              file=sys.stderr)
-        return getattr(exc, "code", 130)
+    except KeyboardInterrupt as exc:  # before main() catches it (its arguments)
+        return _interrupted(signal.SIGINT if not hasattr(exc, "code") else exc.code - 128)
 
 
 if __name__ == "__main__":

@@ -446,6 +446,16 @@ def _cmd_student(args) -> int:
     return EXIT_OK
 
 
+#: the modules each command imports, loaded by :func:`vbi.__main__.console` before a signal
+#: may interrupt (an interrupt inside an import can surface as another error)
+_RUN = ("numpy.fft", "numpy.random", "threadpoolctl", "csv", "vbi.model.codegen",
+        "vbi.model._generated", "vbi.vehicles.description", "vbi.vehicles.derivation",
+        "vbi.vehicles._generated", "vbi.solve.solver", "vbi.solve.vehicle_problem")
+PRELOAD = {"simulate": _RUN, "sweep": (*_RUN, "vbi.studies.sweep", "vbi.studies.paper",
+                                       "tqdm.auto"),
+           "vehicles": ("vbi.vehicles.description", "vbi.vehicles.derivation",
+                        "vbi.vehicles._generated")}
+
 _COMMANDS = {"cases": _cmd_cases, "vehicles": _cmd_vehicles, "simulate": _cmd_simulate,
              "sweep": _cmd_sweep, "reproduce": _cmd_reproduce, "student": _cmd_student}
 
