@@ -188,15 +188,16 @@ def test_a_walking_beam_tandem_shares_its_load_between_its_tyres():
     (lambda d: d["group"][2].update(tyre=[_tyre(position=0.6), _tyre(position=-0.6)]),
      "pitch_inertia > 0"),
     (lambda d: d["hitch"][0].update(rear="semi"), "body 'semi'"),
-    (lambda d: d["hitch"][0].update(front_position=40.0), "outside any road vehicle"),
-    (lambda d: d["body"][0].update(mass=-6000.0), "'mass' = -6000 must be > 0"),
+    (lambda d: d["hitch"][0].update(front_position=40.0),
+     "'front_position' = 40 m is outside the range of a road vehicle: from -20 to 20 m"),
+    (lambda d: d["body"][0].update(mass=-6000.0), "'mass' = -6000 kg is outside"),
     (lambda d: d["group"][1].update(mass="heavy"), "'mass' must be a number"),
     (lambda d: d["group"][1].update(body="cab"), "not one of the bodies"),
     (lambda d: d["group"].pop(1), "rotate freely"),
     (lambda d: d.pop("hitch"), "would float"),
     (lambda d: d["group"][0].update(spring=1e6), "unknown key 'spring'"),
     (lambda d: d["group"][0].pop("stiffness"), "suspension 'stiffness'"),
-    (lambda d: d["group"][1].update(name="steer"), "two groups are named 'steer'"),
+    (lambda d: d["group"][1].update(name="steer"), "two parts are named 'steer'"),
 ])
 def test_a_bad_description_is_one_clear_line(change, message):
     data = articulated()
@@ -572,7 +573,7 @@ def test_with_value_changes_exactly_one_number_and_validates():
     assert f1[0] / f0[0] == pytest.approx(math.sqrt(series), rel=0.01)
     with pytest.raises(VbiInputError, match="no such part or field; quarter-car has: body.mass"):
         with_value(q, "axle.spring", 1.0)
-    with pytest.raises(VbiInputError, match="must be > 0"):
+    with pytest.raises(VbiInputError, match="mass. = 0 kg is outside the range of a road vehicle: from 1 to"):
         with_value(q, "body.mass", 0.0)
     with pytest.raises(VbiInputError, match="tyre"):
         with_value(q, "axle.tyre2.stiffness", 1e5)

@@ -5,13 +5,36 @@ and BLAS on one thread."""
 
 from __future__ import annotations
 
+import math
+import numbers
 import os
 from functools import cache
 from pathlib import Path
 
+from vbi.errors import ParameterError, VbiInputError
+
 #: Gravitational acceleration used throughout, m/s^2. The paper does not state its value;
 #: 9.81 is the usual engineering value (the standard 9.80665 differs by 0.03 %).
 G = 9.81
+
+
+def to_number(name: str, raw: object) -> float:
+    """Convert ``raw`` (a number or a numeric string) to a finite float, or raise
+    :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
+    if isinstance(raw, bool):
+        raise ParameterError(name, raw, "a finite number", "got a boolean")
+    if isinstance(raw, numbers.Real):  # Python and NumPy numbers
+        value = float(raw)
+    elif isinstance(raw, str):
+        try:
+            value = float(raw.strip())
+        except ValueError:
+            raise ParameterError(name, raw, "a finite number", "this is not a number") from None
+    else:
+        raise ParameterError(name, raw, "a finite number", f"got {type(raw).__name__}")
+    if not math.isfinite(value):
+        raise ParameterError(name, raw, "a finite number", "NaN and infinity are not values")
+    return value
 
 
 def data_dir() -> Path:
@@ -22,9 +45,19 @@ def data_dir() -> Path:
     return Path(__file__).resolve().parent.parent / "data"
 
 
+def env_flag(name: str) -> bool:
+    """Whether the environment variable ``name`` is ``1`` (unset, empty or ``0``: no);
+    any other value is an input error rather than silently "no"."""
+    value = os.environ.get(name, "")
+    if value not in ("", "0", "1"):
+        raise VbiInputError(f"environment variable {name} = {value!r}: allowed are 1 (yes) "
+                            f"and 0 or unset (no)")
+    return value == "1"
+
+
 def reproducing() -> bool:
     """True under ``make reproduce`` (``VBI_REPRODUCE=1``): the full-resolution grids."""
-    return os.environ.get("VBI_REPRODUCE") == "1"
+    return env_flag("VBI_REPRODUCE")
 
 
 def read_only(*arrays):

@@ -12,7 +12,6 @@ from __future__ import annotations
 import ast
 import hashlib
 import inspect
-import os
 import sys
 import types
 import warnings
@@ -20,6 +19,8 @@ from functools import cache
 from pathlib import Path
 
 import numpy as np
+
+from vbi.common import env_flag
 
 HERE = Path(__file__).resolve().parent
 GENERATED = HERE / "_generated.py"
@@ -140,7 +141,7 @@ def render() -> str:
 def functions() -> types.SimpleNamespace | types.ModuleType:
     """The generated functions if ``vbi/model/_generated.py`` matches the derivation's source;
     otherwise (or with ``VBI_DERIVE=1``) the same functions derived in this process."""
-    if os.environ.get("VBI_DERIVE") == "1":
+    if env_flag("VBI_DERIVE"):
         return derive_functions()
     try:
         from vbi.model import _generated as gen

@@ -10,12 +10,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any, ClassVar
 
-from vbi.common import G
+from vbi.common import G, to_number
 from vbi.errors import ParameterError, VbiInputError
 
 # --------------------------------------------------------------------------- rules
@@ -49,25 +48,6 @@ def param(unit: str, rule: str, doc: str, *, limits: tuple[float, float],
     supported range ``limits = (lo, hi)``, inclusive, in which the model is meaningful)."""
     meta = {"unit": unit, "rule": rule, "doc": doc, "optional": optional, "limits": limits}
     return field(default=None, metadata=meta) if optional else field(metadata=meta)
-
-
-def to_number(name: str, raw: object) -> float:
-    """Convert ``raw`` (a number or a numeric string) to a finite float, or raise
-    :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
-    if isinstance(raw, bool):
-        raise ParameterError(name, raw, "a finite number", "got a boolean")
-    if isinstance(raw, numbers.Real):  # Python and NumPy numbers
-        value = float(raw)
-    elif isinstance(raw, str):
-        try:
-            value = float(raw.strip())
-        except ValueError:
-            raise ParameterError(name, raw, "a finite number", "this is not a number") from None
-    else:
-        raise ParameterError(name, raw, "a finite number", f"got {type(raw).__name__}")
-    if not math.isfinite(value):
-        raise ParameterError(name, raw, "a finite number", "NaN and infinity are not values")
-    return value
 
 
 def check_rule(name: str, value: float, rule: str) -> None:

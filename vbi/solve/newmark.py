@@ -94,7 +94,8 @@ def newmark(problem: Problem, options: SolverOptions | None = None, initial=None
     t = time_grid(problem.t0, problem.t_end, dt, options.max_steps, problem.size)
     steps = len(t) - 1
     h = np.full(steps + 1, dt)  # h[k]: the step that ends at t[k]
-    h[-1] = t[-1] - t[-2]
+    if t[-1] != t[0] + dt * steps:  # a shortened last step (not dt's rounding of t[-2])
+        h[-1] = t[-1] - t[-2]
     X, Xd, Xdd = (np.zeros((steps + 1, problem.size)) for _ in range(3))
     iters = np.zeros(steps, dtype=np.int64)
     X[0], Xd[0] = problem.initial_state("zero") if initial is None else initial

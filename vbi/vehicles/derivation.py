@@ -6,7 +6,6 @@ energies (docs/MODEL.md section 3.4): :func:`derive_symbolic` writes Lagrange's 
 from __future__ import annotations
 
 import hashlib
-import os
 from dataclasses import dataclass, field, replace
 from functools import cache
 from pathlib import Path
@@ -14,7 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from vbi.common import G
+from vbi.common import G, env_flag
 
 if TYPE_CHECKING:  # a description is read through its fields only
     from vbi.vehicles.description import Vehicle
@@ -59,10 +58,10 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
     hitched = {h.rear: h for h in v.hitches}
     for b in v.bodies:
         if b.name not in hitched:
-            z[b.name] = sp.Function(f"z_{_ident(b.name)}")(t)
+            z[b.name] = sp.Function(f"z_{identifier(b.name)}")(t)
             q.append(z[b.name])
         if b.pitch_inertia > 0:
-            th[b.name] = sp.Function(f"theta_{_ident(b.name)}")(t)
+            th[b.name] = sp.Function(f"theta_{identifier(b.name)}")(t)
             q.append(th[b.name])
     for b in v.bodies:  # a trailing body's bounce follows its hitch point on the leader
         if b.name in hitched:
@@ -71,10 +70,10 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
             z[b.name] = lead - h.rear_position * th.get(b.name, 0)
     gz, gth = {}, {}
     for g in v.groups:
-        gz[g.name] = sp.Function(f"z_{_ident(g.name)}")(t)
+        gz[g.name] = sp.Function(f"z_{identifier(g.name)}")(t)
         q.append(gz[g.name])
         if g.pitch_inertia > 0:
-            gth[g.name] = sp.Function(f"theta_{_ident(g.name)}")(t)
+            gth[g.name] = sp.Function(f"theta_{identifier(g.name)}")(t)
             q.append(gth[g.name])
     inertia = [(b.mass, z[b.name]) for b in v.bodies]
     inertia += [(b.pitch_inertia, th[b.name]) for b in v.bodies if b.name in th]
@@ -105,7 +104,8 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
     return SymbolicVehicle(tuple(q), T, U, D, tuple(y), eqs)
 
 
-def _ident(name: str) -> str:
+def identifier(name: str) -> str:
+    """The name of a part in the names of its DOFs (``z_rear_axle``)."""
     return "".join(c if c.isalnum() else "_" for c in name)
 
 
@@ -200,7 +200,7 @@ def _evaluate(v: Vehicle, dofs, fn, symbolic=None) -> VehicleEquations:
 @cache
 def _equations(shape: Vehicle):
     """``(dofs, function of the numbers)`` of a structure: generated, or derived."""
-    if os.environ.get("VBI_DERIVE") != "1":
+    if not env_flag("VBI_DERIVE"):
         try:
             from vbi.vehicles import _generated as gen
         except ImportError:
@@ -244,14 +244,30 @@ def derive_parametric(shape: Vehicle):
                       if str(f.func).startswith("d_")}, key=lambda f: int(str(f.func)[2:]))
     d_rep = {f.diff(t): sp.Symbol(f"_dd{k}") for k, f in enumerate(d_funcs)}
     d_plain = {f: sp.Symbol(f"_d{k}") for k, f in enumerate(d_funcs)}
-    flat = [sp.expand(e.subs(rep).subs(d_rep).subs(plain).subs(d_plain)) for e in s.equations]
+    every = rep | d_rep | plain | d_plain  # xreplace: a derivative is matched before its function
+    flat = [sp.expand(e.xreplace(every)) for e in s.equations]
+
+    unknowns = {*acc, *vel, *pos, *d_rep.values(), *d_plain.values()}
+    linear = [_linear(e, unknowns) for e in flat]
 
     def coeffs(syms):
-        return sp.Matrix([[e.coeff(x) for x in syms] for e in flat])
+        return sp.Matrix([[row.get(x, sp.S.Zero) for x in syms] for row in linear])
 
-    zero = {x: 0 for x in (*acc, *vel, *pos, *d_rep.values(), *d_plain.values())}
-    f_g = -sp.Matrix([e.subs(zero) for e in flat])
+    f_g = -sp.Matrix([row.get(None, sp.S.Zero) for row in linear])
     B = sp.Matrix([[sp.expand(ya).subs(plain).coeff(x) for x in pos] for ya in s.y])
     back = {v: k for k, v in positive.items()}
-    exprs = [m.subs(back) for m in (coeffs(acc), coeffs(vel), coeffs(pos), f_g, B)]
+    exprs = [m.xreplace(back) for m in (coeffs(acc), coeffs(vel), coeffs(pos), f_g, B)]
     return tuple(str(qi.func) for qi in s.q), params, exprs
+
+
+def _linear(e, unknowns) -> dict:
+    """The coefficients of an expanded expression linear in ``unknowns``, ``{unknown:
+    coefficient}`` (``None``: the term without one), read in one pass over its terms (as
+    ``Expr.coeff`` would give them, without a pass per unknown)."""
+    import sympy as sp
+
+    out = {}
+    for term in sp.Add.make_args(e):
+        x = next((f for f in sp.Mul.make_args(term) if f in unknowns), None)
+        out[x] = out.get(x, sp.S.Zero) + (term if x is None else term / x)
+    return out

@@ -10,16 +10,18 @@ relative to its parent (the first body's centre of mass at 0). Every matrix come
 from __future__ import annotations
 
 import math
+import os
 import tomllib
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
+from stat import S_ISREG
 
 import numpy as np
 
-from vbi.common import data_dir
+from vbi.common import data_dir, to_number
 from vbi.errors import VbiInputError
-from vbi.vehicles.derivation import VehicleEquations, derive
+from vbi.vehicles.derivation import VehicleEquations, derive, identifier
 
 
 def vehicles_dir() -> Path:
@@ -89,7 +91,7 @@ class Vehicle:
                                     f"(its names: {', '.join(paths) or 'none'})")
             path = paths[name]
             sign = -1.0 if path.startswith("-") else 1.0
-            out = with_value(out, path.lstrip("-"), sign * _number(self.name, name, value))
+            out = with_value(out, path.lstrip("-"), sign * to_number(name, value))
         return out
 
     def alias_values(self) -> dict[str, float]:
@@ -151,29 +153,83 @@ class Vehicle:
 
 # ---------------------------------------------------------------------- reading
 
-def _number(where: str, name: str, raw, rule: str = "finite") -> float:
-    value = raw.get("value") if isinstance(raw, dict) else raw
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise VbiInputError(f"{where}: '{name}' must be a number (or {{ value = ..., unit = "
-                            f"..., source = ... }}), got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise VbiInputError(f"{where}: '{name}' = {value} is not a finite number")
-    if rule == "positive" and not value > 0:
-        raise VbiInputError(f"{where}: '{name}' = {value:g} must be > 0")
-    if rule == "nonnegative" and value < 0:
-        raise VbiInputError(f"{where}: '{name}' = {value:g} must be >= 0")
+#: every number of a description: ``field: (unit, lowest, highest, zero allowed)``, the
+#: range (inclusive, SI units) in which it is a road vehicle's (docs/MODEL.md section 3.4):
+#: from a 37.5 kg quarter-car wheel to a 1000 t transporter, from a 1 kN/m seat spring to
+#: a rigid 10 GN/m support. A value table's ``unit`` must be the field's unit.
+FIELDS = {"mass": ("kg", 1.0, 1e6, False),
+          "pitch_inertia": ("kg m^2", 1.0, 1e9, True),
+          "stiffness": ("N/m", 1e3, 1e10, False),
+          "damping": ("N s/m", 1e-3, 1e8, True),
+          "position": ("m", -20.0, 20.0, True),
+          "front_position": ("m", -20.0, 20.0, True),
+          "rear_position": ("m", -20.0, 20.0, True)}
+#: bounds on a description, checked before it is read further or derived: the file's
+#: size, and the counts of parts (a derivation of 32 groups of 4 tyres takes seconds)
+MAX_BYTES = 1 << 20
+MAX_PARTS = {"body": 8, "group": 32, "tyre": 4, "hitch": 7}
+#: a name: letters, digits, spaces, "_" and "-", starting with a letter or a digit
+#: (a name is a column of a CSV file and a part of a sweep's ``vehicle.part.field``)
+MAX_NAME = 40
+
+
+def _unit(text: str) -> str:
+    return "".join(text.replace("²", "^2").replace("·", " ").replace("*", " ").split())
+
+
+def _number(where: str, name: str, raw, field_name: str | None = None,
+            zero: bool | None = None) -> float:
+    """``raw`` (a number, or a table ``{value, unit, source}``) as a float in the range of
+    ``FIELDS[field_name]`` (``name`` where it is called otherwise; ``zero`` overrides whether
+    0 is allowed)."""
+    unit, lo, hi, zero_ok = FIELDS[field_name or name]
+    if isinstance(raw, dict):
+        _table(f"{where}: '{name}'", raw, {"value", "unit", "source"}, {"value"})
+        if "unit" in raw and _unit(str(raw["unit"])) != _unit(unit):
+            raise VbiInputError(f"{where}: '{name}' has unit {raw['unit']!r}; it is read in "
+                                f"{unit} (write the value in {unit})")
+        raw = raw["value"]
+    zero_ok = zero_ok if zero is None else zero
+    allowed = f"from {lo:g} to {hi:g} {unit}" + (", or 0" if zero_ok and lo > 0 else "")
+    outside = f"is outside the range of a road vehicle: {allowed}"
+    if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) > 10**18:
+        raise VbiInputError(f"{where}: '{name}' = a {len(str(abs(raw)))}-digit integer "
+                            f"{outside}")  # not float()'s OverflowError
+    try:
+        value = to_number(f"{where}: {name}", raw)
+    except VbiInputError:
+        raise VbiInputError(f"{where}: '{name}' must be a number in {unit} (or {{ value = ..., "
+                            f"unit = \"{unit}\", source = ... }}), got {raw!r:.40}") from None
+    if not (lo <= value <= hi or zero_ok and value == 0.0):
+        raise VbiInputError(f"{where}: '{name}' = {value:g} {unit} {outside}")
     return value
 
 
-def _get(where: str, table: dict, key: str, rule: str = "finite") -> float:
+def _get(where: str, table: dict, key: str, zero: bool | None = None) -> float:
     """The number ``table[key]`` (0 when absent) by :func:`_number`."""
-    return _number(where, key, table.get(key, 0.0), rule)
+    return _number(where, key, table.get(key, 0.0), key, zero)
+
+
+def _text(where: str, table: dict, key: str, default: str = "") -> str:
+    value = table.get(key, default)
+    if not isinstance(value, str):
+        raise VbiInputError(f"{where}: '{key}' must be a string (in quotes), got {value!r}")
+    return value
+
+
+def _name(where: str, table: dict) -> str:
+    name = _text(where, table, "name")
+    if not (0 < len(name) <= MAX_NAME and name[0].isalnum()
+            and all(c.isalnum() or c in " _-" for c in name)):
+        raise VbiInputError(f"{where}: name {name!r}: a name is 1 to {MAX_NAME} letters, "
+                            f"digits, spaces, '_' or '-', starting with a letter or a digit")
+    return name
 
 
 def _table(where: str, raw, allowed: set[str], required: set[str]) -> dict:
     if not isinstance(raw, dict):
-        raise VbiInputError(f"{where}: expected a table, got {type(raw).__name__}")
+        raise VbiInputError(f"{where}: expected a table ({{ key = value, ... }}), got "
+                            f"{raw!r:.40}")
     unknown = sorted(set(raw) - allowed)
     if unknown:
         raise VbiInputError(f"{where}: unknown key '{unknown[0]}' (allowed: "
@@ -184,55 +240,79 @@ def _table(where: str, raw, allowed: set[str], required: set[str]) -> dict:
     return raw
 
 
+def _parts(where: str, table: dict, key: str) -> list:
+    """The tables under ``key`` (``[[key]]``, or one ``[key]`` table), at most
+    ``MAX_PARTS[key]`` of them."""
+    raw = table.get(key, [])
+    raw = [raw] if isinstance(raw, dict) else raw
+    if not isinstance(raw, list):
+        raise VbiInputError(f"{where}: '{key}' must be tables, written [[{key}]] (one "
+                            f"per {key}), got {raw!r:.40}")
+    if len(raw) > MAX_PARTS[key]:
+        raise VbiInputError(f"{where}: {len(raw)} '{key}' tables, more than the "
+                            f"{MAX_PARTS[key]} a description may have")
+    return raw
+
+
+def _group(where: str, i: int, raw) -> Group:
+    w = f"{where}: group {i + 1}"
+    g = _table(w, raw, {"name", "body", "position", "mass", "pitch_inertia", "stiffness",
+                        "damping", "tyre"}, {"name", "mass", "tyre"})
+    wn = f"{where}: group '{_name(w, g)}'"
+    tyres = []
+    for j, rt in enumerate(_parts(wn, g, "tyre")):
+        wt = f"{wn}, tyre {j + 1}"
+        t = _table(wt, rt, {"position", "stiffness", "damping"}, {"stiffness"})
+        tyres.append(Tyre(_get(wt, t, "position"), _get(wt, t, "stiffness"),
+                          _get(wt, t, "damping")))
+    has_body = "body" in g
+    if has_body and "stiffness" not in g:
+        raise VbiInputError(f"{wn}: a group on a body needs its suspension 'stiffness'")
+    return Group(g["name"], _text(wn, g, "body") if has_body else None,
+                 _get(wn, g, "position"), _get(wn, g, "mass"), _get(wn, g, "pitch_inertia"),
+                 _get(wn, g, "stiffness", None if has_body else True), _get(wn, g, "damping"),
+                 tuple(tyres))
+
+
 def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
     """A :class:`Vehicle` from the parsed contents of a description file; every error is
     one line naming the place and the value."""
     top = _table(where, data, {"name", "description", "source", "body", "group", "hitch",
                                "aliases"}, {"name", "group"})
+    name = _name(where, top)
+    parts = {key: _parts(where, top, key) for key in ("body", "group", "hitch")}
+    tyres = sum(len(_parts(where, g, "tyre")) for g in parts["group"] if isinstance(g, dict))
+    if tyres > 2 * MAX_PARTS["group"]:
+        raise VbiInputError(f"{where}: {tyres} tyres, more than the "
+                            f"{2 * MAX_PARTS['group']} a description may have")
     bodies = []
-    for i, raw in enumerate(top.get("body", [])):
+    for i, raw in enumerate(parts["body"]):
         w = f"{where}: body {i + 1}"
         b = _table(w, raw, {"name", "mass", "pitch_inertia"}, {"name", "mass"})
-        bodies.append(Body(str(b["name"]), _get(w, b, "mass", "positive"),
-                           _get(w, b, "pitch_inertia", "nonnegative")))
-    groups = []
-    for i, raw in enumerate(top["group"]):
-        w = f"{where}: group {i + 1}"
-        g = _table(w, raw, {"name", "body", "position", "mass", "pitch_inertia", "stiffness",
-                            "damping", "tyre"}, {"name", "mass", "tyre"})
-        wn = f"{where}: group '{g['name']}'"
-        tyres = []
-        for j, rt in enumerate(g["tyre"] if isinstance(g["tyre"], list) else [g["tyre"]]):
-            wt = f"{wn}, tyre {j + 1}"
-            t = _table(wt, rt, {"position", "stiffness", "damping"}, {"stiffness"})
-            tyres.append(Tyre(_get(wt, t, "position"), _get(wt, t, "stiffness", "positive"),
-                              _get(wt, t, "damping", "nonnegative")))
-        has_body = "body" in g
-        if has_body and "stiffness" not in g:
-            raise VbiInputError(f"{wn}: a group on a body needs its suspension 'stiffness'")
-        groups.append(Group(
-            str(g["name"]), str(g["body"]) if has_body else None, _get(wn, g, "position"),
-            _get(wn, g, "mass", "positive"), _get(wn, g, "pitch_inertia", "nonnegative"),
-            _get(wn, g, "stiffness", "positive" if has_body else "nonnegative"),
-            _get(wn, g, "damping", "nonnegative"), tuple(tyres)))
+        bodies.append(Body(_name(w, b), _get(w, b, "mass"), _get(w, b, "pitch_inertia")))
+    groups = [_group(where, i, raw) for i, raw in enumerate(parts["group"])]
     hitches = []
-    for i, raw in enumerate(top.get("hitch", [])):
+    for i, raw in enumerate(parts["hitch"]):
         w = f"{where}: hitch {i + 1}"
         h = _table(w, raw, {"front", "rear", "front_position", "rear_position"},
                    {"front", "rear", "front_position", "rear_position"})
-        hitches.append(Hitch(str(h["front"]), str(h["rear"]), _get(w, h, "front_position"),
-                             _get(w, h, "rear_position")))
+        hitches.append(Hitch(_text(w, h, "front"), _text(w, h, "rear"),
+                             _get(w, h, "front_position"), _get(w, h, "rear_position")))
+    order = {b.name: i for i, b in enumerate(bodies)}  # the order of the tables is free
+    hitches.sort(key=lambda h: order.get(h.rear, -1))
     aliases = _table(f"{where}: aliases", top.get("aliases", {}), {"parameters", "dofs"},
                      set())
-    params, dofs = (_table(f"{where}: aliases.{key}", aliases.get(key, {}),
-                           set(aliases.get(key, {})), set()) for key in ("parameters", "dofs"))
-    vehicle = Vehicle(str(top["name"]), str(top.get("description", "")),
-                      str(top.get("source", "")), tuple(bodies), tuple(groups),
-                      tuple(hitches), tuple((str(k), str(p)) for k, p in params.items()),
-                      tuple((str(k), str(a)) for k, a in dofs.items()))
+    params, dofs = (_table(f"{where}: aliases.{key}", raw, set(raw) if isinstance(raw, dict)
+                           else set(), set())
+                    for key, raw in ((k, aliases.get(k, {})) for k in ("parameters", "dofs")))
+    vehicle = Vehicle(name, _text(where, top, "description"), _text(where, top, "source"),
+                      tuple(bodies), tuple(groups), tuple(hitches),
+                      tuple((str(k), _text(f"{where}: aliases.parameters", params, k))
+                            for k in params),
+                      tuple((str(k), _text(f"{where}: aliases.dofs", dofs, k)) for k in dofs))
     validate(vehicle, where)
-    for name, path in vehicle.aliases:
-        _field(vehicle, path, f"{where}: alias '{name}'")
+    for alias, path in vehicle.aliases:
+        _field(vehicle, path, f"{where}: alias '{alias}'")
     return vehicle
 
 
@@ -270,34 +350,19 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
     """Refuse a description that is not a vehicle: names, references, positions within
     their parent, a pitch DOF without the supports to carry it, a mechanism."""
     names = [b.name for b in v.bodies]
-    for kind, listed in (("bodies", names), ("groups", [g.name for g in v.groups])):
-        if len(set(listed)) != len(listed):
-            raise VbiInputError(f"{where}: two {kind} are named '{_repeated(listed)}'")
+    listed = names + [g.name for g in v.groups]
+    idents = [identifier(n) for n in listed]  # the names of their DOFs
+    if len(set(listed)) != len(listed):
+        raise VbiInputError(f"{where}: two parts are named '{_repeated(listed)}'")
+    if len(set(idents)) != len(idents):
+        same = [n for n in listed if identifier(n) == _repeated(idents)]
+        raise VbiInputError(f"{where}: the parts {' and '.join(map(repr, same))} have one "
+                            f"name once spaces and '-' are read as '_' (their DOFs would be "
+                            f"one): rename one")
     if not v.groups:
         raise VbiInputError(f"{where}: a vehicle needs at least one group with a tyre")
     for g in v.groups:
-        at, n = f"{where}: group '{g.name}'", len(g.tyres)
-        if g.body is not None and g.body not in names:
-            raise VbiInputError(f"{at} is on body '{g.body}', which is not one of the bodies "
-                                f"({', '.join(names) or 'none'})")
-        if g.body is None and v.bodies:
-            raise VbiInputError(f"{at} has no body; only a vehicle without bodies (a sprung "
-                                f"mass) may have such groups")
-        if not n:
-            raise VbiInputError(f"{at} has no tyre")
-        spread = max(abs(t.position) for t in g.tyres)
-        if n == 1 and g.tyres[0].position != 0.0:
-            raise VbiInputError(f"{at}: a single tyre sits at the group's centre (position 0), "
-                                f"not {g.tyres[0].position:g} m")
-        if n > 1 and not g.pitch_inertia > 0:
-            raise VbiInputError(f"{at} has {n} tyres on a walking beam: give it a "
-                                f"pitch_inertia > 0")
-        if n > 1 and spread > 3.0:
-            raise VbiInputError(f"{at}: a tyre {spread:g} m from the group's centre is outside "
-                                f"a walking beam (at most 3 m)")
-        if n == 1 and g.pitch_inertia > 0:
-            raise VbiInputError(f"{at} has one tyre and a pitch inertia: a single axle has no "
-                                f"pitch DOF (set it to 0)")
+        _check_group(g, names, where)
     trailing = {h.rear for h in v.hitches}
     for h in v.hitches:
         for name in (h.front, h.rear):
@@ -322,6 +387,12 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
             raise VbiInputError(f"{where}: body '{b.name}' has a pitch DOF but one support: "
                                 f"it would rotate freely (give it two groups, or "
                                 f"pitch_inertia = 0)")
+        points = {g.position for g in v.groups if g.body == b.name} | \
+            {h.rear_position for h in v.hitches if h.rear == b.name}
+        if b.pitch_inertia > 0 and len(points) < 2:
+            raise VbiInputError(f"{where}: body '{b.name}' has a pitch DOF but its "
+                                f"{supports} supports are all at {points.pop():g} m: it would "
+                                f"rotate freely (move one)")
         if b.pitch_inertia == 0 and supports > 1:
             raise VbiInputError(f"{where}: body '{b.name}' rests on {supports} supports: give "
                                 f"it a pitch_inertia > 0")
@@ -339,6 +410,52 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
             raise VbiInputError(f"{where}: body '{b.name}': a point {max(map(abs, spans)):g} m "
                                 f"from its centre of mass is outside any road vehicle "
                                 f"(at most 20 m)")
+    _check_statics(v, where)
+
+
+def _check_group(g: Group, names: list[str], where: str) -> None:
+    """A group: on one of the bodies (or none, for a vehicle without bodies), its tyres a
+    single axle at its centre or a walking beam with a pitch DOF."""
+    at, n = f"{where}: group '{g.name}'", len(g.tyres)
+    if g.body is not None and g.body not in names:
+        raise VbiInputError(f"{at} is on body '{g.body}', which is not one of the bodies "
+                            f"({', '.join(names) or 'none'})")
+    if g.body is None and names:
+        raise VbiInputError(f"{at} has no body; only a vehicle without bodies (a sprung "
+                            f"mass) may have such groups")
+    if not n:
+        raise VbiInputError(f"{at} has no tyre")
+    spread = max(abs(t.position) for t in g.tyres)
+    if n == 1 and g.tyres[0].position != 0.0:
+        raise VbiInputError(f"{at}: a single tyre sits at the group's centre (position 0), "
+                            f"not {g.tyres[0].position:g} m")
+    if n > 1 and not g.pitch_inertia > 0:
+        raise VbiInputError(f"{at} has {n} tyres on a walking beam: give it a "
+                            f"pitch_inertia > 0")
+    if n > 1 and spread > 3.0:
+        raise VbiInputError(f"{at}: a tyre {spread:g} m from the group's centre is outside "
+                            f"a walking beam (at most 3 m)")
+    if n > 1 and len({t.position for t in g.tyres}) < 2:
+        raise VbiInputError(f"{at}: its {n} tyres are all at {g.tyres[0].position:g} m: a "
+                            f"walking beam needs tyres at two positions at least")
+    if n == 1 and g.pitch_inertia > 0:
+        raise VbiInputError(f"{at} has one tyre and a pitch inertia: a single axle has no "
+                            f"pitch DOF (set it to 0)")
+
+
+def _check_statics(v: Vehicle, where: str) -> None:
+    """Refuse a vehicle that cannot stand on a flat road: a stiffness matrix that is
+    singular (a mechanism), or a tyre that would not push on the road (a tandem with both
+    tyres on one side of its pivot, a body resting on a hitch behind its axles)."""
+    if not np.linalg.cond(v.equations().K) < 1e12:
+        raise VbiInputError(f"{where}: the vehicle is a mechanism (its stiffness matrix is "
+                            f"singular): some part is not held by its springs")
+    loads = v.static_tyre_forces()
+    if not np.all(loads > 0):
+        labels = [f"{g.name} tyre {j + 1}" for g in v.groups for j in range(len(g.tyres))]
+        listed = ", ".join(f"{a} {f / 1e3:.3g}" for a, f in zip(labels, loads, strict=True))
+        raise VbiInputError(f"{where}: not every tyre pushes on the road at rest (static tyre "
+                            f"loads, kN: {listed}): move the tyres or the supports")
 
 
 #: the fields a sweep may change, per part (``vehicle.part.field``; a tyre is
@@ -353,9 +470,7 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     (a body or group by name) or ``group.tyreK.field``, e.g. ``axle.stiffness``,
     ``body.mass``, ``rear axle.tyre1.damping``."""
     where = f"vehicle parameter '{v.name}.{path}'"
-    field_name = path.split(".")[-1]
-    number = _number(where, field_name, value)
-    at = _locate(v, path)
+    at = _locate(v, path) if isinstance(path, str) else None
     if at is None:
         names = [f"{b.name}.{f}" for b in v.bodies for f in PART_FIELDS["body"]]
         names += [f"{g.name}.{f}" for g in v.groups for f in PART_FIELDS["group"]]
@@ -363,7 +478,8 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
                   for i in range(len(g.tyres)) for f in PART_FIELDS["tyre"]]
         raise VbiInputError(f"{where}: no such part or field; {v.name} has: "
                             f"{', '.join(names)}")
-    kind, i, k, _ = at
+    kind, i, k, field_name = at
+    number = _number(where, field_name, value)
     parts = list(getattr(v, kind))
     if k is None:
         parts[i] = replace(parts[i], **{field_name: number})
@@ -372,9 +488,6 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
         tyres[k] = replace(tyres[k], **{field_name: number})
         parts[i] = replace(parts[i], tyres=tuple(tyres))
     out = replace(v, **{kind: tuple(parts)})
-    if number < 0 and field_name != "position" or (field_name == "mass" and number <= 0):
-        raise VbiInputError(f"{where} = {number:g} must be > 0" if field_name == "mass"
-                            else f"{where} = {number:g} must be >= 0")
     validate(out, where)
     return out
 
@@ -390,10 +503,14 @@ def load_vehicle(name: str) -> Vehicle:
         if path is None or "/" in name or "\\" in name:
             raise FileNotFoundError(name)
         stat = path.stat()
-    except OSError:
+    except (OSError, ValueError):
         raise VbiInputError(f"unknown vehicle {name!r}; the library has: "
                             f"{', '.join(list_vehicles())}") from None
-    return _read(path, stat.st_mtime_ns, stat.st_size)
+    vehicle = _read(path, stat.st_mtime_ns, stat.st_size)
+    if vehicle.name != name:
+        raise VbiInputError(f"library file {path.name} names its vehicle {vehicle.name!r}: "
+                            f"a library vehicle's name is its file's name ({name!r})")
+    return vehicle
 
 
 @lru_cache(maxsize=1)
@@ -403,23 +520,43 @@ def _library() -> Path:
 
 def read_vehicle(path) -> Vehicle:
     """A vehicle description from a TOML file (kept while the file's size and time of
-    change stay the same: a run reads the case's vehicle every time)."""
+    change stay the same: a run reads the case's vehicle every time). Only a regular file
+    of at most :data:`MAX_BYTES` is read (not a pipe or a device)."""
+    if not isinstance(path, str | Path):
+        raise VbiInputError(f"a vehicle file is a path (str or pathlib.Path), got {path!r:.40}")
     path = Path(path)
     try:
         stat = path.stat()
-    except OSError as exc:
-        raise VbiInputError(f"cannot read vehicle file {path}: {exc.strerror}") from None
+    except (OSError, ValueError) as exc:
+        raise VbiInputError(f"cannot read vehicle file {path}: "
+                            f"{getattr(exc, 'strerror', None) or exc}") from None
     return _read(path, stat.st_mtime_ns, stat.st_size)
 
 
 @lru_cache(maxsize=64)
 def _read(path: Path, mtime_ns: int, size: int) -> Vehicle:
+    what = f"vehicle file {path}"
     try:
-        data = tomllib.loads(path.read_text())
+        # O_NONBLOCK: opening a pipe does not wait for its writer (a file ignores it)
+        with os.fdopen(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as f:
+            if not S_ISREG(os.fstat(f.fileno()).st_mode):
+                raise VbiInputError(f"{what} is not a regular file (a pipe, a device or a "
+                                    f"folder): give a .toml file")
+            raw = f.read(MAX_BYTES + 1)
     except OSError as exc:
-        raise VbiInputError(f"cannot read vehicle file {path}: {exc.strerror}") from None
+        raise VbiInputError(f"cannot read {what}: {exc.strerror}") from None
+    if len(raw) > MAX_BYTES:
+        raise VbiInputError(f"{what} is larger than {MAX_BYTES // 1024} KiB: not a vehicle "
+                            f"description")
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise VbiInputError(f"{what}: not UTF-8 text (byte {exc.start}); a description is a "
+                            f"TOML file in UTF-8") from None
     except tomllib.TOMLDecodeError as exc:
-        raise VbiInputError(f"vehicle file {path}: not valid TOML ({exc})") from None
+        raise VbiInputError(f"{what}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise VbiInputError(f"{what}: nested too deeply to be a vehicle description") from None
     return from_dict(data, where=path.name)
 
 
