@@ -20,6 +20,7 @@ import hashlib
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import tempfile
 import warnings
@@ -115,9 +116,38 @@ def fill(**values) -> tuple[RunArgs, list]:
     return args, keep
 
 
-def _compiler() -> list[str] | None:
-    cc = shlex.split(os.environ.get("CC", "") or "cc")
-    return cc if cc and shutil.which(cc[0]) else None
+#: the values of ``$VBI_KERNEL``: ``auto`` (or unset) the C kernel where it can be built,
+#: ``numpy`` the reference loop
+KERNELS = ("auto", "numpy")
+#: seconds a run waits for the compiler: a build of kernel.c takes 0.22-0.25 s here (cc -O2,
+#: gcc 12), five at once on 2 cores 0.63 s; past this bound the NumPy loop runs instead
+BUILD_TIMEOUT = 5.0
+
+
+def kernel_choice() -> str:
+    """``$VBI_KERNEL``, checked (one of :data:`KERNELS`): every reader goes through here."""
+    choice = os.environ.get("VBI_KERNEL", "auto")
+    if choice not in KERNELS:
+        raise VbiInputError(f"VBI_KERNEL = {choice!r}: 'auto' (the C kernel where it can "
+                            f"be built) or 'numpy' (the reference loop), or unset")
+    return choice
+
+
+class _NoKernel(Exception):
+    """Why there is no C kernel here, in words for the notice or the error."""
+
+
+def _compiler() -> list[str]:
+    value = os.environ.get("CC", "") or "cc"
+    try:
+        cc = shlex.split(value)
+    except ValueError as exc:
+        raise _NoKernel(f"$CC = {value!r} is not a command ({exc}); set $CC to a C "
+                        f"compiler") from None
+    if not cc or shutil.which(cc[0]) is None:
+        raise _NoKernel(f"no C compiler for the C kernel ({value!r} not found); install a "
+                        f"C compiler (cc, or set $CC)")
+    return cc
 
 
 def _cache_dir() -> Path:
@@ -133,77 +163,115 @@ def _cache_dir() -> Path:
     return Path.home() / ".cache" / "vbi"
 
 
-def library_path() -> Path | None:
+def library_path(cc: list[str] | None = None) -> Path | None:
     """Where the library for this source and compiler lives (built or not); ``None``
     without a compiler."""
-    if (cc := _compiler()) is None:
+    try:
+        cc = cc or _compiler()
+    except _NoKernel:
         return None
     digest = hashlib.sha256("\0".join([source(), *cc, *FLAGS]).encode()).hexdigest()[:16]
     return _cache_dir() / f"vbi_kernel-{digest}.so"
 
 
-def _build(path: Path, cc: list[str]) -> bool:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
-        src = Path(tmp) / "vbi_kernel.c"
-        src.write_text(source())
-        out = Path(tmp) / path.name
-        try:
-            done = subprocess.run([*cc, *FLAGS, "-o", str(out), str(src), "-lm"],
-                                  capture_output=True, timeout=120)
-        except (OSError, subprocess.TimeoutExpired):
-            return False
-        if done.returncode != 0 or not out.exists():
-            return False
-        os.replace(out, path)  # atomic: another process sees the old file or the new one
-    return True
+def _digest(path: Path) -> str:
+    """What the record beside a library holds: its size and SHA-256."""
+    data = path.read_bytes()
+    return f"{len(data)} {hashlib.sha256(data).hexdigest()}\n"
+
+
+def _build(path: Path, cc: list[str]) -> None:
+    name = f"the C compiler {shlex.join(cc)!r}"
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
+            src, out = Path(tmp) / "vbi_kernel.c", Path(tmp) / path.name
+            src.write_text(source())
+            proc = subprocess.Popen([*cc, *FLAGS, "-o", str(out), str(src), "-lm"],
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                    text=True, start_new_session=True)
+            try:
+                err = proc.communicate(timeout=BUILD_TIMEOUT)[1]
+            finally:
+                if proc.poll() is None:  # timed out or interrupted: the compiler's children too
+                    os.killpg(proc.pid, signal.SIGKILL) if hasattr(os, "killpg") else proc.kill()
+                    proc.communicate()
+            if proc.returncode != 0 or not out.exists():
+                first = (err.strip().splitlines() or [""])[0][:200]
+                raise _NoKernel(f"{name} failed on the C kernel (exit {proc.returncode}"
+                                f"{': ' + first if first else ''})")
+            record = out.with_suffix(".sha256")
+            record.write_text(_digest(out))
+            # atomic: another process sees the old file or the new one; the record last
+            os.replace(out, path)
+            os.replace(record, path.with_suffix(".sha256"))
+    except subprocess.TimeoutExpired:
+        raise _NoKernel(f"{name} did not build the C kernel within {BUILD_TIMEOUT:g} s; "
+                        f"`python -m vbi.solve.backends` builds it without a time "
+                        f"limit") from None
+    except OSError as exc:
+        raise _NoKernel(f"cannot build the C kernel into {path.parent} with {name}: "
+                        f"{exc.strerror or exc}") from None
+
+
+def _verified(path: Path) -> bool:
+    """Whether ``path`` is the library this process (or another) built: its size and
+    SHA-256 are those recorded beside it after the build."""
+    try:
+        return path.with_suffix(".sha256").read_text() == _digest(path)
+    except OSError:
+        return False
 
 
 @cache
+def _kernel() -> tuple[ctypes.CDLL | None, str]:
+    """The kernel, or ``None`` and why not. A cached file is loaded only once it matches
+    its record; a mismatch (truncated, another library, random bytes) is rebuilt, once."""
+    try:
+        path = library_path(cc := _compiler())
+        if path.exists() and not _verified(path):
+            warnings.warn(f"the cached C kernel {path} does not match its record "
+                          f"{path.with_suffix('.sha256').name}: rebuilding it", VbiWarning,
+                          stacklevel=4)
+        if not _verified(path):
+            _build(path, cc)
+        try:
+            lib = ctypes.CDLL(str(path))
+            lib.run.restype = lib.static_crossing.restype = ctypes.c_int
+        except (OSError, AttributeError) as exc:
+            raise _NoKernel(f"the C kernel {path} does not load: {exc}") from None
+    except _NoKernel as exc:
+        return None, str(exc)
+    lib.run.argtypes = [ctypes.POINTER(RunArgs), ctypes.POINTER(ctypes.c_double)]
+    lib.static_crossing.argtypes = [ctypes.POINTER(RunArgs)]
+    return lib, ""
+
+
 def load():
     """The kernel as a :class:`ctypes.CDLL` with typed functions, or ``None`` when it
     cannot be built here or ``VBI_KERNEL=numpy`` asks for the reference loop."""
-    if os.environ.get("VBI_KERNEL", "auto") == "numpy":
-        return None
-    if (path := library_path()) is None:
-        return None
-    try:
-        if not path.exists() and not _build(path, _compiler()):
-            return None
-        lib = ctypes.CDLL(str(path))
-    except OSError:
-        return None
-    lib.run.restype = ctypes.c_int
-    lib.run.argtypes = [ctypes.POINTER(RunArgs), ctypes.POINTER(ctypes.c_double)]
-    lib.static_crossing.restype = ctypes.c_int
-    lib.static_crossing.argtypes = [ctypes.POINTER(RunArgs)]
-    return lib
+    return None if kernel_choice() == "numpy" else _kernel()[0]
 
 
-_NOTICE = ("no C compiler for the C kernel: the NumPy reference loop integrates instead "
-           "(the same numbers, several times slower); install a C compiler (cc, or set "
-           "$CC) for the compiled loop")
 _NOTICED = False
 
 
 def backend(engine: str = "compiled"):
     """The C library for ``engine`` (see :data:`ENGINES`), or ``None`` for the NumPy
-    reference loop (one notice per process when ``"compiled"`` finds no compiler)."""
+    reference loop (one notice per process when ``"compiled"`` finds no kernel)."""
     global _NOTICED
-    choice = os.environ.get("VBI_KERNEL", "auto")
-    if choice not in ("auto", "numpy"):
-        raise VbiInputError(f"VBI_KERNEL = {choice!r}: 'auto' (the C kernel where it can "
-                            f"be built) or 'numpy' (the reference loop), or unset")
+    choice = kernel_choice()
     if engine not in ENGINES:
         raise VbiInputError(f"engine = {engine!r}: one of {', '.join(map(repr, ENGINES))}")
     if engine == "numpy":
         return None
     lib = load()
     if lib is None and engine == "c":
-        raise VbiInputError("engine = 'c': the C kernel cannot be built here (no C "
-                            "compiler as $CC or cc, or VBI_KERNEL=numpy is set)")
+        why = "VBI_KERNEL=numpy is set" if choice == "numpy" else _kernel()[1]
+        raise VbiInputError(f"engine = 'c': no C kernel here: {why}")
     if lib is None and not _NOTICED and choice != "numpy":
-        warnings.warn(_NOTICE, VbiWarning, stacklevel=3)
+        warnings.warn(f"{_kernel()[1]}: the NumPy reference loop integrates instead (the "
+                      f"same numbers, several times slower)", VbiWarning, stacklevel=3)
         _NOTICED = True
     return lib
 
@@ -223,3 +291,8 @@ def static_crossing(lib, K, K3, F, q, tol=1e-12, max_iter=50) -> int:
     args, _keep = fill(n=q.shape[1], count=q.shape[0], K0=K, K3=K3, F=F, X=q, tol=tol,
                        max_iter=max_iter)
     return lib.static_crossing(ctypes.byref(args))
+
+
+if __name__ == "__main__":  # python -m vbi.solve.backends: build the kernel, no time limit
+    BUILD_TIMEOUT = None
+    raise SystemExit(print(library_path()) if _kernel()[0] else f"no C kernel: {_kernel()[1]}")
