@@ -132,7 +132,8 @@ def test_a_cached_library_unlike_its_record_is_rebuilt_with_one_line(built, tmp_
 
 
 def test_a_library_recorded_but_not_the_kernel_is_not_used(built, tmp_path):
-    """The record forged too: the exports are checked after loading, and the NumPy loop runs."""
+    """The record forged too: the exports are checked after loading; that run takes the
+    NumPy loop and drops the record, so the next one rebuilds."""
     cache = tmp_path / "cache"
     shutil.copytree(built, cache)
     library = next(cache.glob("vbi_kernel-*.so"))
@@ -140,6 +141,10 @@ def test_a_library_recorded_but_not_the_kernel_is_not_used(built, tmp_path):
     library.with_suffix(".sha256").write_text(backends._digest(library))
     lines = _cli({"VBI_CACHE_DIR": str(cache)})
     assert len(lines) == 1 and "does not load" in lines[0] and "NumPy" in lines[0], lines
+    assert "next run rebuilds it" in lines[0]
+    lines = _cli({"VBI_CACHE_DIR": str(cache)})  # the record dropped: rebuilt
+    assert len(lines) == 1 and "rebuilding it" in lines[0] and backends._verified(library)
+    assert _cli({"VBI_CACHE_DIR": str(cache)}) == []
 
 
 def test_a_hanging_compiler_holds_a_run_for_the_bound_at_most(tmp_path):

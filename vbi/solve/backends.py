@@ -6,11 +6,19 @@ reads and becomes the :mod:`ctypes` structure this module fills; Newmark's const
 
 * The library is built on first use into ``$VBI_CACHE_DIR`` (default: ``__pycache__`` next
   to this file if writable, else ``~/.cache/vbi``), named by the SHA-256 of its source and
-  the compiler command, and renamed into place. Flags keep IEEE arithmetic
+  the compiler command, and renamed into place; then its size and SHA-256 are recorded
+  beside it (``.sha256``, renamed in after it). Flags keep IEEE arithmetic
   (``-O2 -ffp-contract=off``: no fused multiply-adds, no fast-math).
-* Without a working C compiler (``$CC``, else ``cc``) the NumPy reference loop of
+* A cached library is loaded only if it matches its record, and used only if it exports
+  ``run`` and ``static_crossing``; any other file there (truncated, another library, random
+  bytes, no record) is rebuilt once, with one warning.
+* Without a kernel -- no C compiler (``$CC``, else ``cc``), a ``$CC`` that is not a command
+  line, a compiler that fails or takes more than :data:`BUILD_TIMEOUT` (``python -m
+  vbi.solve.backends`` builds without that bound) -- the NumPy reference loop of
   :mod:`vbi.solve.newmark` runs instead (the same numbers, slower), with one notice per
-  process; ``VBI_KERNEL=numpy`` asks for it without the notice.
+  process saying why; the engine ``"c"`` is then an error saying why. ``$VBI_KERNEL`` is
+  ``auto`` (or unset) or ``numpy`` (the reference loop, no notice), anything else refused
+  (:func:`kernel_choice`, its one reader).
 """
 
 from __future__ import annotations
@@ -225,21 +233,24 @@ def _verified(path: Path) -> bool:
 
 @cache
 def _kernel() -> tuple[ctypes.CDLL | None, str]:
-    """The kernel, or ``None`` and why not. A cached file is loaded only once it matches
-    its record; a mismatch (truncated, another library, random bytes) is rebuilt, once."""
+    """The kernel, or ``None`` and why not. A cached file is loaded only if it matches its
+    record; else (truncated, another library, random bytes, no record) it is rebuilt, once."""
     try:
         path = library_path(cc := _compiler())
-        if path.exists() and not _verified(path):
-            warnings.warn(f"the cached C kernel {path} does not match its record "
-                          f"{path.with_suffix('.sha256').name}: rebuilding it", VbiWarning,
-                          stacklevel=4)
+        record = path.with_suffix(".sha256")
         if not _verified(path):
+            if path.exists():
+                warnings.warn(f"the cached C kernel {path} is not the library recorded at "
+                              f"its build (size and SHA-256 in {record.name}): rebuilding "
+                              f"it", VbiWarning, stacklevel=4)
             _build(path, cc)
         try:
             lib = ctypes.CDLL(str(path))
             lib.run.restype = lib.static_crossing.restype = ctypes.c_int
-        except (OSError, AttributeError) as exc:
-            raise _NoKernel(f"the C kernel {path} does not load: {exc}") from None
+        except (OSError, AttributeError) as exc:  # a forged record, or a strange compiler
+            record.unlink(missing_ok=True)
+            raise _NoKernel(f"the C kernel {path} does not load ({exc}); the next run "
+                            f"rebuilds it") from None
     except _NoKernel as exc:
         return None, str(exc)
     lib.run.argtypes = [ctypes.POINTER(RunArgs), ctypes.POINTER(ctypes.c_double)]
