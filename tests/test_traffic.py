@@ -280,3 +280,72 @@ def test_bad_speeds_are_one_line(speeds, message):
     with pytest.raises(VbiInputError, match=message):
         simulate(CASE, vehicles=["half-car", "quarter-car"], spacing=50.0, speeds=speeds,
                  t_end=0.5)
+
+
+# ------------------------------------------------------------------ issue 24, class F
+@pytest.mark.parametrize("speeds, accel", [(None, 0.0), (30.0, 0.0), (None, -9.0),
+                                           (None, 2.0), ([30.0, 20.0], [1.0, 0.0])])
+def test_the_approach_is_the_front_vehicles_distance_before_the_beam(speeds, accel):
+    """``approach`` m is where the front tyre is at the start, whatever the speeds and
+    accelerations (it was ``approach/V`` s at the case's V: at 30 m/s with V = 15, 60 m;
+    braking at 9 m/s², about 300 m for 100)."""
+    vehicles = ["half-car", "quarter-car"] if isinstance(speeds, list) else ["half-car"]
+    r = simulate(CASE, vehicles=vehicles, speeds=speeds, accel=accel, approach=40.0,
+                 t_end=0.01, static=False, spacing=30.0 if len(vehicles) > 1 else 0.0)
+    x = r.problem.contact_positions(r.t[:1])[0]
+    assert x[r.problem.front_contact] == pytest.approx(-40.0, abs=1e-9)
+    v, a = (speeds[0] if isinstance(speeds, list) else speeds or CASE.V,
+            accel[0] if isinstance(accel, list) else accel)
+    assert v * r.t[0] + a * r.t[0] ** 2 / 2 == pytest.approx(-40.0, rel=1e-12)
+
+
+def test_an_approach_longer_than_an_accelerating_vehicle_has_driven_is_refused():
+    with pytest.raises(VbiInputError, match=r"standing before its approach of 200 m \(at most "
+                       r"56\.25 m\)"):
+        simulate(CASE, vehicles="half-car", accel=2.0, approach=200.0, t_end=0.1)
+
+
+@pytest.mark.parametrize("accel", [0.0, -3.0, 2.0])
+def test_until_clear_means_the_last_tyre_has_left_the_beam(accel):
+    """The rule's end, less one period of mode 1, is when the rear tyre is at x = L,
+    braking or not (it assumed a constant speed: braking at 7 m/s², 1.64 s, incomplete)."""
+    L, period = CASE.beam.L, 2 * np.pi / CASE.beam.omega(1)
+    t_end = vehicles_until_clear(CASE, "half-car", accel=accel)
+    r = simulate(CASE, vehicles="half-car", accel=accel, t_end=t_end, static=False)
+    x = r.problem.contact_positions(np.array([t_end - period]))[0]
+    assert x.min() == pytest.approx(L, abs=1e-9) and r.summary()["crossing_complete"]
+    assert vehicles_until_clear(CASE, None, accel=accel) == t_end  # the case's own car
+
+
+def test_a_vehicle_that_stops_on_the_beam_never_clears():
+    with pytest.raises(VbiInputError, match="to a stop 12.5 m on, before its last tyre "
+                                            "leaves the beam .* it never clears"):
+        vehicles_until_clear(CASE.replace(V=15.0), "half-car", accel=-9.0)
+
+
+def test_traffic_options_are_refused_where_they_mean_nothing():
+    with pytest.raises(VbiInputError, match="spacing = 30.0 m is the gap between vehicles, "
+                                            "and this run has the case's one vehicle"):
+        simulate(CASE, spacing=30.0, t_end=0.1)
+    with pytest.raises(VbiInputError, match="10000 vehicles, more than the 40"):
+        simulate(CASE, vehicles=["no-such-car"] * 10_000, t_end=0.1)  # counted, not read
+
+
+def test_two_different_vehicles_under_one_name_are_refused(tmp_path, monkeypatch):
+    import tomllib
+
+    from vbi.vehicles import description, vehicles_dir
+
+    text = (vehicles_dir() / "half-car.toml").read_text()
+    data = tomllib.loads(text)
+    assert data["body"][0]["mass"]["value"] == 17735.0
+    own = tmp_path / "half-car.toml"
+    own.write_text(text.replace("17735.0", "9000.0"))
+    with pytest.raises(VbiInputError, match="two different vehicles are named 'half-car'"):
+        simulate(CASE, vehicles=["half-car", str(own)], spacing=5.0, t_end=0.1)
+    impostor = tmp_path / "impostor.toml"  # a library file that calls itself half-car
+    impostor.write_text(text)
+    monkeypatch.setattr(description, "_library", lambda: tmp_path)
+    with pytest.raises(VbiInputError, match="library file impostor.toml names its vehicle "
+                                            "'half-car'"):
+        description.load_vehicle("impostor")

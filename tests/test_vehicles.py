@@ -573,7 +573,7 @@ def test_with_value_changes_exactly_one_number_and_validates():
     assert f1[0] / f0[0] == pytest.approx(math.sqrt(series), rel=0.01)
     with pytest.raises(VbiInputError, match="no such part or field; quarter-car has: body.mass"):
         with_value(q, "axle.spring", 1.0)
-    with pytest.raises(VbiInputError, match="mass. = 0 kg is outside the range of a road vehicle: from 1 to"):
+    with pytest.raises(VbiInputError, match="mass. = 0 kg is outside the range"):
         with_value(q, "body.mass", 0.0)
     with pytest.raises(VbiInputError, match="tyre"):
         with_value(q, "axle.tyre2.stiffness", 1e5)

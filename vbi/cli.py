@@ -402,15 +402,11 @@ def _cmd_sweep(args) -> int:
                                 f"leaves the beam), not {case.case_name}")
         from vbi.studies.paper import until_clear as rule
     try:
-        more = {}
-        if args.vehicles is not None:
-            more = {"vehicles": _vehicle_list(args.vehicles), **_traffic(args)}
-            if rule is not None:
-                from vbi.studies.paper import vehicles_until_clear
+        more = {"vehicles": _vehicle_list(args.vehicles), **_traffic(args)}
+        if rule is not None and case.on_road:  # each run's traffic, as it drives
+            from vbi.studies.paper import vehicles_until_clear
 
-                rule = functools.partial(vehicles_until_clear, vehicles=more["vehicles"],
-                                         spacing=more["spacing"], speeds=more["speeds"],
-                                         directions=more["directions"])
+            rule = functools.partial(vehicles_until_clear, **more)
         sweep(case, params, scenario, options, seeds=seeds, progress=sys.stderr.isatty(),
               approach=to_number("approach", args.approach), max_runs=max_runs,
               on_row=on_row, t_end_rule=rule, **more)

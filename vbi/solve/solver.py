@@ -81,13 +81,15 @@ class TimeSpan:
 
 
 def plan(case: Parameters, options: SolverOptions, *, approach: float = 0.0,
-         t_end: float | None = None) -> TimeSpan:
-    """The :class:`TimeSpan` of a run, checked before any work: ``t_end`` (else
-    ``options.t_end``, else the case's default), ``options.dt`` (else the case's default)
-    and the number of steps against ``options.max_steps``."""
+         t_end: float | None = None, traffic: Traffic | None = None) -> TimeSpan:
+    """The :class:`TimeSpan` of a run, checked before any work: ``t0`` when the front
+    vehicle is ``approach`` m before the beam (:meth:`Traffic.run_in`; the case's own
+    vehicle at ``V``: ``−approach/V``), ``t_end`` (else ``options.t_end``, else the case's
+    default), ``options.dt`` (else the case's default) and the number of steps against
+    ``options.max_steps``."""
     if not (math.isfinite(approach) and approach >= 0):
         raise ParameterError("approach", approach, "a finite distance >= 0 m")
-    t0 = -approach / case.speed
+    t0 = -approach / case.speed if traffic is None else traffic.run_in(approach, case.speed)
     t_end = options.t_end if t_end is None else t_end
     t_end = case.default_t_end() if t_end is None else t_end
     dt = options.dt or case.default_dt()
@@ -105,12 +107,13 @@ def build_problem(case: Parameters, scenario: Scenario | None = None,
 
     ``traffic`` (table2 only, from :func:`traffic_of`): the vehicles and how each drives;
     ``None``: the case's own vehicle (the paper's half-car, under the paper's DOF names).
-    ``approach`` (m): the integration starts at ``t0 = −approach/V``. The other arguments:
+    ``approach`` (m): the integration starts when the front vehicle is that far before the
+    beam (:func:`plan`). The other arguments:
     as :func:`simulate`.
     """
     scenario = resolve_scenario(case, Scenario.coerce(scenario))
     options = SolverOptions.coerce(options)
-    span = plan(case, options, approach=approach, t_end=t_end)
+    span = plan(case, options, approach=approach, t_end=t_end, traffic=traffic)
     for name, given in (("--road", scenario.road not in (None, "none")),
                         ("--unilateral", scenario.unilateral),
                         ("--vehicles (library vehicles)", traffic is not None)):
@@ -292,6 +295,10 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
                             f"table2 case only, not '{case.case_name}'")
     own = case_vehicle(case)
     if vehicles is None:
+        if spacing:  # not silently ignored
+            raise VbiInputError(f"spacing = {spacing} m is the gap between vehicles, and this "
+                                f"run has the case's one vehicle: give vehicles (--vehicles "
+                                f"a,b), or leave it out")
         return dataclasses.replace(Traffic.of(own, **how), own=True)
     return Traffic.of(vehicles, **how,
                       resolve=lambda v: own if v == own.name else vehicle_named(v))

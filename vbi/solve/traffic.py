@@ -94,13 +94,19 @@ class Traffic:
         from vbi.vehicles.description import Vehicle
 
         vehicles = [vehicles] if isinstance(vehicles, str | Vehicle) else list(vehicles)
-        parts = tuple(v if isinstance(v, Vehicle) else resolve(v) for v in vehicles)
-        if not parts:
+        if not vehicles:
             raise VbiInputError("vehicles: give at least one vehicle")
-        if len(parts) > MAX_VEHICLES:
-            raise VbiInputError(f"vehicles: {len(parts)} vehicles, more than the "
+        if len(vehicles) > MAX_VEHICLES:  # counted before any is read
+            raise VbiInputError(f"vehicles: {len(vehicles)} vehicles, more than the "
                                 f"{MAX_VEHICLES} one run takes (a jam on a 200 m span in "
                                 f"both directions holds about 25 trucks)")
+        parts = tuple(v if isinstance(v, Vehicle) else resolve(v) for v in vehicles)
+        named = {}
+        for v in parts:
+            if named.setdefault(v.name, v) != v:
+                raise VbiInputError(f"vehicles: two different vehicles are named '{v.name}' "
+                                    f"(a sweep's '{v.name}.part.field' would change both); "
+                                    f"rename one")
         spacing = to_number("spacing", spacing)
         if not (math.isfinite(spacing) and spacing >= 0):
             raise ParameterError("spacing", spacing, "a finite gap >= 0 m between vehicles")
@@ -130,8 +136,34 @@ class Traffic:
             front[d] -= v.length + self.spacing
         return tuple(out)
 
+    def run_in(self, approach: float, V: float) -> float:
+        """The start ``t0`` (<= 0, s) at which the front vehicle of each direction is
+        ``approach`` m before its end of the beam, driving as it drives (``x = v t + a t²/2``
+        before ``t = 0`` too): the earliest over the directions."""
+        t0 = 0.0
+        for x, v, a in zip(self.starts(), self.speeds_at(V), self.accelerations, strict=True):
+            disc = v * v - 2.0 * a * approach
+            if x != 0.0:
+                continue
+            if disc <= 0.0:
+                raise VbiInputError(f"accel = {a:g} m/s^2 from {v:g} m/s: the vehicle would "
+                                    f"have been standing before its approach of {approach:g} "
+                                    f"m (at most {v * v / (2 * a):.4g} m)")
+            t0 = min(t0, -2.0 * approach / (v + math.sqrt(disc)))  # v t0 + a t0²/2 = -approach
+        return t0
+
     def clear_time(self, L: float, V: float) -> float:
-        """When the last tyre has left a beam of span ``L`` at constant speeds, s (each
-        vehicle's rear tyre drives its distance behind the entry plus ``L``)."""
-        return max((L - x + v.length) / speed for v, x, speed in
-                   zip(self.vehicles, self.starts(), self.speeds_at(V), strict=True))
+        """When the last tyre has left a beam of span ``L``, s: each vehicle's rear tyre
+        drives its distance behind the entry plus ``L`` as it drives; a vehicle that brakes
+        to a stop before that never clears (an input error: give an end time)."""
+        out = 0.0
+        for v, x, speed, a in zip(self.vehicles, self.starts(), self.speeds_at(V),
+                                  self.accelerations, strict=True):
+            d, disc = L - x + v.length, speed * speed + 2.0 * a * (L - x + v.length)
+            if disc <= 0.0:
+                raise VbiInputError(f"vehicle '{v.name}' brakes at {a:g} m/s^2 from "
+                                    f"{speed:g} m/s to a stop {speed * speed / -(2 * a):.4g} m "
+                                    f"on, before its last tyre leaves the beam ({d:.4g} m): "
+                                    f"it never clears; give an end time (--t-end)")
+            out = max(out, 2.0 * d / (speed + math.sqrt(disc)))  # speed t + a t²/2 = d
+        return out

@@ -115,14 +115,18 @@ def running_quantile(samples, q: float = 0.95) -> np.ndarray:
 
 
 # ------------------------------------------------------------ library vehicles (nb 12)
-def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
-                         directions=None, speeds=None) -> float:
-    """End time for an impact factor of library vehicles, s: the last tyre leaves the beam
-    (each at its speed: ``speeds``, m/s, default the case's V), plus one period of mode 1."""
+def vehicles_until_clear(case: Table2Case, vehicles=None, spacing: float = 0.0,
+                         directions=None, speeds=None, accel=0.0, seed_offsets=None) -> float:
+    """End time for an impact factor of library vehicles (``None``: the case's own), s:
+    the last tyre leaves the beam (each driving as it drives: ``speeds``, m/s, default the
+    case's V, and ``accel``), plus one period of mode 1."""
     from vbi.solve.solver import traffic_of
 
-    traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else list(vehicles),
-                         spacing=spacing, directions=directions, speeds=speeds)
+    traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else vehicles,
+                         spacing=spacing, directions=directions, speeds=speeds, accel=accel,
+                         seed_offsets=seed_offsets)
+    if traffic is None:
+        return until_clear(case)
     return traffic.clear_time(case.beam.L, case.V) + 2.0 * math.pi / case.beam.omega(1)
 
 
