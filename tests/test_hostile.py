@@ -108,7 +108,7 @@ BAD = [
     ("sweep table2 --param V --values 10 --seeds 0", 2, "--seeds"),
     ("sweep table2 --param V --values 10 --seeds 1.5", 2, "'seeds'"),
     ("sweep table2 --param V --values 10 --seeds 1e30", 2, "'seeds'"),
-    ("sweep table2 --param V --values 10 --max-runs 0", 2, "--max-runs"),
+    ("sweep table2 --param V --values 10 --max-runs 0", 2, "'max_runs'"),
     # sweep grammar (defect 11)
     ("sweep table2 --param V --values 10 --param V --values 20", 2, "twice"),
     ("sweep table2 --param speed --values 1,2", 2, "cannot sweep 'speed'"),

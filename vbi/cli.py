@@ -375,9 +375,7 @@ def _cmd_sweep(args) -> int:
         if count < 1:
             raise VbiInputError(f"--seeds must be a whole number >= 1, got '{args.seeds}'")
         seeds = range(scenario.seed, scenario.seed + count)
-    max_runs = MAX_RUNS if args.max_runs is None else to_integer("max_runs", args.max_runs)
-    if max_runs < 1:
-        raise VbiInputError(f"--max-runs must be a whole number >= 1, got '{args.max_runs}'")
+    max_runs = MAX_RUNS if args.max_runs is None else args.max_runs  # checked by sweep
 
     writer = None
     fh = sys.stdout if args.csv == "-" else open(target, "w", newline="") if target else None

@@ -208,8 +208,9 @@ def split_settings(values: Mapping) -> tuple[dict, dict]:
 
 
 def to_integer(name: str, raw: object) -> int:
-    """An exact integer: a Python or NumPy integer, a string of digits, or a float with an
-    integral value below 2**53 (larger floats are not exact integers)."""
+    """An exact integer: a Python or NumPy integer, a string written as an integer (``"7"``;
+    ``"7.0"`` and ``"1e3"`` are refused like ``"7.5"``), or a float with an integral value
+    below 2**53 (larger floats are not exact integers)."""
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "an integer")
     if isinstance(raw, int | np.integer):
@@ -218,11 +219,10 @@ def to_integer(name: str, raw: object) -> int:
         try:
             return int(raw.strip())
         except ValueError:
-            pass
+            raise ParameterError(name, raw, "an integer, written as one (e.g. 7)") from None
     value = to_number(name, raw)
     if value != math.floor(value) or abs(value) >= 2**53:
-        raise ParameterError(name, raw, "an integer, written as one (e.g. 7)"
-                             if isinstance(raw, str) else "an exact integer")
+        raise ParameterError(name, raw, "an exact integer")
     return int(value)
 
 

@@ -12,6 +12,7 @@ import functools
 import math
 import time as _time
 import warnings
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -249,6 +250,26 @@ def simulate(case: Parameters | str, scenario: Scenario | None = None,
         REPRODUCTION AID ONLY (docs/MODEL.md section 8, point 1): flip the sign of the
         cubic stiffness (:func:`reversed_cubic_sign`).
     """
+    start = _time.perf_counter()
+    case, scenario, options, problem = prepare(
+        case, scenario, options, approach=approach, convective=convective, inertia=inertia,
+        road_profile=road_profile, static=static, reverse_cubic_sign=reverse_cubic_sign,
+        vehicles=vehicles, spacing=spacing, accel=accel, directions=directions,
+        seed_offsets=seed_offsets, speeds=speeds, road_lattice=road_lattice, **settings)
+    return run(problem, case, scenario, options, static=static, start=start,
+               explicit_road=road_profile is not None)
+
+
+def prepare(case: Parameters | str, scenario: Scenario | None = None,
+            options: SolverOptions | None = None, *,
+            approach: float = 0.0, convective: bool = True, inertia: bool = True,
+            road_profile: RoadProfile | None = None, static: bool = True,
+            reverse_cubic_sign: bool = False, vehicles=None, spacing: float = 0.0,
+            accel=0.0, directions=None, seed_offsets=None, speeds=None,
+            road_lattice: bool = True, **settings):
+    """Everything :func:`simulate` checks and builds before it integrates (its arguments):
+    ``(case, scenario, options, problem)``; a sweep builds every run's before the first
+    starts (about 0.4 ms a run)."""
     case = as_case(case)
     scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
     if settings:
@@ -264,15 +285,12 @@ def simulate(case: Parameters | str, scenario: Scenario | None = None,
                             f"{type(road_profile).__name__}")
     approach = to_number("approach", approach)
     scenario = resolve_scenario(case, scenario)
-    start = _time.perf_counter()
     traffic = traffic_of(case, vehicles, spacing=spacing, accel=accel,
                          directions=directions, seed_offsets=seed_offsets, speeds=speeds)
-    problem = build_problem(case, scenario, options, approach=approach, convective=convective,
-                            inertia=inertia, road=road_profile,
-                            reverse_cubic_sign=reverse_cubic_sign, traffic=traffic,
-                            road_lattice=road_lattice)
-    return run(problem, case, scenario, options, static=static, start=start,
-               explicit_road=road_profile is not None)
+    return case, scenario, options, build_problem(
+        case, scenario, options, approach=approach, convective=convective, inertia=inertia,
+        road=road_profile, reverse_cubic_sign=reverse_cubic_sign, traffic=traffic,
+        road_lattice=road_lattice)
 
 
 def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, directions=None,
@@ -293,8 +311,21 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
     own = case_vehicle(case)
     if vehicles is None:
         return dataclasses.replace(Traffic.of(own, **how), own=True)
-    return Traffic.of(vehicles, **how,
+    return Traffic.of(vehicle_list(vehicles), **how,
                       resolve=lambda v: own if v == own.name else vehicle_named(v))
+
+
+def vehicle_list(vehicles) -> list:
+    """``vehicles`` of a run (a name, a file, a :class:`~vbi.vehicles.Vehicle` or a list of
+    them) as a list; anything else is an input error."""
+    from vbi.vehicles.description import Vehicle
+
+    if isinstance(vehicles, str | Vehicle):
+        return [vehicles]
+    if isinstance(vehicles, bytes) or not isinstance(vehicles, Iterable):
+        raise VbiInputError(f"vehicles must be a vehicle's name, a Vehicle or a list of them, "
+                            f"not {type(vehicles).__name__} {vehicles!r}")
+    return list(vehicles)
 
 
 def case_vehicle(case: Table2Case):

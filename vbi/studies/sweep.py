@@ -7,13 +7,13 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence, Sized
 from concurrent.futures import Executor
 
 from vbi.common import one_blas_thread
-from vbi.errors import VbiInputError, WorkLimitError
+from vbi.errors import ParameterError, VbiInputError, WorkLimitError
 from vbi.model.options import Scenario, SolverOptions, split_settings, to_integer
-from vbi.model.params import Parameters, to_number
+from vbi.model.params import Parameters
 
 #: names a sweep may vary besides the case parameters (scenario settings and solver options)
 OPTION_NAMES = ("n_modes", "seed", "model", "ics", "road", "dt", "damping", "damping_ratio")
@@ -26,14 +26,15 @@ def _is_vehicle_parameter(name: str) -> bool:
 
 def _with_vehicle_values(kwargs: dict, values: dict) -> dict:
     """``kwargs`` with the run's vehicles changed by the swept vehicle parameters."""
+    from vbi.solve.solver import vehicle_list
     from vbi.vehicles.description import Vehicle, load_vehicle, with_value
 
     changes = {k: v for k, v in values.items() if _is_vehicle_parameter(k)}
     if not changes:
         return kwargs
     vehicles = kwargs.get("vehicles")
-    vehicles = [vehicles] if isinstance(vehicles, str | Vehicle) else list(vehicles or [])
-    parts = [v if isinstance(v, Vehicle) else load_vehicle(v) for v in vehicles]
+    parts = [v if isinstance(v, Vehicle) else load_vehicle(v)
+             for v in ([] if vehicles is None else vehicle_list(vehicles))]
     for name, value in changes.items():
         target, path = name.split(".", 1)
         hits = [i for i, v in enumerate(parts) if v.name == target]
@@ -81,8 +82,9 @@ def grid(params: Mapping[str, Sequence]) -> list[dict]:
             for combo in itertools.product(*(params[n] for n in names))]
 
 
-#: Default cap on the runs of one sweep (``max_runs``)
-MAX_RUNS = 100_000
+#: Default cap on the runs of one sweep (``max_runs``), and the most it may be raised to:
+#: every run is checked (0.3 ms) and its inputs kept (4 KB) before the first starts
+MAX_RUNS, RUNS_LIMIT = 100_000, 1_000_000
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -93,15 +95,25 @@ class SweepInterrupted(KeyboardInterrupt):
         self.rows, self.total = rows, total
 
 
-def _values(name: str, values) -> list:
-    """The swept values of ``name`` as a list; a string or a scalar is an input error."""
+def _values(what: str, values, cap: int) -> tuple[Iterable, int]:
+    """``(values, how many)`` of a swept list (``what`` names it): a range is counted by
+    arithmetic (``len`` of a range overflows above 2**63), an iterator listed up to ``cap``
+    values; a string, a scalar, an empty list or an iterator of more than ``cap`` values is
+    an input error."""
     if isinstance(values, str | bytes) or not isinstance(values, Iterable):
-        raise VbiInputError(f"sweep values of '{name}' must be a list of values (e.g. "
-                            f"[10, 20, 30]), not {type(values).__name__} {values!r}")
-    out = list(values)
-    if not out:
-        raise VbiInputError(f"sweep values of '{name}': the list is empty")
-    return out
+        raise VbiInputError(f"{what} must be a list of values (e.g. [10, 20, 30]), not "
+                            f"{type(values).__name__} {values!r}")
+    if isinstance(values, range):
+        out, count = values, max(0, -(-(values.stop - values.start) // values.step))
+    else:
+        out = list(values if isinstance(values, Sized) else itertools.islice(values, cap + 1))
+        count = len(out)
+        if count > cap and not isinstance(values, Sized):
+            raise WorkLimitError(f"{what}: more than {cap:,} values, and the cap is max_runs "
+                                 f"= {cap:,} runs")
+    if not count:
+        raise VbiInputError(f"{what}: the list is empty")
+    return out, count
 
 
 def sweep(case: Parameters | str, params: Mapping[str, Sequence],
@@ -146,57 +158,51 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
     """Every run of a sweep, each checked before any starts, as ``(case, scenario,
     options, values, simulate's other arguments)`` (``values``: the swept ones, with
     ``seed``); and the seeds per combination."""
-    from vbi.solve.solver import check_road, plan, resolve_scenario
+    from vbi.solve.solver import prepare
 
     if not isinstance(params, Mapping):
         raise VbiInputError(f"params must be a mapping of names to lists of values, not "
                             f"{type(params).__name__}")
     if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
         raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
-    allowed = set(case.names()) | set(OPTION_NAMES)
+    allowed = (*case.names(), *OPTION_NAMES)
     for name in params:
         if name not in allowed and not _is_vehicle_parameter(name):
-            raise VbiInputError(f"cannot sweep '{name}': not a parameter of case '{case.case_name}'"
-                                f" nor a setting of the run ({', '.join(OPTION_NAMES)})")
-    params = {name: _values(name, values) for name, values in params.items()}
-    seeds, n_seeds = _seed_list(seeds)
-    total = math.prod(len(v) for v in params.values()) * (1 if seeds is None else n_seeds)
+            raise VbiInputError(f"cannot sweep '{name}': not a parameter of case "
+                                f"'{case.case_name}' nor a setting of the run; the names are "
+                                f"{', '.join(allowed)} and, with vehicles, "
+                                f"vehicle.part.field (quarter-car.axle.stiffness)")
+    if seeds is not None and "seed" in params:
+        raise VbiInputError("both a swept 'seed' and seeds are given: give the road seeds "
+                            "once, as seeds (vbi sweep: --seed S --seeds K, the seeds S to "
+                            "S+K-1) or as --param seed --values ...")
     max_runs = to_integer("max_runs", max_runs)
-    if total > max_runs:
+    if not 1 <= max_runs <= RUNS_LIMIT:
+        raise ParameterError("max_runs", max_runs, f"an integer from 1 to {RUNS_LIMIT:,}",
+                             "every run is checked, and its inputs kept, before the first "
+                             "starts: 4 GB for a million runs")
+    counted = {name: _values(f"sweep values of '{name}'", values, max_runs)
+               for name, values in params.items()}
+    if seeds is not None:
+        seeds, n_seeds = _values("seeds", seeds, max_runs)
+    total = math.prod(n for _, n in counted.values()) * (1 if seeds is None else n_seeds)
+    if total > max_runs:  # counted, not listed
         raise WorkLimitError(f"this sweep has {total:,} runs; the cap is max_runs = "
                              f"{max_runs:,}: sweep fewer values or seeds, or raise the cap "
                              f"(--max-runs N, or sweep(..., max_runs=N))")
-    if total == 0:
-        raise VbiInputError("the sweep has no runs (an empty list of seeds)")
-    combos = grid(params)
+    combos = grid({name: values for name, (values, _) in counted.items()})
     if seeds is not None:
         seeds = [to_integer("seed", s) for s in seeds]
         combos = [dict(c, seed=s) for c in combos for s in seeds]
-    approach = to_number("approach", simulate_kwargs.get("approach", 0.0))
     runs = []
-    for values in combos:  # validate every run before starting any
+    for values in combos:  # every run's inputs checked and its problem built before any
         kwargs = dict(_with_vehicle_values(simulate_kwargs, values))
         run_case, run_scenario, run_options = _run_of(case, scenario, options, values)
-        check_road(run_case, resolve_scenario(run_case, run_scenario))
         if t_end_rule is not None:
             run_options = run_options.replace(t_end=t_end_rule(run_case))
-        plan(run_case, run_options, approach=approach)
+        prepare(run_case, run_scenario, run_options, **kwargs)
         runs.append((run_case, run_scenario, run_options, values, kwargs))
-    return runs, n_seeds
-
-
-def _seed_list(seeds):
-    """``(seeds, how many)``: a range is counted by arithmetic (``len`` of a range
-    overflows above 2**63) before it is listed."""
-    if seeds is None:
-        return None, 1
-    if isinstance(seeds, str | bytes) or not isinstance(seeds, Iterable):
-        raise VbiInputError(f"seeds must be a list or range of integers, not "
-                            f"{type(seeds).__name__}")
-    if isinstance(seeds, range):
-        return seeds, max(0, -(-(seeds.stop - seeds.start) // seeds.step))
-    seeds = list(seeds)
-    return seeds, len(seeds)
+    return runs, 1 if seeds is None else n_seeds
 
 
 def _execute(jobs, groups, executor, progress, on_row, name) -> list[dict]:
