@@ -12,10 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from vbi.common import reproducing as full_grids
+from vbi.errors import ParameterError, VbiInputError
 from vbi.model.cases import load_case
-from vbi.model.options import split_settings
-from vbi.model.params import MovingForceCase, Table2Case
-from vbi.studies.sweep import sweep
+from vbi.model.options import split_settings, to_integer
+from vbi.model.params import MovingForceCase, Table2Case, to_number
+from vbi.studies.sweep import RUNS_LIMIT, _values, sweep
 
 #: where ``make reproduce`` writes the curves (CSV)
 REPRODUCED = Path(__file__).resolve().parents[2] / "data" / "reproduced"
@@ -24,6 +25,10 @@ REPRODUCED = Path(__file__).resolve().parents[2] / "data" / "reproduced"
 def until_clear(case: Table2Case | MovingForceCase) -> float:
     """End time for an impact factor, s: the rear axle leaves the beam at ``(L + ℓ)/V``
     (a moving force: ``ℓ = 0``), plus one period of the beam's first mode."""
+    if not isinstance(case, Table2Case | MovingForceCase):
+        raise VbiInputError(f"case: an impact factor until the load has left the beam is for "
+                            f"the table2 and moving-force cases, not "
+                            f"{getattr(case, 'case_name', None) or type(case).__name__}")
     ell = case.vehicle.wheelbase if isinstance(case, Table2Case) else 0.0
     return (case.beam.L + ell) / case.V + 2.0 * math.pi / case.beam.omega(1)
 
@@ -97,20 +102,53 @@ def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "l
     ``{(road class, ics): {model: IP array of shape (len(speeds), n_roads)}}``. Each run
     lasts until the vehicle has left the beam plus a period (:func:`until_clear`).
     ``executor`` as in :func:`vbi.studies.sweep.sweep` (a process pool, a Dask ``Client``)."""
+    speeds, n_roads = _speeds(speeds), to_integer("n_roads", n_roads)
+    if n_roads < 1:
+        raise ParameterError("n_roads", n_roads, "an integer >= 1")
+    try:
+        settings = [(road, ics) for road, ics in settings]
+    except (TypeError, ValueError):
+        raise VbiInputError(f"settings must be (road class, initial conditions) pairs, e.g. "
+                            f"{MC_SETTINGS}, not {settings!r}") from None
     return {(road, ics): impact_sweep("V", speeds, models=models, case=case, road=road, ics=ics,
-                                      seeds=range(int(n_roads)), progress=False, executor=executor)
+                                      seeds=range(n_roads), progress=False, executor=executor)
             for road, ics in settings}
 
 
+def _speeds(speeds) -> list[float]:
+    """A list of speeds as numbers (a scalar or a string is an input error)."""
+    return [to_number("speeds", V) for V in _values("speeds", speeds, RUNS_LIMIT)[0]]
+
+
+def _samples(name: str, values, one_d: bool = False) -> np.ndarray:
+    """``values`` as an array of floats with a value or more along its last axis (1-D if
+    ``one_d``), or a :class:`ParameterError` naming ``name``."""
+    try:
+        out = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(name, type(values).__name__, "an array of numbers") from None
+    if out.ndim == 0 or not out.shape[-1] or (one_d and out.ndim != 1):
+        raise ParameterError(name, f"an array of shape {out.shape}", "a 1-D array of one "
+                             "value or more" if one_d else "an array of one road or more "
+                             "along its last axis")
+    return out
+
+
 def exceedance(ip: np.ndarray, allowance: float = AASHTO_IM) -> np.ndarray:
-    """Fraction of the roads (last axis) whose impact factor exceeds ``allowance``."""
-    return np.mean(np.asarray(ip) > allowance, axis=-1)
+    """Fraction of the roads (last axis) whose impact factor exceeds ``allowance``. A NaN
+    impact factor (a run that has none) makes its row's fraction NaN, not a fraction of the
+    other roads: drop them first (``ip[~np.isnan(ip)]``) to count the rest."""
+    ip, allowance = _samples("ip", ip), to_number("allowance", allowance)
+    return np.where(np.isnan(ip).any(axis=-1), np.nan, np.mean(ip > allowance, axis=-1))[()]
 
 
 def running_quantile(samples, q: float = 0.95) -> np.ndarray:
     """The ``q`` quantile of the first ``k`` samples, for ``k = 1 .. len(samples)``
-    (NumPy's default, linear interpolation): how an estimate settles as roads are added."""
-    samples = np.asarray(samples, dtype=float)
+    (NumPy's default, linear interpolation): how an estimate settles as roads are added.
+    ``samples`` is 1-D; from a NaN sample on, every quantile is NaN."""
+    samples, q = _samples("samples", samples, one_d=True), to_number("q", q)
+    if not 0 <= q <= 1:
+        raise ParameterError("q", q, "a number from 0 to 1")
     return np.array([np.quantile(samples[:k], q) for k in range(1, samples.size + 1)])
 
 
@@ -119,10 +157,10 @@ def vehicles_until_clear(case: Table2Case, vehicles, spacing: float = 0.0,
                          directions=None, speeds=None) -> float:
     """End time for an impact factor of library vehicles, s: the last tyre leaves the beam
     (each at its speed: ``speeds``, m/s, default the case's V), plus one period of mode 1."""
-    from vbi.solve.solver import traffic_of
+    from vbi.solve.solver import as_case, traffic_of
 
-    traffic = traffic_of(case, [vehicles] if isinstance(vehicles, str) else list(vehicles),
-                         spacing=spacing, directions=directions, speeds=speeds)
+    case = as_case(case)
+    traffic = traffic_of(case, vehicles, spacing=spacing, directions=directions, speeds=speeds)
     return traffic.clear_time(case.beam.L, case.V) + 2.0 * math.pi / case.beam.omega(1)
 
 
@@ -133,9 +171,9 @@ def vehicle_impact(vehicles, speeds, case=None, spacing: float = 0.0, **opts) ->
 
     case = case or load_case("table2")
     out = []
-    for V in speeds:
-        c = case.replace(V=float(V))
-        r = simulate(c, vehicles=list(vehicles), spacing=spacing,
+    for V in _speeds(speeds):
+        c = case.replace(V=V)
+        r = simulate(c, vehicles=vehicles, spacing=spacing,
                      t_end=vehicles_until_clear(c, vehicles, spacing), **opts)
         out.append(r.summary()["impact_factor"])
     return np.array(out, dtype=float)

@@ -10,6 +10,8 @@ relative to its parent (the first body's centre of mass at 0). Every matrix come
 from __future__ import annotations
 
 import math
+import numbers
+import os
 import tomllib
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -247,7 +249,7 @@ def _locate(v: Vehicle, path: str):
     if len(parts) == 2 and parts[0] in groups and field_name in PART_FIELDS["group"]:
         return "groups", groups.index(parts[0]), None, field_name
     if (len(parts) == 3 and parts[0] in groups and parts[1].startswith("tyre")
-            and parts[1][4:].isdigit() and field_name in PART_FIELDS["tyre"]):
+            and parts[1][4:].isdecimal() and field_name in PART_FIELDS["tyre"]):
         g, k = groups.index(parts[0]), int(parts[1][4:]) - 1
         if 0 <= k < len(v.groups[g].tyres):
             return "groups", g, k, field_name
@@ -354,7 +356,6 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     ``body.mass``, ``rear axle.tyre1.damping``."""
     where = f"vehicle parameter '{v.name}.{path}'"
     field_name = path.split(".")[-1]
-    number = _number(where, field_name, value)
     at = _locate(v, path)
     if at is None:
         names = [f"{b.name}.{f}" for b in v.bodies for f in PART_FIELDS["body"]]
@@ -365,6 +366,15 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
                             f"{', '.join(names)}")
     kind, i, k, _ = at
     parts = list(getattr(v, kind))
+    raw = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+    try:  # NumPy scalars, 0-d arrays and fractions are numbers (a bool is not)
+        raw = float(raw) if isinstance(raw, numbers.Real) and not isinstance(raw, bool) else raw
+    except OverflowError:
+        raw = math.inf
+    positive = field_name == "mass" or (field_name == "stiffness"  # as from_dict's rules
+                                        and (k is not None or parts[i].body is not None))
+    number = _number(where, field_name, raw, "finite" if field_name == "position"
+                     else "positive" if positive else "nonnegative")
     if k is None:
         parts[i] = replace(parts[i], **{field_name: number})
     else:
@@ -372,9 +382,6 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
         tyres[k] = replace(tyres[k], **{field_name: number})
         parts[i] = replace(parts[i], tyres=tuple(tyres))
     out = replace(v, **{kind: tuple(parts)})
-    if number < 0 and field_name != "position" or (field_name == "mass" and number <= 0):
-        raise VbiInputError(f"{where} = {number:g} must be > 0" if field_name == "mass"
-                            else f"{where} = {number:g} must be >= 0")
     validate(out, where)
     return out
 
@@ -404,6 +411,9 @@ def _library() -> Path:
 def read_vehicle(path) -> Vehicle:
     """A vehicle description from a TOML file (kept while the file's size and time of
     change stay the same: a run reads the case's vehicle every time)."""
+    if not isinstance(path, str | os.PathLike):
+        raise VbiInputError(f"read_vehicle: path must be a file name (a str or a Path), not "
+                            f"{type(path).__name__} {path!r}")
     path = Path(path)
     try:
         stat = path.stat()
