@@ -6,6 +6,8 @@ The command-line table runs in-process (``vbi.cli.main``), each case bounded in 
 pytest-timeout; the property test drives the Python API with hypothesis.
 """
 
+import functools
+import itertools
 import json
 import math
 import os
@@ -14,6 +16,7 @@ import subprocess
 import sys
 import time
 import warnings
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -24,7 +27,15 @@ import vbi
 from vbi import ParameterError, Scenario, VbiInputError, load_case
 from vbi.cli import main
 from vbi.errors import NumericalError, VbiWarning, WorkLimitError
+from vbi.model.options import to_integer
 from vbi.solve.solver import simulate
+from vbi.studies.paper import (
+    exceedance,
+    monte_carlo,
+    running_quantile,
+    vehicle_impact,
+    vehicles_until_clear,
+)
 from vbi.studies.sweep import sweep
 
 # ------------------------------------------------------------ the command-line table
@@ -118,6 +129,18 @@ BAD = [
     ("sweep table2 --param model --values linear,softening", 2, "softening"),
     ("sweep table2 --param n_modes --values 0,3", 2, "'n_modes'"),
     ("sweep table2", 2, "at least one --param"),
+    # sweeps, every run checked before the first (issue 24 G)
+    ("sweep table2 --param seed --values 1,2 --seeds 2", 2, "--seed S --seeds K"),
+    ("sweep table2 --vehicles half-car --accel 9 --param V --values 10,95", 2, "reaches 122"),
+    ("sweep table2 --param V --values 10 --seeds 1.0", 2, "written as one"),
+    ("sweep table2 --param V --values 10 --max-runs 1e27", 2, "written as one"),
+    ("sweep table2 --param V --values 10 --seeds 100000000000000000000000 --max-runs "
+     "1000000000000000000000000000", 2, "from 1 to 1,000,000"),
+    ("sweep table2 --vehicles quarter-car --param quarter-car.axle.tyre1.stiffness "
+     "--values 1e5,0", 2, "'stiffness' = 0 must be > 0"),
+    ("sweep table2 --param tyre¹ --values 1", 2, "the names are L, E"),
+    ("sweep table2 --vehicles quarter-car --param quarter-car.axle.tyre¹.stiffness "
+     "--values 1e5", 2, "quarter-car has: body.mass"),
     ("cases table3", 2, "unknown case 'table3'"),
     # argparse
     ("simulate table2 --no-such-flag", 2, "unrecognized arguments"),
@@ -596,3 +619,111 @@ def test_a_full_device_or_a_name_too_long_is_one_line_and_no_device_is_replaced(
         assert done.stderr.count("\n") == 1 and "No space left" in done.stderr, done.stderr
         after = os.stat("/dev/full")
         assert (after.st_mode, after.st_rdev) == (before.st_mode, before.st_rdev)
+
+
+# ------------------------------------ the API's helpers and sweeps (issue 24 classes I, G)
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: exceedance([0.1, 0.5], np.nan), "'allowance'"),
+    (lambda: exceedance([0.1, 0.5], True), "'allowance'"),
+    (lambda: exceedance(0.5), "'ip'"),
+    (lambda: exceedance([["a"]]), "'ip'"),
+    (lambda: running_quantile(np.ones((3, 4))), "'samples'.*1-D"),
+    (lambda: running_quantile([1, 2, 3], 1.5), "'q'"),
+    (lambda: monte_carlo([10], 1.9), "'n_roads'"),
+    (lambda: monte_carlo([10], np.nan), "'n_roads'"),
+    (lambda: monte_carlo([10], 0), "'n_roads'"),
+    (lambda: monte_carlo(10, 1), "speeds must be a list"),
+    (lambda: monte_carlo(0, 1), "speeds must be a list"),
+    (lambda: monte_carlo(["fast"], 1), "'speeds'"),
+    (lambda: monte_carlo([10], 1, settings=5), "settings must be"),
+    (lambda: monte_carlo([10], 1, models=("linear",), case=load_case("moving-mass")),
+     "case: .*not moving-mass"),
+    (lambda: vehicles_until_clear(load_case("table2"), []), "vehicles"),
+    (lambda: vehicles_until_clear(load_case("table2"), 5), "vehicles must be"),
+    (lambda: vehicles_until_clear(load_case("table2"), ["quarter-car"], speeds=[-10]),
+     "'speeds'"),
+    (lambda: vehicles_until_clear(load_case("table2"), ["quarter-car"], speeds=0), "'speeds'"),
+    (lambda: vehicles_until_clear(load_case("table2"), ["quarter-car"] * 2, spacing=-100),
+     "'spacing'"),
+    (lambda: vehicles_until_clear(None, ["quarter-car"]), "case must be"),
+    (lambda: vehicle_impact(5, [10]), "vehicles must be"),
+    (lambda: vehicle_impact(["quarter-car"], 10), "speeds must be a list"),
+    (lambda: simulate("table2", vehicles=5), "vehicles must be"),
+    (lambda: vbi.vehicles.read_vehicle(5), "path must be"),
+    (lambda: sweep("table2", {"seed": [1, 2]}, seeds=[0, 1], progress=False), "seeds once"),
+    (lambda: sweep("table2", {"V": [10]}, max_runs=10**27, progress=False), "'max_runs'"),
+    (lambda: sweep("table2", {"V": [10]}, max_runs=0, progress=False), "'max_runs'"),
+    (lambda: sweep("table2", {"V": range(10**20)}, progress=False), f"{10**20:,} runs"),
+    (lambda: sweep("table2", {"V": itertools.count(10)}, progress=False), "more than 100,000"),
+    (lambda: sweep("table2", {"V": [10]}, seeds=range(10**30), progress=False), "runs"),
+])
+def test_the_api_helpers_name_the_argument(call, needle):
+    with pytest.raises(VbiInputError, match=needle):
+        call()
+
+
+@pytest.mark.timeout(120)
+def test_a_nan_impact_factor_makes_its_exceedance_nan():
+    """NaN is "no number": a fraction over the other roads would pass for one over all."""
+    ip = np.array([[0.1, 0.5, 0.4], [0.1, np.nan, 0.5]])
+    np.testing.assert_array_equal(exceedance(ip, 0.3), [2 / 3, np.nan])
+    assert exceedance([0.1, 0.5]) == 0.5
+    assert np.isnan(running_quantile([1.0, np.nan, 2.0])[1:]).all()
+
+
+@pytest.mark.timeout(120)
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.one_of(st.integers(1, 10**6).map(str), st.integers(-10, 10**6)),
+       st.sampled_from(["{}.0", "{}e0", "{}.5", "0x{}", "{} runs", "1_0{}", "", "nan"]))
+def test_a_count_is_an_integer_written_as_one(count, spelling):
+    """Counts (seeds, runs, modes, steps) take ``7`` or ``"7"``, never ``"7.0"``: the same
+    message for every spelling that is not an integer's."""
+    assert to_integer("seeds", count) == int(count)
+    text = spelling.format(count)
+    if text.strip().lstrip("+-").replace("_", "").isdecimal():
+        assert to_integer("seeds", text) == int(text)
+    else:
+        with pytest.raises(ParameterError, match="'seeds'.*written as one"):
+            to_integer("seeds", text)
+
+
+@pytest.mark.timeout(120)
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.integers(1, 400), st.integers(1, 400), st.integers(1, 10**40))
+def test_the_runs_are_counted_before_any_is_listed(n_values, max_runs, n_seeds):
+    """Refused iff the count exceeds the cap, whatever the size: never a list of them."""
+    call = functools.partial(sweep, "table2", {"V": [10.0 + i for i in range(n_values)]},
+                             seeds=range(n_seeds), max_runs=max_runs, progress=False,
+                             t_end=0.01, static=False)
+    if n_values * n_seeds > max_runs:
+        with pytest.raises(WorkLimitError, match=f"{n_values * n_seeds:,} runs"):
+            call()
+    elif n_values * n_seeds <= 3:
+        assert len(call()) == n_values * n_seeds
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize(("params", "more", "needle"), [
+    ({"V": [10.0, 95.0]}, {"vehicles": ["half-car"], "accel": 9.0}, "reaches 122"),
+    ({"quarter-car.axle.stiffness": [2e4, 0.0]}, {"vehicles": ["quarter-car"]}, "> 0"),
+    ({"quarter-car.body.mass": [300.0, -1.0]}, {"vehicles": ["quarter-car"]}, "> 0"),
+    ({"V": [5.0, 30.0]}, {"vehicles": ["quarter-car"] * 2, "accel": [-5.0, 0.0],
+                          "spacing": 20.0}, "would run into"),
+])
+def test_a_sweep_refuses_a_bad_run_before_the_first_starts(params, more, needle):
+    rows = []
+    with pytest.raises(VbiInputError, match=needle):
+        sweep("table2", params, progress=False, on_row=rows.append, **more)
+    assert rows == []
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("value", [np.float32(1000), np.float64(1000), np.int64(1000),
+                                   np.array(1000.0), 1000, Fraction(1000), 1000.0])
+def test_with_value_takes_any_real_number_but_a_bool(value):
+    v = vbi.vehicles.load_vehicle("quarter-car")
+    assert vbi.vehicles.with_value(v, "body.mass", value).bodies[0].mass == 1000.0
+    for bad in (True, np.bool_(True), "1000", None, np.array([1000.0])):
+        with pytest.raises(VbiInputError, match="must be a number"):
+            vbi.vehicles.with_value(v, "body.mass", bad)
