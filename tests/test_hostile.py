@@ -31,6 +31,7 @@ from vbi.model.options import to_integer
 from vbi.solve.solver import simulate
 from vbi.studies.paper import (
     exceedance,
+    impact_sweep,
     monte_carlo,
     running_quantile,
     vehicle_impact,
@@ -647,6 +648,7 @@ def test_a_full_device_or_a_name_too_long_is_one_line_and_no_device_is_replaced(
     (lambda: vehicles_until_clear(load_case("table2"), ["quarter-car"] * 2, spacing=-100),
      "'spacing'"),
     (lambda: vehicles_until_clear(None, ["quarter-car"]), "case must be"),
+    (lambda: impact_sweep("V", 10), "values of 'V' must be a list"),
     (lambda: vehicle_impact(5, [10]), "vehicles must be"),
     (lambda: vehicle_impact(["quarter-car"], 10), "speeds must be a list"),
     (lambda: simulate("table2", vehicles=5), "vehicles must be"),

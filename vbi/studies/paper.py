@@ -41,7 +41,7 @@ def impact_sweep(param: str, values, models=("linear", "local"), case=None, seed
     options (e.g. ``damping="modal", damping_ratio=0.05``), ``simulate_kwargs`` go to
     :func:`vbi.solve.solver.simulate` (e.g. ``approach``)."""
     case = case or load_case("table2")
-    values = list(values)
+    values = list(_values(f"sweep values of '{param}'", values, RUNS_LIMIT)[0])
     if param in ("damping", "damping_ratio") and param not in opts and values:
         opts[param] = values[0]  # a valid base; every run sets its own value
     out = {}
