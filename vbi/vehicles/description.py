@@ -183,6 +183,8 @@ def _number(where: str, name: str, raw, field_name: str | None = None,
     ``FIELDS[field_name]`` (``name`` where it is called otherwise; ``zero`` overrides whether
     0 is allowed)."""
     unit, lo, hi, zero_ok = FIELDS[field_name or name]
+    if isinstance(raw, np.ndarray) and raw.ndim == 0:
+        raw = raw.item()
     if isinstance(raw, dict):
         _table(f"{where}: '{name}'", raw, {"value", "unit", "source"}, {"value"})
         if "unit" in raw and _unit(str(raw["unit"])) != _unit(unit):
@@ -196,6 +198,8 @@ def _number(where: str, name: str, raw, field_name: str | None = None,
         raise VbiInputError(f"{where}: '{name}' = a {len(str(abs(raw)))}-digit integer "
                             f"{outside}")  # not float()'s OverflowError
     try:
+        if isinstance(raw, str):  # "1000" in a file is text; the command line converts first
+            raise VbiInputError(raw)
         value = to_number(f"{where}: {name}", raw)
     except VbiInputError:
         raise VbiInputError(f"{where}: '{name}' must be a number in {unit} (or {{ value = ..., "
@@ -327,7 +331,7 @@ def _locate(v: Vehicle, path: str):
     if len(parts) == 2 and parts[0] in groups and field_name in PART_FIELDS["group"]:
         return "groups", groups.index(parts[0]), None, field_name
     if (len(parts) == 3 and parts[0] in groups and parts[1].startswith("tyre")
-            and parts[1][4:].isdigit() and field_name in PART_FIELDS["tyre"]):
+            and parts[1][4:].isdecimal() and field_name in PART_FIELDS["tyre"]):
         g, k = groups.index(parts[0]), int(parts[1][4:]) - 1
         if 0 <= k < len(v.groups[g].tyres):
             return "groups", g, k, field_name
@@ -522,8 +526,9 @@ def read_vehicle(path) -> Vehicle:
     """A vehicle description from a TOML file (kept while the file's size and time of
     change stay the same: a run reads the case's vehicle every time). Only a regular file
     of at most :data:`MAX_BYTES` is read (not a pipe or a device)."""
-    if not isinstance(path, str | Path):
-        raise VbiInputError(f"a vehicle file is a path (str or pathlib.Path), got {path!r:.40}")
+    if not isinstance(path, str | os.PathLike):
+        raise VbiInputError(f"read_vehicle: path must be a file name (a str or a Path), not "
+                            f"{type(path).__name__} {path!r:.40}")
     path = Path(path)
     try:
         stat = path.stat()
