@@ -98,16 +98,24 @@ reproduce: $(STAMP) fe-check
 # JupyterLab on a working copy, build/lab/notebooks: the committed notebooks are nbval's
 # reference and are never rewritten by autosave; a notebook already copied is kept (your
 # work stays) -- delete it from build/lab/notebooks to start again from the committed one.
+# Jupyter Server stops as root ("Running as root is not recommended"): as root (a container,
+# CI) LAB_ARGS is --allow-root; set LAB_ARGS=... for other options.
+LAB_ARGS ?= $(shell [ "$$(id -u)" = 0 ] && echo --allow-root)
 lab: $(LAB_STAMP)
 	mkdir -p build/lab/notebooks
 	@for f in notebooks/*.ipynb; do t=build/lab/notebooks/$$(basename $$f); \
 	  test -e $$t || cp $$f $$t; done
 	ln -sfn ../../docs build/lab/docs
-	$(BIN)/jupyter lab build/lab/notebooks
+	$(BIN)/jupyter lab $(LAB_ARGS) build/lab/notebooks
 
-# Voila serves the notebooks as apps (code hidden, widgets live). For a classroom on one
-# machine, e.g.: make app VOILA_ARGS="--Voila.ip=0.0.0.0 --port=8866" and give students
-# http://<this machine>:8866/. notebooks/voila.json lists the extensions Voila skips.
+# Voila serves the notebooks as apps (code hidden, widgets live), on 127.0.0.1 without a
+# token. For a classroom on one machine, with a word the students type once:
+#   make app VOILA_ARGS="--Voila.ip=0.0.0.0 --port=8866 --token=<word>"
+# and give students http://<this machine>:8866/?token=<word>. notebooks/voila.json (read
+# because Voila runs in notebooks/) holds the server's settings: the extensions Voila skips,
+# at most 40 kernels (vbi/teach/server.py; a page beyond them is HTTP 503) and the culling
+# of a kernel no page is connected to after 120 s idle. VOILA_ARGS overrides any of them,
+# e.g. --CappedKernelManager.max_kernels=60. Voila, unlike JupyterLab, runs as root as is.
 APP_STAMP := $(VENV)/.installed-app
 VOILA_ARGS ?= --port=8866
 $(APP_STAMP): pyproject.toml $(VENV)/.ready
