@@ -1,9 +1,12 @@
 """The app server as ``make app`` starts it (its recipe, read with ``make -n``, and
 notebooks/voila.json): a burst of page loads never holds more kernels than the cap, a page
-over the cap is HTTP 503 at once, kernels no page is connected to are culled, a token keeps
-out whoever does not have it; and ``make lab`` passes --allow-root as root."""
+over the cap is HTTP 503 at once, kernels no page is connected to are culled (an open
+page's is kept), a token keeps out whoever does not have it; and ``make lab`` passes
+--allow-root as root."""
 
+import asyncio
 import os
+import re
 import shlex
 import shutil
 import subprocess
@@ -110,6 +113,22 @@ def test_fifty_page_loads_hold_at_most_the_cap_of_kernels_and_idle_ones_are_cull
     assert "Culling 'idle' kernel" in log.read_text()
     code, body = _get(f"{page}?token={TOKEN}")  # and the server takes pages again
     assert code == 200 and "tiny" in body
+
+    # a page that is open (its websocket connected, as a browser's) keeps its kernel
+    kernel = re.search(r'"kernelId": "([0-9a-f-]+)"', body)[1]
+    ws = f"ws://{url[7:]}/api/kernels/{kernel}/channels?token={TOKEN}"
+
+    async def stay_connected():
+        from tornado.websocket import websocket_connect
+
+        conn = await websocket_connect(ws)
+        await asyncio.sleep(IDLE + 3)
+        alive = _kernels(proc.pid)
+        conn.close()
+        return alive
+
+    assert asyncio.run(stay_connected()) == 1
+    B.wait_for(lambda: _kernels(proc.pid) == 0, IDLE + 15, "the page's kernel, once closed")
 
 
 class NoRedirect(urllib.request.HTTPRedirectHandler):
