@@ -29,9 +29,11 @@ CAP, IDLE, TOKEN = 3, 3, "classroom-word"
 
 
 def make_n(target: str, **variables: str) -> list[str]:
-    """The commands ``make <target>`` would run (nothing is run)."""
+    """The commands ``make <target>`` would run (nothing is run), whatever an outer make
+    (``make test LAB_ARGS=...``) passes down in MAKEFLAGS."""
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
     done = subprocess.run(["make", "-n", target, *(f"{k}={v}" for k, v in variables.items())],
-                          cwd=B.ROOT, capture_output=True, text=True, check=True)
+                          cwd=B.ROOT, capture_output=True, text=True, check=True, env=env)
     return done.stdout.splitlines()
 
 
