@@ -172,3 +172,25 @@ def test_a_negative_number_or_list_after_an_option_is_its_value(values, option):
                                                                             option[2:])
     got = getattr(args, dest)
     assert (got[0] if option == "--values" else got) == text
+
+
+def test_the_report_is_written_like_any_output_file(tmp_path):
+    """``--report`` is checked before any notebook runs and written as ``--csv`` is: a
+    link writes through onto the file it names, ``-`` is standard output, a folder is
+    refused at once."""
+    pytest.importorskip("nbclient")
+    nbdir = tmp_path / "notebooks"
+    nbdir.mkdir()
+    (nbdir / "one.ipynb").write_text(json.dumps(_notebook(["print(1)"])))
+    (tmp_path / "kept.md").write_text("old\n")
+    (tmp_path / "link.md").symlink_to("kept.md")
+    assert run("reproduce", "--report", "link.md", cwd=tmp_path).returncode == 0
+    assert (tmp_path / "link.md").is_symlink()
+    assert "| one.ipynb | ok |" in (tmp_path / "kept.md").read_text()
+    out = run("reproduce", "--report", "-", cwd=tmp_path)
+    assert out.returncode == 0 and "| one.ipynb | ok |" in out.stdout
+    (tmp_path / "folder").mkdir()
+    executed = (tmp_path / "build" / "notebooks" / "one.ipynb").stat().st_mtime_ns
+    out = run("reproduce", "--report", "folder", cwd=tmp_path)
+    assert out.returncode == 2 and "--report folder: is a folder" in out.stderr
+    assert (tmp_path / "build" / "notebooks" / "one.ipynb").stat().st_mtime_ns == executed

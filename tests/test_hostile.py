@@ -596,14 +596,14 @@ def test_a_full_device_or_a_name_too_long_is_one_line_and_no_device_is_replaced(
     """/dev/full as --csv or as standard output: one line, exit 1, the device intact (only
     run where the check classifies it as a device: a replace there would destroy it); a
     name longer than the folder takes: refused before the run (exit 2)."""
-    from vbi.cli import _check_output
+    from vbi.common import check_output
 
     long = str(tmp_path / ("x" * 300 + ".csv"))
     done = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--csv", long],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and done.stderr.count("\n") == 1
     assert "File name too long" in done.stderr
-    if not os.path.exists("/dev/full") or _check_output("/dev/full").resolve().is_file():
+    if not os.path.exists("/dev/full") or check_output("/dev/full").resolve().is_file():
         pytest.skip("no /dev/full device here")
     before = os.stat("/dev/full")
     runs = [(["simulate", "table2", "--t-end", "0.05", "--csv", "/dev/full"], None),

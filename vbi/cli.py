@@ -10,17 +10,15 @@ and a closed output pipe (``vbi sweep ... | head``) ends quietly with 141.
 from __future__ import annotations
 
 import argparse
-import errno
 import functools
-import hashlib
 import json
 import math
 import os
 import re
 import sys
 import warnings
-from pathlib import Path
 
+from vbi.common import check_output, write_output
 from vbi.errors import NumericalError, VbiInputError
 from vbi.model.cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
 from vbi.model.options import (
@@ -203,53 +201,6 @@ def _json(value) -> str:
     return json.dumps(_strict(value), allow_nan=False)
 
 
-def _check_output(path: str) -> Path | None:
-    """Check before any work that ``path`` can be written (``-``: standard output, None).
-    A symbolic link stands for the file it names; a device or a pipe is written through."""
-    if path == "-":
-        return None
-    target = Path(path)
-    try:
-        if target.is_dir():
-            raise VbiInputError(f"--csv {path}: is a folder; give a file name")
-        real = target.resolve()
-        if real.exists() and not real.is_file():
-            return target  # a device or a pipe: written through, never replaced
-        if not real.parent.is_dir():
-            raise VbiInputError(f"--csv {path}: the folder {target.parent}/ does not exist")
-        if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
-            raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
-        # a real write of the very name used: os.access says yes for root where it fails
-        os.close(os.open(_partial(real), os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
-        os.unlink(_partial(real))
-    except OSError as exc:
-        raise VbiInputError(f"--csv {path}: cannot write there ({exc.strerror})") from None
-    return target
-
-
-def _partial(real: Path) -> Path:
-    """The temporary file beside ``real`` (a short name: ``real``'s may take the limit)."""
-    digest = hashlib.sha256(os.fsencode(real.name)).hexdigest()[:16]
-    return real.with_name(f".vbi-{digest}.partial")
-
-
-def _write_output(target: Path, write) -> None:
-    """``write(fh)`` into ``target``: a regular file whole or not at all (written beside it,
-    then moved onto it; a link: onto the file it names); a device or a pipe directly."""
-    real = target.resolve()
-    if real.exists() and not real.is_file():
-        with open(real, "w", newline="") as fh:
-            write(fh)
-        return
-    tmp = _partial(real)
-    try:
-        with open(tmp, "w", newline="") as fh:
-            write(fh)
-        os.replace(tmp, real)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
 def _cmd_cases(args) -> int:
     if args.name is None:
         rows = list_cases()
@@ -310,7 +261,7 @@ def _cmd_simulate(args) -> int:
     if args.csv == "-" and args.json:
         raise VbiInputError("--csv - and --json both want standard output; write the CSV to "
                             "a file, or leave out --json")
-    target = _check_output(args.csv) if args.csv else None
+    target = check_output(args.csv) if args.csv else None
     case, scenario, options = _case_and_options(args)
     result = simulate(case, scenario, options, approach=to_number("approach", args.approach),
                       vehicles=_vehicle_list(args.vehicles), **_traffic(args))
@@ -318,7 +269,7 @@ def _cmd_simulate(args) -> int:
         result.to_csv(sys.stdout)
         return EXIT_OK
     if target is not None:
-        _write_output(target, result.to_csv)
+        write_output(target, result.to_csv)
     summary = result.summary()
     per_vehicle = result.vehicle_summaries()
     if args.json:
@@ -365,7 +316,7 @@ def _cmd_sweep(args) -> int:
                             f"parameter once, with all its values")
     if args.csv == "-" and args.json:
         raise VbiInputError("--csv - and --json both want standard output; give one")
-    target = _check_output(args.csv) if args.csv else None
+    target = check_output(args.csv) if args.csv else None
     params = {name: parse_values(name, text)
               for name, text in zip(args.param, args.values, strict=True)}
     case, scenario, options = _case_and_options(args, params)

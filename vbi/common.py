@@ -1,10 +1,13 @@
-"""What every layer of the package shares: gravity, where the data files are
+"""What every layer of the package shares: gravity, numbers from input, output files
+written whole (never replacing a device, a link or a pipe), where the data files are
 (``data/`` of the repository -- cases, vehicles, roughness classes -- or the copy a built
 wheel carries in ``vbi/_data``), whether ``make reproduce`` is running, read-only arrays
 and BLAS on one thread."""
 
 from __future__ import annotations
 
+import errno
+import hashlib
 import math
 import numbers
 import os
@@ -78,3 +81,52 @@ def one_blas_thread():
     """A context in which BLAS runs on one thread: in a pool's workers (they are the
     parallelism), and for products too small to gain from threads (which then spin)."""
     return _threadpools().limit(limits=1, user_api="blas")
+
+
+# ---------------------------------------------------------------------- output files
+def check_output(path: str, option: str = "--csv") -> Path | None:
+    """Check before any work that ``path`` (given as ``option``) can be written (``-``:
+    standard output, None).
+    A symbolic link stands for the file it names; a device or a pipe is written through."""
+    if path == "-":
+        return None
+    target = Path(path)
+    try:
+        if target.is_dir():
+            raise VbiInputError(f"{option} {path}: is a folder; give a file name")
+        real = target.resolve()
+        if real.exists() and not real.is_file():
+            return target  # a device or a pipe: written through, never replaced
+        if not real.parent.is_dir():
+            raise VbiInputError(f"{option} {path}: the folder {target.parent}/ does not exist")
+        if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
+            raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
+        # a real write of the very name used: os.access says yes for root where it fails
+        os.close(os.open(_partial(real), os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.unlink(_partial(real))
+    except OSError as exc:
+        raise VbiInputError(f"{option} {path}: cannot write there ({exc.strerror})") from None
+    return target
+
+
+def _partial(real: Path) -> Path:
+    """The temporary file beside ``real`` (a short name: ``real``'s may take the limit)."""
+    digest = hashlib.sha256(os.fsencode(real.name)).hexdigest()[:16]
+    return real.with_name(f".vbi-{digest}.partial")
+
+
+def write_output(target: Path, write) -> None:
+    """``write(fh)`` into ``target``: a regular file whole or not at all (written beside it,
+    then moved onto it; a link: onto the file it names); a device or a pipe directly."""
+    real = target.resolve()
+    if real.exists() and not real.is_file():
+        with open(real, "w", newline="") as fh:
+            write(fh)
+        return
+    tmp = _partial(real)
+    try:
+        with open(tmp, "w", newline="") as fh:
+            write(fh)
+        os.replace(tmp, real)
+    finally:
+        tmp.unlink(missing_ok=True)

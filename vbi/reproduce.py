@@ -10,8 +10,11 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import sys
 import time
 from pathlib import Path
+
+from vbi.common import write_output
 
 
 def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
@@ -22,6 +25,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
 
+    from vbi.common import check_output
     from vbi.errors import VbiInputError
 
     notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
@@ -31,8 +35,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it; "
                             f"REPORT.md is left as it is")
-    if Path(report).is_dir() or not Path(report).resolve().parent.is_dir():
-        raise VbiInputError(f"--report {report}: not a file in an existing folder")
+    target = check_output(str(report), "--report")  # before any work; "-": standard output
     figures.mkdir(parents=True, exist_ok=True)
     (build / "notebooks").mkdir(parents=True, exist_ok=True)
     rows_file = (build / "report_rows.jsonl").resolve()
@@ -65,7 +68,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     pngs = sorted(p.name for p in figures.glob("*.png"))
     findings = ([json.loads(line) for line in rows_file.read_text().splitlines() if line]
                 if rows_file.exists() else [])
-    _write_report(Path(report), rows, pngs, figures, findings)
+    _write_report(target, rows, pngs, figures, findings)
     print(f"vbi reproduce: {len(rows)} notebook(s), {len(pngs)} figure(s) in {figures}/, "
           f"report in {report}")
     return 0 if all(status == "ok" for _, status, _ in rows) else 1
@@ -75,7 +78,7 @@ def _cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def _write_report(path: Path, rows, pngs, figures: Path, findings=()) -> None:
+def _write_report(path: Path | None, rows, pngs, figures: Path, findings=()) -> None:
     lines = [
         "# Reproduction report", "",
         "Written by `make reproduce` (`python -m vbi reproduce`). Each notebook was executed",
@@ -92,6 +95,8 @@ def _write_report(path: Path, rows, pngs, figures: Path, findings=()) -> None:
     lines += [f"| {name} | {status} | {elapsed:.1f} |" for name, status, elapsed in rows]
     lines += ["", f"Figures ({len(pngs)}):", ""]
     lines += [f"- `{figures}/{name}`" for name in pngs] or ["- none yet"]
-    tmp = path.with_name(f".{path.name}.partial")  # written whole, then moved into place
-    tmp.write_text("\n".join(lines) + "\n")
-    os.replace(tmp, path)
+    text = "\n".join(lines) + "\n"
+    if path is None:
+        sys.stdout.write(text)
+    else:  # a file whole or not at all; a device or a pipe written through
+        write_output(path, lambda fh: fh.write(text))
