@@ -8,7 +8,7 @@ vbi.vehicles.derivation.fingerprint."""
 # ruff: noqa
 from numpy import array
 
-SOURCE_HASH = "a5cc979f655e298e9c9adf2f23d7276caee156e98d02d4b7bf63c74f444e01d5"
+SOURCE_HASH = "322a042d8888fe124379aa09871f132d64ab5f1abdb232859d250522a0e26625"
 
 # half-car
 def _ea29b146e384dd4b(p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11, p12, p13, p14, p15, p16, p17):

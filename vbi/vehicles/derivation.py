@@ -98,8 +98,16 @@ def derive_symbolic(v: Vehicle) -> SymbolicVehicle:
             U += sp.Rational(1, 2) * tyre.stiffness * delta ** 2
             D += sp.Rational(1, 2) * tyre.damping * delta.diff(t) ** 2
             y.append(ya)
-    L = T - U
-    eqs = tuple(sp.expand(L.diff(qi.diff(t)).diff(t) - L.diff(qi) + D.diff(qi.diff(t)))
+    # each DOF's equation from the energy terms that hold it (a term is one part's: a
+    # pass over the whole Lagrangian per DOF made a large vehicle's derivation quadratic)
+    terms = [(e, 1) for e in sp.Add.make_args(T)] + [(e, -1) for e in sp.Add.make_args(U)]
+    terms += [(e, 0) for e in sp.Add.make_args(D)]
+    holding = {qi: [] for qi in q}
+    for term in terms:
+        for qi in term[0].atoms(sp.core.function.AppliedUndef) & holding.keys():
+            holding[qi].append(term)
+    eqs = tuple(sp.expand(sum((sign * e.diff(qi.diff(t)).diff(t) - sign * e.diff(qi)
+                               if sign else e.diff(qi.diff(t))) for e, sign in holding[qi]))
                 for qi in q)
     return SymbolicVehicle(tuple(q), T, U, D, tuple(y), eqs)
 
@@ -254,7 +262,8 @@ def derive_parametric(shape: Vehicle):
         return sp.Matrix([[row.get(x, sp.S.Zero) for x in syms] for row in linear])
 
     f_g = -sp.Matrix([row.get(None, sp.S.Zero) for row in linear])
-    B = sp.Matrix([[sp.expand(ya).subs(plain).coeff(x) for x in pos] for ya in s.y])
+    B = sp.Matrix([[row.get(x, sp.S.Zero) for x in pos]
+                   for row in (_linear(sp.expand(ya).xreplace(plain), set(pos)) for ya in s.y)])
     back = {v: k for k, v in positive.items()}
     exprs = [m.xreplace(back) for m in (coeffs(acc), coeffs(vel), coeffs(pos), f_g, B)]
     return tuple(str(qi.func) for qi in s.q), params, exprs
