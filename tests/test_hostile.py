@@ -729,3 +729,48 @@ def test_with_value_takes_any_real_number_but_a_bool(value):
     for bad in (True, np.bool_(True), "1000", None, np.array([1000.0])):
         with pytest.raises(VbiInputError, match="must be a number"):
             vbi.vehicles.with_value(v, "body.mass", bad)
+
+
+@settings(max_examples=80, deadline=None)
+@given(kind=st.sampled_from(["new", "regular", "link", "link to a new file", "fifo"]),
+       name=st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="/\0"),
+                    min_size=1, max_size=120).filter(lambda n: n not in (".", "..")),
+       text=st.text(max_size=200))
+def test_any_output_target_gets_what_is_written_and_keeps_its_kind(tmp_path_factory, kind,
+                                                                   name, text):
+    """The class of output targets (issue 24 A): whatever the name and the kind, the
+    target gets exactly what was written, stays what it was (a link a link, a FIFO a
+    FIFO), and nothing is left beside it; a name the folder cannot take is refused first."""
+    import stat
+    import threading
+
+    from vbi.common import check_output, write_output
+
+    folder = tmp_path_factory.mktemp("out")
+    path = folder / name
+    if len(os.fsencode(name)) > 250:
+        with pytest.raises(VbiInputError, match="File name too long"):
+            check_output(str(path))
+        return
+    got, reader = [], None
+    if kind == "regular":
+        path.write_text("old\n")
+    elif kind.startswith("link"):
+        (folder / "real").write_text("old\n") if kind == "link" else None
+        path.symlink_to(folder / "real")
+    elif kind == "fifo":
+        os.mkfifo(path)
+        reader = threading.Thread(target=lambda: got.append(path.read_bytes()))
+        reader.start()
+    target = check_output(str(path))
+    write_output(target, lambda fh: fh.write(text))
+    if reader is not None:
+        reader.join(timeout=30)
+    mode = os.lstat(path).st_mode
+    expected = {"link": stat.S_ISLNK, "link to a new file": stat.S_ISLNK,
+                "fifo": stat.S_ISFIFO}.get(kind, stat.S_ISREG)
+    assert expected(mode)
+    written = got[0] if kind == "fifo" else path.read_bytes()
+    assert written == text.encode()
+    assert sorted(p.name for p in folder.iterdir()) == sorted({name, "real"} & (
+        {name, "real"} if kind.startswith("link") else {name}))
