@@ -273,3 +273,15 @@ def test_a_tandem_with_both_tyres_on_one_side_of_its_pivot_is_refused_with_its_l
                     "static tyre loads, kN: rear axle tyre 1")
     loads = [float(x.split()[-1]) for x in text.split("kN: ")[1].split("):")[0].split(", ")]
     assert min(loads) < 0 < max(loads)
+
+
+@pytest.mark.parametrize(("dofs", "needle"), [
+    ({"z_nothing": "u1"}, "'z_nothing' is not a DOF of the vehicle (its DOFs: z_body"),
+    ({"z_body": "u", "theta_body": "u"}, "'u' names two things"),
+    ({"z_body": "a,b"}, "'a,b' is not a name"),
+    ({"z_body": "z_rear_axle"}, "'z_rear_axle' names two things"),
+])
+def test_dof_aliases_name_real_dofs_once_each(dofs, needle):
+    data = half_car()
+    data["aliases"]["dofs"] = dofs
+    _refused(data, needle)

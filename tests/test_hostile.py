@@ -132,7 +132,7 @@ BAD = [
     ("sweep table2", 2, "at least one --param"),
     # sweeps, every run checked before the first (issue 24 G)
     ("sweep table2 --param seed --values 1,2 --seeds 2", 2, "--seed S --seeds K"),
-    ("sweep table2 --vehicles half-car --accel 9 --param V --values 10,95", 2, "reaches 122"),
+    ("sweep table2 --vehicles half-car --accel 9 --param V --values 10,320", 2, "reaches 347"),
     ("sweep table2 --param V --values 10 --seeds 1.0", 2, "written as one"),
     ("sweep table2 --param V --values 10 --max-runs 1e27", 2, "written as one"),
     ("sweep table2 --param V --values 10 --seeds 100000000000000000000000 --max-runs "
@@ -707,7 +707,7 @@ def test_the_runs_are_counted_before_any_is_listed(n_values, max_runs, n_seeds):
 
 @pytest.mark.timeout(300)
 @pytest.mark.parametrize(("params", "more", "needle"), [
-    ({"V": [10.0, 95.0]}, {"vehicles": ["half-car"], "accel": 9.0}, "reaches 122"),
+    ({"V": [10.0, 320.0]}, {"vehicles": ["half-car"], "accel": 9.0}, "reaches 347"),
     ({"quarter-car.axle.stiffness": [2e4, 0.0]}, {"vehicles": ["quarter-car"]}, "from 1000 to"),
     ({"quarter-car.body.mass": [300.0, -1.0]}, {"vehicles": ["quarter-car"]}, "from 1 to"),
     ({"V": [5.0, 30.0]}, {"vehicles": ["quarter-car"] * 2, "accel": [-5.0, 0.0],
@@ -774,3 +774,91 @@ def test_any_output_target_gets_what_is_written_and_keeps_its_kind(tmp_path_fact
     assert written == text.encode()
     assert sorted(p.name for p in folder.iterdir()) == sorted({name, "real"} & (
         {name, "real"} if kind.startswith("link") else {name}))
+
+
+# ------------------------------------------- the new round of hostile inputs (issue 24)
+def _vehicles():
+    import vbi.vehicles
+
+    return vbi.vehicles
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: vbi.sweep("table2", {"V": [10.0]}, executor=5, progress=False),
+     "executor must be a concurrent.futures.Executor"),
+    (lambda: _vehicles().with_value("quarter-car", "body.mass", 300.0),
+     "with_value: v must be a Vehicle"),
+    (lambda: _vehicles().with_value(_vehicles().load_vehicle("quarter-car"),
+                                    "axle.tyre01.stiffness", 2e5), "no such part or field"),
+    (lambda: _vehicles().with_value(_vehicles().load_vehicle("quarter-car"),
+                                    "axle.tyre\u0661.stiffness", 2e5), "no such part or field"),
+    (lambda: vbi.simulate(load_case("table2").replace(m1=1e4), vehicles="quarter-car",
+                          t_end=0.1),
+     "m1 set the case's own vehicle 'half-car', which is not in this run"),
+])
+def test_the_second_rounds_api_findings_are_one_line(call, needle):
+    with pytest.raises(VbiInputError, match=needle) as info:
+        call()
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    ("sweep table2 --vehicles quarter-car --param m1 --values 1e4,3e4 --t-end 0.1",
+     "m1 set the case's own vehicle"),
+    ("sweep table2 --param V --values 10,,20 --t-end 0.1", "an empty item in '10,,20'"),
+    ("simulate table2 --t-end 0.1 --csv ''", "--csv '': give a file name"),
+    ("sweep table2 --vehicles quarter-car --param quarter-car.axle.tyre01.stiffness "
+     "--values 2e5 --t-end 0.1", "no such part or field"),
+])
+def test_the_second_rounds_command_lines_are_one_line(args, needle):
+    import shlex
+
+    out = subprocess.run([sys.executable, "-m", "vbi", *shlex.split(args)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1 and needle in out.stderr, \
+        out.stderr
+    assert out.stdout == ""  # refused before the first row
+
+
+def test_a_swept_seed_keeps_every_digit():
+    from vbi.model.options import parse_values
+
+    assert parse_values("seed", "1152921504606846977,3") == [1152921504606846977, 3]
+
+
+@pytest.mark.timeout(120)
+def test_csv_to_dev_stdout_on_a_pipe_and_to_a_pipe_without_a_reader(tmp_path, monkeypatch):
+    """/dev/stdout on a pipe is written through (it resolves to no file); a FIFO that no
+    process reads fails in one line after common.PIPE_WAIT s, not a wait forever."""
+    from vbi import common
+
+    out = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--t-end", "0.05",
+                          "--csv", "/dev/stdout"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.startswith("# vbi table2"), out.stderr
+    fifo = tmp_path / "nobody.fifo"
+    os.mkfifo(fifo)
+    monkeypatch.setattr(common, "PIPE_WAIT", 0.2)
+    with pytest.raises(OSError, match="no process reads this pipe"):
+        common.write_output(common.check_output(str(fifo)), lambda fh: fh.write("x"))
+    assert os.path.exists(fifo) and not os.path.isfile(fifo)
+
+
+def test_signals_held_deliver_one_signal_at_the_end_and_a_second_at_once():
+    from vbi.common import signals_held
+
+    steps = []
+    with pytest.raises(KeyboardInterrupt):
+        with signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            steps.append("finished")  # the block finishes whole
+    assert steps == ["finished"]
+    with pytest.raises(KeyboardInterrupt):
+        with signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            os.kill(os.getpid(), signal.SIGINT)  # a second one: at once
+            time.sleep(0.05)
+            steps.append("not reached")
+    assert steps == ["finished"] and signal.getsignal(signal.SIGINT) is \
+        signal.default_int_handler

@@ -274,7 +274,7 @@ def test_a_vehicle_behind_one_braking_to_a_stop_is_refused_before_it_hits():
 
 
 @pytest.mark.parametrize("speeds, message", [
-    ([20.0, 0.0], "'speeds' = 0"), ([20.0, 150.0], "'speeds' = 150"),
+    ([20.0, 0.0], "'speeds' = 0"), ([20.0, 400.0], "'speeds' = 400"),
     ([1.0, 2.0, 3.0], "speeds: 3 speeds for 2 vehicles")])
 def test_bad_speeds_are_one_line(speeds, message):
     with pytest.raises(VbiInputError, match=message):

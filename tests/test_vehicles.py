@@ -472,7 +472,7 @@ def test_an_accelerating_vehicle_on_a_rough_road_reads_the_interpolated_road():
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"vehicles": "half-car", "accel": -12.0}, "outside \\[-9.81, 9.81\\]"),
-    ({"vehicles": "half-car", "accel": 9.0, "t_end": 12.0}, "above 100 m/s"),
+    ({"vehicles": "half-car", "accel": 9.0, "t_end": 40.0}, "above 340 m/s"),
     ({"vehicles": ["half-car", "half-car"], "accel": [1.0, 2.0, 3.0]}, "3 accelerations"),
     ({"accel": 12.0}, "outside \\[-9.81, 9.81\\]"),  # the case's own vehicle
 ])

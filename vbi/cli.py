@@ -18,7 +18,7 @@ import re
 import sys
 import warnings
 
-from vbi.common import check_output, write_output
+from vbi.common import check_output, open_through, write_output, writes_through
 from vbi.errors import NumericalError, VbiInputError
 from vbi.model.cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
 from vbi.model.options import (
@@ -261,7 +261,7 @@ def _cmd_simulate(args) -> int:
     if args.csv == "-" and args.json:
         raise VbiInputError("--csv - and --json both want standard output; write the CSV to "
                             "a file, or leave out --json")
-    target = check_output(args.csv) if args.csv else None
+    target = check_output(args.csv) if args.csv is not None else None
     case, scenario, options = _case_and_options(args)
     result = simulate(case, scenario, options, approach=to_number("approach", args.approach),
                       vehicles=_vehicle_list(args.vehicles), **_traffic(args))
@@ -316,7 +316,7 @@ def _cmd_sweep(args) -> int:
                             f"parameter once, with all its values")
     if args.csv == "-" and args.json:
         raise VbiInputError("--csv - and --json both want standard output; give one")
-    target = check_output(args.csv) if args.csv else None
+    target = check_output(args.csv) if args.csv is not None else None
     params = {name: parse_values(name, text)
               for name, text in zip(args.param, args.values, strict=True)}
     case, scenario, options = _case_and_options(args, params)
@@ -329,7 +329,8 @@ def _cmd_sweep(args) -> int:
     max_runs = MAX_RUNS if args.max_runs is None else args.max_runs  # checked by sweep
 
     writer = None
-    fh = sys.stdout if args.csv == "-" else open(target, "w", newline="") if target else None
+    fh = sys.stdout if args.csv == "-" else None if target is None else (
+        open_through(target) if writes_through(target) else open(target, "w", newline=""))
 
     def on_row(row):
         nonlocal writer

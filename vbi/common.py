@@ -11,6 +11,11 @@ import hashlib
 import math
 import numbers
 import os
+import signal
+import stat
+import threading
+import time
+from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
@@ -84,19 +89,30 @@ def one_blas_thread():
 
 
 # ---------------------------------------------------------------------- output files
+def writes_through(target: Path) -> bool:
+    """Whether ``target`` is something to write through (a device, a pipe, a socket: it
+    exists and is not a regular file; ``/dev/stdout`` on a pipe included)."""
+    try:
+        return not stat.S_ISREG(os.stat(target).st_mode)
+    except OSError:
+        return False
+
+
 def check_output(path: str, option: str = "--csv") -> Path | None:
     """Check before any work that ``path`` (given as ``option``) can be written (``-``:
     standard output, None).
     A symbolic link stands for the file it names; a device or a pipe is written through."""
     if path == "-":
         return None
+    if not path:
+        raise VbiInputError(f"{option} '': give a file name (or - for standard output)")
     target = Path(path)
     try:
         if target.is_dir():
             raise VbiInputError(f"{option} {path}: is a folder; give a file name")
-        real = target.resolve()
-        if real.exists() and not real.is_file():
+        if writes_through(target):
             return target  # a device or a pipe: written through, never replaced
+        real = target.resolve()
         if not real.parent.is_dir():
             raise VbiInputError(f"{option} {path}: the folder {target.parent}/ does not exist")
         if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
@@ -109,6 +125,27 @@ def check_output(path: str, option: str = "--csv") -> Path | None:
     return target
 
 
+#: how long a write to a pipe waits for a process to read it, s
+PIPE_WAIT = 10.0
+
+
+def open_through(target: Path):
+    """``target`` (a device or a pipe) opened for writing; a pipe that no process reads
+    within :data:`PIPE_WAIT` s is an OSError (``ENXIO``), not a wait forever."""
+    deadline = time.monotonic() + PIPE_WAIT
+    while True:
+        try:
+            fd = os.open(target, os.O_WRONLY | os.O_NONBLOCK)
+            break
+        except OSError as exc:
+            if exc.errno != errno.ENXIO or time.monotonic() > deadline:
+                raise OSError(exc.errno, "no process reads this pipe" if exc.errno ==
+                              errno.ENXIO else exc.strerror) from None
+            time.sleep(0.05)
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "w", newline="")
+
+
 def _partial(real: Path) -> Path:
     """The temporary file beside ``real`` (a short name: ``real``'s may take the limit)."""
     digest = hashlib.sha256(os.fsencode(real.name)).hexdigest()[:16]
@@ -118,11 +155,11 @@ def _partial(real: Path) -> Path:
 def write_output(target: Path, write) -> None:
     """``write(fh)`` into ``target``: a regular file whole or not at all (written beside it,
     then moved onto it; a link: onto the file it names); a device or a pipe directly."""
-    real = target.resolve()
-    if real.exists() and not real.is_file():
-        with open(real, "w", newline="") as fh:
+    if writes_through(target):
+        with open_through(target) as fh:
             write(fh)
         return
+    real = target.resolve()
     tmp = _partial(real)
     try:
         with open(tmp, "w", newline="") as fh:
@@ -130,3 +167,35 @@ def write_output(target: Path, write) -> None:
         os.replace(tmp, real)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+@contextmanager
+def signals_held():
+    """A block that finishes whole: Ctrl-C, SIGTERM or SIGHUP arriving inside it acts at
+    its end (a sweep's row is recorded and written, or neither). In the main thread only
+    (elsewhere Python delivers no signal)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending, old = [], {}
+
+    def deliver(signum, frame):
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+        if callable(old[signum]):
+            old[signum](signum, frame)
+        elif old[signum] == signal.SIG_DFL:
+            signal.raise_signal(signum)
+
+    def hold(signum, frame):  # a second signal acts at once (a write that blocks)
+        deliver(signum, frame) if pending else pending.append((signum, frame))
+
+    old.update((sig, signal.signal(sig, hold))
+               for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP))
+    try:
+        yield
+    finally:
+        if pending:
+            deliver(*pending[0])
+        for sig, handler in old.items():
+            signal.signal(sig, handler)

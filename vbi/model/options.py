@@ -234,8 +234,12 @@ def parse_values(name: str, text: str) -> list:
     """Parse a sweep's ``--values``: ``"A:B:STEP"`` (inclusive of B) or ``"v1,v2,..."``
     (names for ``model``, ``ics``, ``road`` and ``damping``)."""
     text = text.strip()
+    items = [v.strip() for v in text.split(",")]
+    if "," in text and not all(items):
+        raise VbiInputError(f"--values for '{name}': an empty item in '{text}'; give values "
+                            f"separated by single commas")
     if name in NAMED_OPTIONS:
-        values = [v.strip() for v in text.split(",") if v.strip()]
+        values = [v for v in items if v]
     elif ":" in text:
         parts = text.split(":")
         if len(parts) != 3:
@@ -248,7 +252,9 @@ def parse_values(name: str, text: str) -> list:
             raise VbiInputError(f"--values for '{name}': {count} values is too many")
         return [a + i * step for i in range(count)]
     else:
-        values = [to_number(name, p) for p in text.split(",") if p.strip()]
+        # an integer stays exact (a seed above 2^53 keeps every digit)
+        values = [int(p) if name == "seed" and p.isdecimal() and p.isascii() else
+                  to_number(name, p) for p in items if p]
     if not values:
         raise VbiInputError(f"--values for '{name}': no values in '{text}'")
     return values

@@ -36,6 +36,9 @@ _RULE_REASONS = {
 }
 
 
+#: m/s: the speeds of every case and every vehicle of a run (to the speed of sound)
+SPEED_LIMITS = (0.01, 340.0)
+
 #: Why a value outside a parameter's supported range is refused.
 RANGE_REASON = ("the supported range of the workbook's model (a slender road bridge and a "
                 "road vehicle); outside it the model is not meaningful or the arithmetic "
@@ -287,7 +290,7 @@ class Table2Case(MovingLoad, Parameters):
 
     beam: Beam
     vehicle: HalfCar
-    V: float = param("m/s", "positive", "vehicle speed", limits=(0.01, 340.0))
+    V: float = param("m/s", "positive", "vehicle speed", limits=SPEED_LIMITS)
     Sn0: float = param("m^3", "nonnegative", "road roughness PSD S(n0) at n0 = 0.1 cycle/m",
                        limits=(0.0, 1.0))
 
@@ -320,7 +323,7 @@ class MovingForceCase(MovingLoad, Parameters):
 
     beam: Beam
     F: float = param("N", "positive", "downward force", limits=(1.0, 1e8))
-    V: float = param("m/s", "positive", "speed", limits=(0.01, 340.0))
+    V: float = param("m/s", "positive", "speed", limits=SPEED_LIMITS)
 
 
 @dataclass(frozen=True)
@@ -335,7 +338,7 @@ class MovingMassCase(MovingLoad, Parameters):
     Cd: float = param("1/s", "nonnegative", "external viscous damping C_d = D / rhoA",
                       limits=(0.0, 1e3))
     mass_ratio: float = param("1", "positive", "m / (rhoA L)", limits=(1e-6, 100.0))
-    V: float = param("m/s", "positive", "speed", limits=(0.01, 340.0))
+    V: float = param("m/s", "positive", "speed", limits=SPEED_LIMITS)
 
     @property
     def omega1(self) -> float:

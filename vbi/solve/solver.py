@@ -318,8 +318,16 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
                                 f"run has the case's one vehicle: give vehicles (--vehicles "
                                 f"a,b), or leave it out")
         return dataclasses.replace(Traffic.of(own, **how), own=True)
-    return Traffic.of(vehicle_list(vehicles), **how,
-                      resolve=lambda v: own if v == own.name else vehicle_named(v))
+    traffic = Traffic.of(vehicle_list(vehicles), **how,
+                         resolve=lambda v: own if v == own.name else vehicle_named(v))
+    base = vehicle_named(own.name).alias_values()
+    changed = [k for k, x in own.alias_values().items() if x != base[k]]
+    if changed and own not in traffic.vehicles:  # not silently ignored
+        names = ", ".join(v.name for v in traffic.vehicles)
+        raise VbiInputError(f"{', '.join(changed)} set the case's own vehicle '{own.name}', "
+                            f"which is not in this run ({names}): change a vehicle of the run "
+                            f"by its fields (name.part.field), or run '{own.name}'")
+    return traffic
 
 
 def vehicle_list(vehicles) -> list:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbi.errors import ParameterError, VbiInputError
-from vbi.model.params import to_number
+from vbi.model.params import SPEED_LIMITS, to_number
 
 #: what each per-vehicle list accepts: (default, allowed values or None, in words)
 _PER_VEHICLE = {"directions": (1, (1, -1), "+1 or -1"),
@@ -66,8 +66,8 @@ def _one_each(name: str, values, count: int) -> list:
 MAX_VEHICLES = 40
 #: the largest acceleration or deceleration accepted, m/s^2 (1 g bounds any road vehicle)
 MAX_ACCEL = 9.81
-#: the highest speed a vehicle may reach, m/s
-MAX_SPEED = 100.0
+#: the highest speed a vehicle may reach, m/s (the cases' V too)
+MAX_SPEED = SPEED_LIMITS[1]
 
 
 @dataclass(frozen=True)
@@ -118,8 +118,9 @@ class Traffic:
                                     f"{MAX_ACCEL:g}] m/s^2 (1 g bounds any road vehicle)")
         own = () if speeds is None else tuple(per_vehicle_numbers("speeds", speeds, count))
         for v in own:
-            if not 0 < v <= MAX_SPEED:
-                raise ParameterError("speeds", v, f"a speed in (0, {MAX_SPEED:g}] m/s")
+            if not SPEED_LIMITS[0] <= v <= MAX_SPEED:
+                raise ParameterError("speeds", v, f"a speed from {SPEED_LIMITS[0]:g} to "
+                                                  f"{MAX_SPEED:g} m/s")
         return cls(parts, spacing, accels, tuple(per_vehicle("directions", directions, count)),
                    tuple(per_vehicle("seed_offsets", seed_offsets, count)), own)
 

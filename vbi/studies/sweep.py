@@ -10,7 +10,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence, Sized
 from concurrent.futures import Executor
 
-from vbi.common import one_blas_thread
+from vbi.common import one_blas_thread, signals_held
 from vbi.errors import ParameterError, VbiInputError, WorkLimitError
 from vbi.model.options import Scenario, SolverOptions, split_settings, to_integer
 from vbi.model.params import Parameters
@@ -142,6 +142,9 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
 
     case = as_case(case)
     scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise VbiInputError(f"executor must be a concurrent.futures.Executor (or None: one "
+                            f"process), not {type(executor).__name__} {executor!r:.40}")
     jobs, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
                                 max_runs, simulate_kwargs)
     if seeds is not None and len(jobs) == n_per:  # every road crossed once
@@ -216,9 +219,10 @@ def _execute(jobs, groups, executor, progress, on_row, name) -> list[dict]:
     finished: dict[int, dict] = {}
 
     def done(index, row):
-        finished[index] = row
-        if on_row is not None:
-            on_row(row)
+        with signals_held():  # recorded and written, or neither
+            finished[index] = row
+            if on_row is not None:
+                on_row(row)
         if bar is not None:
             bar.update()
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import tomllib
 from dataclasses import dataclass, replace
 from functools import lru_cache
@@ -317,7 +318,28 @@ def from_dict(data: dict, where: str = "vehicle") -> Vehicle:
     validate(vehicle, where)
     for alias, path in vehicle.aliases:
         _field(vehicle, path, f"{where}: alias '{alias}'")
+    _check_aliases(vehicle, where)
     return vehicle
+
+
+def _check_aliases(v: Vehicle, where: str) -> None:
+    """The other names are identifiers (CSV columns, ``--set`` names), one per number or DOF,
+    and a DOF's alias names one of the vehicle's DOFs."""
+    dofs = v.equations().dofs
+    for kind, pairs in (("aliases.parameters", [(a, a) for a, _ in v.aliases]),
+                        ("aliases.dofs", v.dof_aliases)):
+        names = [a for _, a in pairs]
+        for key, alias in pairs:
+            if kind == "aliases.dofs" and key not in dofs:
+                raise VbiInputError(f"{where}: {kind}: '{key}' is not a DOF of the vehicle (its "
+                                    f"DOFs: {', '.join(dofs)})")
+            if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,39}", alias):
+                raise VbiInputError(f"{where}: {kind}: {alias!r} is not a name (letters, digits "
+                                    f"and '_', starting with a letter or '_')")
+        others = set(dofs) - {k for k, _ in pairs} if kind == "aliases.dofs" else set()
+        if len(set(names)) != len(names) or set(names) & others:
+            raise VbiInputError(f"{where}: {kind}: '{_repeated(names + list(dofs))}' names "
+                                f"two things; give each its own name")
 
 
 def _locate(v: Vehicle, path: str):
@@ -330,8 +352,8 @@ def _locate(v: Vehicle, path: str):
         return "bodies", bodies.index(parts[0]), None, field_name
     if len(parts) == 2 and parts[0] in groups and field_name in PART_FIELDS["group"]:
         return "groups", groups.index(parts[0]), None, field_name
-    if (len(parts) == 3 and parts[0] in groups and parts[1].startswith("tyre")
-            and parts[1][4:].isdecimal() and field_name in PART_FIELDS["tyre"]):
+    if (len(parts) == 3 and parts[0] in groups and re.fullmatch(r"tyre[1-9][0-9]*", parts[1])
+            and field_name in PART_FIELDS["tyre"]):  # one spelling: tyre1, not tyre01
         g, k = groups.index(parts[0]), int(parts[1][4:]) - 1
         if 0 <= k < len(v.groups[g].tyres):
             return "groups", g, k, field_name
@@ -473,8 +495,11 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     """A validated copy of ``v`` with one number changed: ``path`` is ``part.field``
     (a body or group by name) or ``group.tyreK.field``, e.g. ``axle.stiffness``,
     ``body.mass``, ``rear axle.tyre1.damping``."""
+    if not isinstance(v, Vehicle):
+        raise VbiInputError(f"with_value: v must be a Vehicle (vbi.vehicles.load_vehicle), not "
+                            f"{type(v).__name__} {v!r:.40}")
     where = f"vehicle parameter '{v.name}.{path}'"
-    at = _locate(v, path) if isinstance(path, str) else None
+    at = _locate(v, path) if isinstance(path, str) and path.isascii() else None
     if at is None:
         names = [f"{b.name}.{f}" for b in v.bodies for f in PART_FIELDS["body"]]
         names += [f"{g.name}.{f}" for g in v.groups for f in PART_FIELDS["group"]]
