@@ -4,6 +4,7 @@ about midspan, so a vehicle driving from x = L is the mirror image of the same v
 driving from x = 0 over the same road (mode k changes sign when k is even); two equal
 vehicles meeting from both ends excite no antisymmetric mode."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -349,3 +350,26 @@ def test_two_different_vehicles_under_one_name_are_refused(tmp_path, monkeypatch
     with pytest.raises(VbiInputError, match="library file impostor.toml names its vehicle "
                                             "'half-car'"):
         description.load_vehicle("impostor")
+
+
+def test_a_swept_field_of_a_file_vehicle_and_of_the_cases_own_with_its_numbers(tmp_path):
+    """A sweep changes a description file's vehicle by its fields, and the case's own
+    vehicle keeps the case's numbers (m1) while a field of it is swept: the same runs as
+    the case's vehicle built by hand."""
+    from vbi import sweep
+    from vbi.vehicles import load_vehicle, vehicles_dir, with_value
+
+    text = (vehicles_dir() / "quarter-car.toml").read_text()
+    path = tmp_path / "my-car.toml"
+    path.write_text(text.replace('name = "quarter-car"', 'name = "my-car"'))
+    rows = sweep(CASE, {"my-car.body.mass": [200.0, 400.0]}, progress=False,
+                 vehicles=[str(path)], t_end=0.3)
+    mine = dataclasses.replace(load_vehicle("quarter-car"), name="my-car")
+    by_hand = [simulate(CASE, vehicles=with_value(mine, "body.mass", m), t_end=0.3)
+               .summary()["w_mid_peak"] for m in (200.0, 400.0)]
+    assert [r["w_mid_peak"] for r in rows] == by_hand and by_hand[0] != by_hand[1]
+    heavy = CASE.replace(m1=2e4)
+    rows = sweep(heavy, {"half-car.body.pitch_inertia": [2e5]}, progress=False,
+                 vehicles=["half-car"], t_end=0.3)
+    alone = simulate(heavy.replace(I1=2e5), t_end=0.3).summary()["w_mid_peak"]
+    assert rows[0]["w_mid_peak"] == alone

@@ -319,10 +319,13 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
                                 f"a,b), or leave it out")
         return dataclasses.replace(Traffic.of(own, **how), own=True)
     traffic = Traffic.of(vehicle_list(vehicles), **how,
-                         resolve=lambda v: own if v == own.name else vehicle_named(v))
+                         resolve=lambda v: run_vehicle(case, v, own))
     base = vehicle_named(own.name).alias_values()
     changed = [k for k, x in own.alias_values().items() if x != base[k]]
-    if changed and own not in traffic.vehicles:  # not silently ignored
+    mine = own.alias_values()
+    reached = any(v.name == own.name and all(v.alias_values().get(k) == mine[k] for k in changed)
+                  for v in traffic.vehicles)
+    if changed and not reached:  # not silently ignored
         names = ", ".join(v.name for v in traffic.vehicles)
         raise VbiInputError(f"{', '.join(changed)} set the case's own vehicle '{own.name}', "
                             f"which is not in this run ({names}): change a vehicle of the run "
@@ -356,6 +359,13 @@ def _with_case_numbers(v, numbers):
     """``v`` with the case's vehicle parameters (kept: a sweep asks at every run)."""
     values = {f.name: getattr(numbers, f.name) for f in dataclasses.fields(numbers)}
     return v if values == v.alias_values() else v.set(**values)
+
+
+def run_vehicle(case: Table2Case, name, own=None):
+    """A vehicle of a run of ``case`` by name: the case's own (``half-car``) with the case's
+    numbers, else :func:`vehicle_named`."""
+    own = case_vehicle(case) if own is None else own
+    return own if name == own.name else vehicle_named(name)
 
 
 def vehicle_named(name):

@@ -24,16 +24,17 @@ def _is_vehicle_parameter(name: str) -> bool:
     return "." in name
 
 
-def _with_vehicle_values(kwargs: dict, values: dict) -> dict:
-    """``kwargs`` with the run's vehicles changed by the swept vehicle parameters."""
-    from vbi.solve.solver import vehicle_list
-    from vbi.vehicles.description import Vehicle, load_vehicle, with_value
+def _with_vehicle_values(case, kwargs: dict, values: dict) -> dict:
+    """``kwargs`` with the run's vehicles (of ``case``: its own with its numbers, files,
+    library vehicles) changed by the swept vehicle parameters."""
+    from vbi.solve.solver import run_vehicle, vehicle_list
+    from vbi.vehicles.description import Vehicle, with_value
 
     changes = {k: v for k, v in values.items() if _is_vehicle_parameter(k)}
     if not changes:
         return kwargs
     vehicles = kwargs.get("vehicles")
-    parts = [v if isinstance(v, Vehicle) else load_vehicle(v)
+    parts = [v if isinstance(v, Vehicle) else run_vehicle(case, v)
              for v in ([] if vehicles is None else vehicle_list(vehicles))]
     for name, value in changes.items():
         target, path = name.split(".", 1)
@@ -199,8 +200,8 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
         combos = [dict(c, seed=s) for c in combos for s in seeds]
     runs = []
     for values in combos:  # every run's inputs checked and its problem built before any
-        kwargs = dict(_with_vehicle_values(simulate_kwargs, values))
         run_case, run_scenario, run_options = _run_of(case, scenario, options, values)
+        kwargs = dict(_with_vehicle_values(run_case, simulate_kwargs, values))
         if t_end_rule is not None:
             run_options = run_options.replace(t_end=t_end_rule(run_case))
         prepare(run_case, run_scenario, run_options, **kwargs)
