@@ -45,7 +45,7 @@ ALLOWED: dict[str, set[str]] = {
     # quantile levels (5-95 %, a 90 % band), AASHTO's IM = 0.33 (33 %), exercises' 35 m/s
     "11_monte_carlo": {"5", "90", "95", "0.33", "33", "35"},
     # the settings the app's "Things to try" suggests (braking at 7 m/s², gaps of 5 and 40 m);
-    # exercise 12.4's deck length (a common semitrailer, 13.6 m); make reproduce's speed
+    # exercise 12.2's deck length (a common semitrailer, 13.6 m); make reproduce's speed
     # step (2.5 m/s), named beside the quick grid's; the meeting speeds exercise 12.3 asks
     # the student to try (10, 20 and 30 m/s)
     "12_vehicle_library": {"7", "5", "40", "13.6", "2.5", "30"},

@@ -5,7 +5,7 @@ from functools import cache
 
 from vbi.teach.exercises import Exercise, Mistake, reference, register
 
-#: exercise 12.2: braking from the Table 2 speed hard enough to stop on the 20 m beam
+#: exercise 12.4: braking from the Table 2 speed hard enough to stop on the 20 m beam
 SPEED, BRAKING = 15.0, -7.0
 
 
@@ -54,75 +54,7 @@ register(Exercise(
 ))
 
 
-@cache
-def _peaks():
-    from vbi import load_case
-    from vbi.solve.solver import simulate
-
-    case = load_case("table2", V=SPEED)
-    run = {"zero": simulate(case, vehicles="half-car", model="local", ics="static",
-                            road="B", t_end=10.0),
-           "brake": simulate(case, vehicles="half-car", model="local", ics="static",
-                             road="B", accel=BRAKING, t_end=10.0)}
-    return {k: r.summary()["w_mid_peak"] for k, r in run.items()}, run["brake"]
-
-
-def _ratio():
-    peaks, _ = _peaks()
-    return peaks["brake"] / peaks["zero"]
-
-
-def _settled_over_peak():
-    peaks, brake = _peaks()
-    return abs(float(brake.midspan[-1])) / peaks["zero"]
-
-
-register(Exercise(
-    id="12.2", title="Braking to a stop on the bridge", kind="predict",
-    answer=_ratio, unit="", rel_tol=0.01,
-    tol_reason="the two runs give it to rounding; 1 % allows reading the peaks off the "
-               "printed summary to three digits",
-    hints=("Run the half-car at 15 m/s twice on the Table 2 beam (class B, static ICs, "
-           "local, t_end = 10 s): at constant speed, and with accel = -7 m/s² (it stops "
-           "after 16 m, on the beam).",
-           "Take summary()['w_mid_peak'] of each run: the largest midspan deflection "
-           "over the whole run.",
-           "Hand in braking peak / constant-speed peak."),
-    mistakes=(
-        Mistake(value=lambda: 1.0 / reference("12.2"),
-                hint="the ratio is upside down: braking over constant speed",
-                what="constant over braking"),
-        Mistake(value=_settled_over_peak,
-                hint="that is the deflection once the vehicle stands (the static value "
-                     "at its stop); the exercise asks for the largest one over the run",
-                what="final deflection instead of the peak"),
-    ),
-    discussion="In this model braking only changes the speed: the vehicle passes midspan "
-               "slower and stops past it (at 16 m), and the dynamic peak is lower. The "
-               "horizontal braking forces, and the load they transfer to the front axle "
-               "through the body's pitch inertia, are not in this planar vertical model; ask "
-               "what they would add, and what a stop right at midspan would do.",
-))
-
-register(Exercise(
-    id="12.3", title="Why the gap of a convoy matters", kind="explain", answer=None,
-    rubric="A full answer: 1) on a linear beam the static deflection under two vehicles is "
-           "the sum of each one's, so the static reference R_s of the impact factor grows "
-           "when both are on the beam together, i.e. for small gaps; 2) the dynamic "
-           "response adds the vibration the first vehicle left in the beam to the second "
-           "one's: whether it adds in phase depends on the time between them, gap / V, "
-           "against the beam's period; 3) the impact factor compares two maxima over the "
-           "whole run: at a large gap the second vehicle is far from midspan when the "
-           "first is there, and what it adds later (on a beam still vibrating) stays below "
-           "the first one's peak, so both maxima, and the impact factor, are the single "
-           "vehicle's; 4) so the worst gap is not simply the smallest one, and a design "
-           "check for traffic needs the gaps too.",
-    discussion="Link to codes: lane loads and the dynamic allowance of several vehicles "
-               "are calibrated on traffic, not on one truck; ask which gap a jam gives.",
-))
-
-
-#: exercise 12.4: the deck of the comparison: a 13.6 m semitrailer (the notebook's is 12 m)
+#: exercise 12.2: the deck of the comparison: a 13.6 m semitrailer (the notebook's is 12 m)
 DECK = 13.6
 
 
@@ -137,7 +69,7 @@ def _deck_inertia(length=DECK, divisor=12.0):
 
 
 register(Exercise(
-    id="12.4", title="Check a published number: the semitrailer's pitch inertia",
+    id="12.2", title="Check a published number: the semitrailer's pitch inertia",
     kind="compute", answer=_deck_inertia, unit="kg m^2", rel_tol=0.01,
     tol_reason="the formula gives it exactly; 1 % is reading the mass to three digits, and "
                "it tells the 13.6 m deck from the notebook's 12 m one (28 % away)",
@@ -164,4 +96,73 @@ register(Exercise(
                "notebook shows that this number decides the truck's impact factor on the "
                "20 m beam (its pitch frequency against the beam's) but not on the 40 m one: "
                "check a number where the frequency it sets meets the bridge's.",
+))
+
+
+register(Exercise(
+    id="12.3", title="Why the gap of a convoy matters", kind="explain", answer=None,
+    rubric="A full answer: 1) on a linear beam the static deflection under two vehicles is "
+           "the sum of each one's, so the static reference R_s of the impact factor grows "
+           "when both are on the beam together, i.e. for small gaps; 2) the dynamic "
+           "response adds the vibration the first vehicle left in the beam to the second "
+           "one's: whether it adds in phase depends on the time between them, gap / V, "
+           "against the beam's period; 3) the impact factor compares two maxima over the "
+           "whole run: at a large gap the second vehicle is far from midspan when the "
+           "first is there, and what it adds later (on a beam still vibrating) stays below "
+           "the first one's peak, so both maxima, and the impact factor, are the single "
+           "vehicle's; 4) so the worst gap is not simply the smallest one, and a design "
+           "check for traffic needs the gaps too.",
+    discussion="Link to codes: lane loads and the dynamic allowance of several vehicles "
+               "are calibrated on traffic, not on one truck; ask which gap a jam gives.",
+))
+
+
+@cache
+def _peaks():
+    from vbi import load_case
+    from vbi.solve.solver import simulate
+
+    case = load_case("table2", V=SPEED)
+    run = {"zero": simulate(case, vehicles="half-car", model="local", ics="static",
+                            road="B", t_end=10.0),
+           "brake": simulate(case, vehicles="half-car", model="local", ics="static",
+                             road="B", accel=BRAKING, t_end=10.0)}
+    return {k: r.summary()["w_mid_peak"] for k, r in run.items()}, run["brake"]
+
+
+def _ratio():
+    peaks, _ = _peaks()
+    return peaks["brake"] / peaks["zero"]
+
+
+def _settled_over_peak():
+    peaks, brake = _peaks()
+    return abs(float(brake.midspan[-1])) / peaks["zero"]
+
+
+register(Exercise(
+    id="12.4", title="Braking to a stop on the bridge", kind="predict",
+    answer=_ratio, unit="", rel_tol=0.01,
+    tol_reason="the two runs give it to rounding; 1 % allows reading the peaks off the "
+               "printed summary to three digits",
+    hints=("Run the half-car at 15 m/s twice on the Table 2 beam (class B, static ICs, "
+           "local, t_end = 10 s): at constant speed, and with accel = -7 m/s² (it stops "
+           "after 16 m, on the beam).",
+           "Take summary()['w_mid_peak'] of each run: the largest midspan deflection "
+           "over the whole run.",
+           "Hand in braking peak / constant-speed peak."),
+    mistakes=(
+        Mistake(value=lambda: 1.0 / reference("12.4"),
+                hint="the ratio is upside down: braking over constant speed",
+                what="constant over braking"),
+        Mistake(value=_settled_over_peak,
+                hint="that is the deflection once the vehicle stands (the static value "
+                     "at its stop); the exercise asks for the largest one over the run",
+                what="final deflection instead of the peak"),
+    ),
+    discussion="In this model braking only changes the speed: the vehicle passes midspan "
+               "slower and stops past it (at 16 m), and the dynamic peak is lower. The "
+               "horizontal braking forces, and the load they transfer to the front axle "
+               "through the body's pitch inertia, are not in this planar vertical model; ask "
+               "what they would add, and what a stop right at midspan would do.",
 ))
