@@ -87,7 +87,7 @@ register(Exercise(
                      "centre of mass, m ℓ² / 12",
                 what="inertia about the end"),
         Mistake(value=lambda: DECK / math.sqrt(12.0),
-                hint="that is the radius of gyration r (m); the exercise asks for I = m r² "
+                hint="that is the radius of gyration r_g (m); the exercise asks for I = m r_g² "
                      "(kg m²)",
                 what="the radius of gyration"),
     ),
