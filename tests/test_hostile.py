@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import vbi
-from vbi import ParameterError, Scenario, VbiInputError, load_case
+from vbi import ParameterError, Scenario, SolverOptions, VbiInputError, common, load_case
 from vbi.cli import main
 from vbi.errors import NumericalError, VbiWarning, WorkLimitError
 from vbi.model.options import to_integer
@@ -862,3 +862,138 @@ def test_signals_held_deliver_one_signal_at_the_end_and_a_second_at_once():
             steps.append("not reached")
     assert steps == ["finished"] and signal.getsignal(signal.SIGINT) is \
         signal.default_int_handler
+
+
+# ------------------------------------------------------ issue 24, the third round's findings
+def _vbi(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "vbi", *args], capture_output=True,
+                          text=True, timeout=120, **kw)
+
+
+@pytest.mark.timeout(240)
+def test_dev_stdout_onto_a_file_appends_through_the_descriptor(tmp_path):
+    """``--csv /dev/stdout >> log`` is ``--csv -`` (written through standard output's
+    descriptor: the log keeps its lines); with --json it is refused like ``-``."""
+    log = tmp_path / "log.txt"
+    log.write_text("previous line\n")
+    with open(log, "a") as out:
+        done = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--t-end",
+                               "0.05", "--csv", "/dev/stdout"], stdout=out,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    text = log.read_text()
+    assert text.startswith("previous line\n# vbi table2") and "\nt_s,w_mid" in text
+    refused = _vbi("sweep", "table2", "--t-end", "0.05", "--param", "V", "--values", "10",
+                   "--json", "--csv", "/dev/stdout")
+    assert refused.returncode == 2 and "both want standard output" in refused.stderr
+
+
+@pytest.mark.timeout(240)
+def test_a_replaced_file_keeps_its_mode_and_a_refused_sweep_leaves_it_alone(tmp_path):
+    kept = tmp_path / "kept.csv"
+    kept.write_text("KEEP\n")
+    kept.chmod(0o640)
+    assert _vbi("simulate", "table2", "--t-end", "0.05", "--csv", str(kept)).returncode == 0
+    assert kept.read_text().startswith("# vbi table2") and (kept.stat().st_mode & 0o777) == 0o640
+    kept.write_text("KEEP\n")
+    done = _vbi("sweep", "table2", "--t-end", "0.05", "--param", "V", "--values", "10,1000",
+                "--csv", str(kept))
+    assert done.returncode == 2 and kept.read_text() == "KEEP\n", done.stderr
+
+
+@pytest.mark.parametrize("make", ["loop", "self", "slash", "closed"])
+def test_odd_output_names_are_one_line(tmp_path, make):
+    """A loop of links, a link to itself, a name ending in / and a closed standard output:
+    one line, never an internal error, nothing made."""
+    target = tmp_path / "x.csv"
+    if make == "loop":
+        os.symlink(tmp_path / "y.csv", target)
+        os.symlink(target, tmp_path / "y.csv")
+    elif make == "self":
+        os.symlink(target, target)
+    name = f"{tmp_path / 'newdir'}/" if make == "slash" else str(target)
+    csv = "" if make == "closed" else f"--csv '{name}'"
+    done = subprocess.run(f"{sys.executable} -m vbi simulate table2 --t-end 0.05 {csv}"
+                          f"{' >&-' if make == 'closed' else ' > /dev/null'}", shell=True,
+                          stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode in (1, 2) and done.stderr.count("\n") == 1, done.stderr
+    assert "internal error" not in done.stderr
+    assert not (tmp_path / "newdir").exists()
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: common.check_output(5), "give a file name"),
+    (lambda: common.check_output(b"/tmp/x.csv"), "give a file name"),
+    (lambda: common.check_output("/tmp/x\0y.csv"), "give a file name"),
+    (lambda: common.to_number("x", 10**400), "'x'"),
+    (lambda: common.to_number("x", Fraction(10**400)), "'x'"),
+    (lambda: load_case("table2", V=10**400), "'V'"),
+    (lambda: SolverOptions(dt=10**400), "'dt'"),
+    (lambda: simulate("table2", approach=10**400), "'approach'"),
+    (lambda: simulate("table2", vehicles=["half-car", "quarter-car"], spacing=1e300),
+     "'spacing'"),
+    (lambda: sweep("table2", {5: [10]}), "the names are strings"),
+    (lambda: sweep("table2", {"V": [10]}, on_row="x"), "on_row must be a function"),
+    (lambda: sweep("table2", {"V": [10]}, t_end_rule="x"), "t_end_rule must be a function"),
+    (lambda: sweep("table2", {"V": [10]}, speeds=20), "V is swept"),
+    (lambda: exceedance(np.array([0.2 + 1j, 0.5])), "'ip'"),
+    (lambda: to_integer("seeds", "\u0663"), "'seeds'"),
+    (lambda: _vehicles().read_vehicle(type("P", (), {"__fspath__": lambda s: b"x"})()),
+     "path must be a file name"),
+])
+def test_the_third_rounds_api_findings_are_one_line(call, needle):
+    with pytest.raises(VbiInputError, match=needle) as info:
+        call()
+    assert "\n" not in str(info.value) and len(str(info.value)) < 400
+
+
+def test_running_quantile_is_numpys_and_takes_many_samples():
+    rng = np.random.default_rng(7)
+    for n, q in itertools.product((1, 2, 5, 40), (0.0, 0.05, 0.5, 0.95, 1.0)):
+        x = np.round(rng.random(n), 1)  # ties too
+        expected = [np.quantile(x[:k], q) for k in range(1, n + 1)]
+        assert np.array_equal(running_quantile(x, q), expected)
+    many = rng.random(300_000)  # O(n log n): a fraction of a second, not minutes
+    assert running_quantile(many)[-1] == np.quantile(many, 0.95)
+
+
+def test_a_vehicle_list_may_be_an_array_and_traffic_resolves_names_itself():
+    from vbi.solve.traffic import Traffic
+
+    assert vehicles_until_clear("table2", vehicles="half-car", speeds=np.array([20.0])) > 0
+    assert Traffic.of(["half-car"]).vehicles[0].name == "half-car"
+
+
+def test_the_case_vehicle_by_its_library_path_takes_the_case_numbers():
+    from vbi.common import data_dir
+
+    path = str(data_dir() / "vehicles" / "half-car.toml")
+    a = simulate(load_case("table2").replace(m1=2e4), vehicles=[path], t_end=0.2)
+    b = simulate(load_case("table2").replace(m1=2e4), t_end=0.2)
+    assert a.summary()["w_mid_peak"] == b.summary()["w_mid_peak"]
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("make", ["fifo", "record fifo", "zero", "garbled record", "dot"])
+def test_a_cached_kernel_that_is_no_file_is_rebuilt_not_read(tmp_path, make):
+    cache = tmp_path / "cache"
+    env = {**os.environ, "VBI_CACHE_DIR": "." if make == "dot" else str(cache)}
+    cache.mkdir()
+    first = subprocess.run([sys.executable, "-m", "vbi.solve.backends"], env=env, cwd=cache,
+                           capture_output=True, text=True, timeout=120)
+    assert first.returncode == 0, first.stderr
+    lib = next(cache.glob("vbi_kernel-*.so"))
+    record = lib.with_suffix(".sha256")
+    if make in ("fifo", "zero"):
+        lib.unlink()
+        os.mkfifo(lib) if make == "fifo" else os.symlink("/dev/zero", lib)
+    elif make == "record fifo":
+        record.unlink()
+        os.mkfifo(record)
+    elif make == "garbled record":
+        record.write_bytes(bytes(range(200, 256)))
+    runs = [subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--t-end",
+                            "0.05", "--json"], env=env, cwd=cache, capture_output=True,
+                           text=True, timeout=60) for _ in range(2)]
+    assert all(r.returncode == 0 for r in runs), runs[0].stderr
+    assert runs[1].stderr == ""  # rebuilt once (or never needed), then trusted

@@ -16,7 +16,11 @@ class Terminated(KeyboardInterrupt):
 
 
 def _terminate(signum, frame):
-    raise Terminated(signum)
+    """The first signal ends the run; those after it are ignored while it ends (one line,
+    the finished rows closed)."""
+    for sig in _SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
 
 
 def _interrupted(signum: int) -> int:
@@ -40,8 +44,7 @@ def console() -> int:
 
     for name in PRELOAD.get(sys.argv[1] if len(sys.argv) > 1 else "", ()):
         importlib.import_module(name)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    for sig in _SIGNALS[1:]:
+    for sig in _SIGNALS:
         signal.signal(sig, _terminate)
     if pending:
         return _interrupted(pending[0])

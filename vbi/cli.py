@@ -17,6 +17,7 @@ import os
 import re
 import sys
 import warnings
+from pathlib import Path
 
 from vbi.common import check_output, open_through, write_output, writes_through
 from vbi.errors import NumericalError, VbiInputError
@@ -258,14 +259,11 @@ def _traffic(args) -> dict:
 def _cmd_simulate(args) -> int:
     from vbi.solve.solver import simulate
 
-    if args.csv == "-" and args.json:
-        raise VbiInputError("--csv - and --json both want standard output; write the CSV to "
-                            "a file, or leave out --json")
-    target = check_output(args.csv) if args.csv is not None else None
+    target, to_stdout = _csv_target(args)
     case, scenario, options = _case_and_options(args)
     result = simulate(case, scenario, options, approach=to_number("approach", args.approach),
                       vehicles=_vehicle_list(args.vehicles), **_traffic(args))
-    if args.csv == "-":
+    if to_stdout:
         result.to_csv(sys.stdout)
         return EXIT_OK
     if target is not None:
@@ -288,6 +286,17 @@ def _cmd_simulate(args) -> int:
                   f"{loads} kN, largest dynamic/static {v['dynamic_load_ratio_max']:.3f}, "
                   f"{v['first_dof']} acceleration peak {v['first_dof_acc_peak']:.3f}")
     return EXIT_OK
+
+
+def _csv_target(args) -> tuple[Path | None, bool]:
+    """``--csv``'s target checked before any work, and whether it is standard output (``-``,
+    ``/dev/stdout``), which ``--json`` cannot share."""
+    target = check_output(args.csv) if args.csv is not None else None
+    to_stdout = args.csv is not None and target is None
+    if to_stdout and args.json:
+        raise VbiInputError(f"--csv {args.csv} and --json both want standard output; write "
+                            f"the CSV to a file, or leave out --json")
+    return target, to_stdout
 
 
 def _vehicle_list(text: str | None) -> list[str] | None:
@@ -314,9 +323,7 @@ def _cmd_sweep(args) -> int:
     if repeated:
         raise VbiInputError(f"sweep: --param {repeated[0]} is given twice; give each "
                             f"parameter once, with all its values")
-    if args.csv == "-" and args.json:
-        raise VbiInputError("--csv - and --json both want standard output; give one")
-    target = check_output(args.csv) if args.csv is not None else None
+    target, to_stdout = _csv_target(args)
     params = {name: parse_values(name, text)
               for name, text in zip(args.param, args.values, strict=True)}
     case, scenario, options = _case_and_options(args, params)
@@ -328,14 +335,14 @@ def _cmd_sweep(args) -> int:
         seeds = range(scenario.seed, scenario.seed + count)
     max_runs = MAX_RUNS if args.max_runs is None else args.max_runs  # checked by sweep
 
-    writer = None
-    fh = sys.stdout if args.csv == "-" else None if target is None else (
-        open_through(target) if writes_through(target) else open(target, "w", newline=""))
+    writer = fh = None
 
-    def on_row(row):
-        nonlocal writer
-        if fh is not None:
+    def on_row(row):  # the file opened at the first row: a refused sweep leaves it as it was
+        nonlocal writer, fh
+        if to_stdout or target is not None:
             if writer is None:
+                fh = sys.stdout if to_stdout else (open_through(target) if writes_through(
+                    target) else open(target, "w", newline=""))
                 writer = csv.DictWriter(fh, fieldnames=list(row))
                 writer.writeheader()
             writer.writerow(_strict(row))
@@ -418,6 +425,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return EXIT_USAGE
     name = f"vbi {args.command}"
+    if sys.stdout is None:  # started with standard output closed (`vbi ... >&-`)
+        print(f"{name}: error: cannot write the output: standard output is closed",
+              file=sys.stderr or open(os.devnull, "w"))
+        return EXIT_NUMERICAL
     shown = warnings.showwarning
     warnings.showwarning = _one_line_warning
     try:

@@ -11,15 +11,16 @@ import hashlib
 import math
 import numbers
 import os
+import re
 import signal
 import stat
 import threading
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from functools import cache
 from pathlib import Path
 
-from vbi.errors import ParameterError, VbiInputError
+from vbi.errors import OutputError, ParameterError, VbiInputError
 
 #: Gravitational acceleration used throughout, m/s^2. The paper does not state its value;
 #: 9.81 is the usual engineering value (the standard 9.80665 differs by 0.03 %).
@@ -31,8 +32,11 @@ def to_number(name: str, raw: object) -> float:
     :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "a finite number", "got a boolean")
-    if isinstance(raw, numbers.Real):  # Python and NumPy numbers
-        value = float(raw)
+    if isinstance(raw, numbers.Real):  # Python and NumPy numbers, fractions
+        try:
+            value = float(raw)
+        except OverflowError:
+            value = math.inf  # a 400-digit integer: refused below as out of the floats
     elif isinstance(raw, str):
         try:
             value = float(raw.strip())
@@ -89,30 +93,65 @@ def one_blas_thread():
 
 
 # ---------------------------------------------------------------------- output files
-def writes_through(target: Path) -> bool:
-    """Whether ``target`` is something to write through (a device, a pipe, a socket: it
-    exists and is not a regular file; ``/dev/stdout`` on a pipe included)."""
+_DESCRIPTOR = re.compile(r"/dev/(stdout|stderr)|/dev/fd/(\d+)|/proc/(?:self|thread-self|"
+                         rf"{os.getpid()})/fd/(\d+)")
+
+
+def _descriptor(target: Path) -> int | None:
+    """The open descriptor ``target`` names (``/dev/stdout``, ``/dev/fd/3``, a link to one;
+    or the very file standard output is), else None: written through it, never replaced."""
+    path = os.fspath(target)
+    for _ in range(40):  # the kernel's limit of links followed
+        m = _DESCRIPTOR.fullmatch(os.path.normpath(path))
+        if m:
+            return {"stdout": 1, "stderr": 2}[m[1]] if m[1] else int(m[2] or m[3])
+        try:
+            path = os.path.join(os.path.dirname(path), os.readlink(path))
+        except OSError:
+            break
     try:
-        return not stat.S_ISREG(os.stat(target).st_mode)
-    except OSError:
+        here, out = os.stat(target), os.fstat(1)
+        return 1 if (here.st_dev, here.st_ino) == (out.st_dev, out.st_ino) else None
+    except (OSError, ValueError):
+        return None
+
+
+def writes_through(target: Path) -> bool:
+    """Whether ``target`` is something to write through (a device, a pipe, a socket, an
+    open descriptor: it exists and is not a regular file, or it names a descriptor)."""
+    try:
+        return _descriptor(target) is not None or not stat.S_ISREG(os.stat(target).st_mode)
+    except (OSError, ValueError):
         return False
 
 
-def check_output(path: str, option: str = "--csv") -> Path | None:
-    """Check before any work that ``path`` (given as ``option``) can be written (``-``:
-    standard output, None).
+def _resolved(target: Path, option: str) -> Path:
+    try:
+        return target.resolve()
+    except RuntimeError:  # Python 3.11's word for a loop of symbolic links
+        raise VbiInputError(f"{option} {target}: is a loop of symbolic links") from None
+
+
+def check_output(path, option: str = "--csv") -> Path | None:
+    """Check before any work that ``path`` (given as ``option``) can be written (``-`` and
+    standard output's own descriptor, e.g. ``/dev/stdout``: standard output, None).
     A symbolic link stands for the file it names; a device or a pipe is written through."""
     if path == "-":
         return None
-    if not path:
-        raise VbiInputError(f"{option} '': give a file name (or - for standard output)")
+    if not isinstance(path, str | os.PathLike) or not isinstance(os.fspath(path), str):
+        raise VbiInputError(f"{option} {path!r}: give a file name (a str or a path)")
+    path = os.fspath(path)
+    if not path or "\0" in path:
+        raise VbiInputError(f"{option} {path!r}: give a file name (or - for standard output)")
     target = Path(path)
     try:
-        if target.is_dir():
+        if target.is_dir() or path.endswith(os.sep):
             raise VbiInputError(f"{option} {path}: is a folder; give a file name")
+        if _descriptor(target) == 1:
+            return None
         if writes_through(target):
             return target  # a device or a pipe: written through, never replaced
-        real = target.resolve()
+        real = _resolved(target, option)
         if not real.parent.is_dir():
             raise VbiInputError(f"{option} {path}: the folder {target.parent}/ does not exist")
         if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
@@ -130,8 +169,15 @@ PIPE_WAIT = 10.0
 
 
 def open_through(target: Path):
-    """``target`` (a device or a pipe) opened for writing; a pipe that no process reads
-    within :data:`PIPE_WAIT` s is an OSError (``ENXIO``), not a wait forever."""
+    """``target`` (a device, a pipe or an open descriptor) opened for writing (a descriptor
+    as it is: appending where it appends); a pipe that no process reads within
+    :data:`PIPE_WAIT` s is an :class:`OutputError` (``ENXIO``), not a wait forever."""
+    fd = _descriptor(target)
+    if fd is not None:
+        try:
+            return os.fdopen(os.dup(fd), "w", newline="")
+        except OSError as exc:
+            raise OutputError(exc.errno, f"descriptor {fd}: {exc.strerror}") from None
     deadline = time.monotonic() + PIPE_WAIT
     while True:
         try:
@@ -139,8 +185,8 @@ def open_through(target: Path):
             break
         except OSError as exc:
             if exc.errno != errno.ENXIO or time.monotonic() > deadline:
-                raise OSError(exc.errno, "no process reads this pipe" if exc.errno ==
-                              errno.ENXIO else exc.strerror) from None
+                raise OutputError(exc.errno, "no process reads this pipe" if exc.errno ==
+                                  errno.ENXIO else exc.strerror) from None
             time.sleep(0.05)
     os.set_blocking(fd, True)
     return os.fdopen(fd, "w", newline="")
@@ -154,19 +200,30 @@ def _partial(real: Path) -> Path:
 
 def write_output(target: Path, write) -> None:
     """``write(fh)`` into ``target``: a regular file whole or not at all (written beside it,
-    then moved onto it; a link: onto the file it names); a device or a pipe directly."""
-    if writes_through(target):
-        with open_through(target) as fh:
-            write(fh)
-        return
-    real = target.resolve()
-    tmp = _partial(real)
+    then moved onto it with the old file's permissions; a link: onto the file it names); a
+    device, a pipe or a descriptor directly. A failed write is an :class:`OutputError`."""
     try:
-        with open(tmp, "w", newline="") as fh:
-            write(fh)
-        os.replace(tmp, real)
-    finally:
-        tmp.unlink(missing_ok=True)
+        if writes_through(target):
+            with open_through(target) as fh:
+                write(fh)
+            return
+        real = _resolved(Path(target), "output")
+        tmp = _partial(real)
+        try:
+            with open(tmp, "w", newline="") as fh:
+                write(fh)
+            with suppress(OSError):  # a new file keeps the default (umask) mode
+                old = os.stat(real)
+                os.chmod(tmp, stat.S_IMODE(old.st_mode))
+                if os.geteuid() == 0:
+                    os.chown(tmp, old.st_uid, old.st_gid)
+            os.replace(tmp, real)
+        finally:
+            tmp.unlink(missing_ok=True)
+    except OutputError:
+        raise
+    except OSError as exc:
+        raise OutputError(exc.errno, exc.strerror or str(exc)) from None
 
 
 @contextmanager

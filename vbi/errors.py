@@ -20,7 +20,10 @@ class ParameterError(VbiInputError):
 
     def __init__(self, name: str, value: object, allowed: str, reason: str = ""):
         self.name, self.value, self.allowed, self.reason = name, value, allowed, reason
-        msg = f"parameter '{name}' = {value!r} is not allowed: it must be {allowed}"
+        shown = repr(value)
+        if len(shown) > 60:  # a 400-digit integer, a long list: its ends
+            shown = f"{shown[:24]}...{shown[-12:]} ({len(shown)} characters)"
+        msg = f"parameter '{name}' = {shown} is not allowed: it must be {allowed}"
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
@@ -39,6 +42,11 @@ class NumericalError(RuntimeError):
 class ConvergenceError(NumericalError):
     """Newton–Raphson did not converge within the iteration cap (a time step of
     :func:`vbi.solve.newmark.newmark`, or a static solve of :mod:`vbi.solve.static`)."""
+
+
+class OutputError(OSError):
+    """An output that cannot take what is written (a full disk, a pipe no process reads):
+    ``errno`` and ``strerror`` as the system said (the command line: one line, exit 1)."""
 
 
 class VbiWarning(UserWarning):

@@ -35,9 +35,8 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it; "
                             f"REPORT.md is left as it is")
-    target = check_output(str(report), "--report")  # before any work; "-": standard output
-    figures.mkdir(parents=True, exist_ok=True)
-    (build / "notebooks").mkdir(parents=True, exist_ok=True)
+    target = check_output(report, "--report")  # before any work; "-": standard output
+    _check_folders(notebooks, build, figures)
     rows_file = (build / "report_rows.jsonl").resolve()
     rows_file.unlink(missing_ok=True)
     os.environ.update(VBI_FIGURES_DIR=str(figures.resolve()), VBI_REPRODUCE="1",
@@ -72,6 +71,23 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     print(f"vbi reproduce: {len(rows)} notebook(s), {len(pngs)} figure(s) in {figures}/, "
           f"report in {report}")
     return 0 if all(status == "ok" for _, status, _ in rows) else 1
+
+
+def _check_folders(notebooks: Path, build: Path, figures: Path) -> None:
+    """Make ``figures`` and ``build/notebooks``, or refuse (before any work) an option that
+    names a file, or a build folder whose copies would replace the notebooks themselves."""
+    from vbi.errors import VbiInputError
+
+    copies = (build / "notebooks").resolve()
+    if copies == notebooks.resolve():
+        raise VbiInputError(f"--build {build}: the executed copies would go to {copies}, "
+                            f"onto the notebooks themselves; give another folder")
+    for option, folder in (("--figures", figures), ("--build", build), ("--build", copies)):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise VbiInputError(f"{option} {folder}: cannot make this folder "
+                                f"({exc.strerror})") from None
 
 
 def _cell(text: str) -> str:

@@ -217,6 +217,8 @@ def to_integer(name: str, raw: object) -> int:
         return int(raw)
     if isinstance(raw, str):
         try:
+            if not raw.isascii():  # int() reads '٣' as 3; a count is written in 0-9
+                raise ValueError
             return int(raw.strip())
         except ValueError:
             raise ParameterError(name, raw, "an integer, written as one (e.g. 7)") from None

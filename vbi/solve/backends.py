@@ -29,6 +29,7 @@ import os
 import shlex
 import shutil
 import signal
+import stat
 import subprocess
 import tempfile
 import warnings
@@ -160,7 +161,7 @@ def _compiler() -> list[str]:
 
 def _cache_dir() -> Path:
     if env := os.environ.get("VBI_CACHE_DIR"):
-        return Path(env)
+        return Path(env).absolute()  # dlopen reads a bare name as a library to search for
     local = HERE / "__pycache__"
     try:
         local.mkdir(exist_ok=True)
@@ -226,8 +227,13 @@ def _verified(path: Path) -> bool:
     """Whether ``path`` is the library this process (or another) built: its size and
     SHA-256 are those recorded beside it after the build."""
     try:
-        return path.with_suffix(".sha256").read_text() == _digest(path)
-    except OSError:
+        record, lib = path.with_suffix(".sha256"), os.stat(path)
+        if not (stat.S_ISREG(lib.st_mode) and stat.S_ISREG(os.stat(record).st_mode)
+                and os.stat(record).st_size < 256):  # not a pipe, a device, a huge file
+            return False
+        size, _, _ = record.read_bytes().partition(b" ")
+        return size == str(lib.st_size).encode() and record.read_text() == _digest(path)
+    except (OSError, UnicodeDecodeError):
         return False
 
 

@@ -320,7 +320,7 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
         return dataclasses.replace(Traffic.of(own, **how), own=True)
     traffic = Traffic.of(vehicle_list(vehicles), **how,
                          resolve=lambda v: run_vehicle(case, v, own))
-    base = vehicle_named(own.name).alias_values()
+    base = _library(own.name).alias_values()
     changed = [k for k, x in own.alias_values().items() if x != base[k]]
     mine = own.alias_values()
     reached = any(v.name == own.name and all(v.alias_values().get(k) == mine[k] for k in changed)
@@ -363,18 +363,19 @@ def _with_case_numbers(v, numbers):
 
 def run_vehicle(case: Table2Case, name, own=None):
     """A vehicle of a run of ``case`` by name: the case's own (``half-car``) with the case's
-    numbers, else :func:`vehicle_named`."""
+    numbers, else :func:`vbi.vehicles.description.vehicle_named`."""
     own = case_vehicle(case) if own is None else own
-    return own if name == own.name else vehicle_named(name)
+    if name == own.name:
+        return own
+    named = _library(name)
+    # the library's file by its path is the case's vehicle too (its numbers reach it)
+    return own if named.name == own.name and named == _library(own.name) else named
 
 
-def vehicle_named(name):
-    """A library vehicle by name, or a description file by its path (``.toml``)."""
-    from vbi.vehicles.description import load_vehicle, read_vehicle
+def _library(name):
+    from vbi.vehicles.description import vehicle_named
 
-    if isinstance(name, str) and name.endswith(".toml"):
-        return read_vehicle(name)
-    return load_vehicle(name)
+    return vehicle_named(name)
 
 
 def as_case(case: object) -> Parameters:

@@ -45,7 +45,9 @@ _NOUNS = {"accel": "accelerations", "speeds": "speeds"}
 
 def per_vehicle_numbers(name: str, values, count: int) -> list[float]:
     """One finite number per vehicle of ``count`` from ``values`` (one value, a number or a
-    numeric string: for all; a list or tuple: one each), or a one-line input error."""
+    numeric string: for all; a list, tuple or array: one each), or a one-line input error."""
+    if isinstance(values, np.ndarray) and values.ndim:
+        values = values.ravel().tolist()
     values = values if isinstance(values, list | tuple) else [values]
     return _one_each(name, [to_number(name, x) for x in values], count)
 
@@ -61,6 +63,9 @@ def _one_each(name: str, values, count: int) -> list:
                             f"{count} vehicles; give one, or one each")
     return values
 
+
+#: the largest gap between vehicles, m (at 340 m/s, half a minute)
+MAX_SPACING = 10_000.0
 
 #: the most vehicles in one run (a jam on a 200 m span in both directions is ~25 trucks)
 MAX_VEHICLES = 40
@@ -100,6 +105,8 @@ class Traffic:
             raise VbiInputError(f"vehicles: {len(vehicles)} vehicles, more than the "
                                 f"{MAX_VEHICLES} one run takes (a jam on a 200 m span in "
                                 f"both directions holds about 25 trucks)")
+        if resolve is None:  # a case's run passes solver.run_vehicle (its own vehicle)
+            from vbi.vehicles.description import vehicle_named as resolve
         parts = tuple(v if isinstance(v, Vehicle) else resolve(v) for v in vehicles)
         named = {}
         for v in parts:
@@ -108,8 +115,10 @@ class Traffic:
                                     f"(a sweep's '{v.name}.part.field' would change both); "
                                     f"rename one")
         spacing = to_number("spacing", spacing)
-        if not (math.isfinite(spacing) and spacing >= 0):
-            raise ParameterError("spacing", spacing, "a finite gap >= 0 m between vehicles")
+        if not 0 <= spacing <= MAX_SPACING:
+            raise ParameterError("spacing", spacing, f"a gap from 0 to {MAX_SPACING:,.0f} m "
+                                 f"between vehicles", "a vehicle further back is not in "
+                                 "the same traffic: run it on its own")
         count = len(parts)
         accels = tuple(per_vehicle_numbers("accel", accel, count))
         for a in accels:

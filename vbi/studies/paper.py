@@ -6,6 +6,7 @@ impact factors with ``t_end`` from :func:`until_clear`.
 
 from __future__ import annotations
 
+import heapq
 import math
 from pathlib import Path
 
@@ -124,6 +125,8 @@ def _samples(name: str, values, one_d: bool = False) -> np.ndarray:
     """``values`` as an array of floats with a value or more along its last axis (1-D if
     ``one_d``), or a :class:`ParameterError` naming ``name``."""
     try:
+        if np.iscomplexobj(values):  # asarray would drop the imaginary parts with a warning
+            raise TypeError
         out = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
         raise ParameterError(name, type(values).__name__, "an array of numbers") from None
@@ -149,7 +152,20 @@ def running_quantile(samples, q: float = 0.95) -> np.ndarray:
     samples, q = _samples("samples", samples, one_d=True), to_number("q", q)
     if not 0 <= q <= 1:
         raise ParameterError("q", q, "a number from 0 to 1")
-    return np.array([np.quantile(samples[:k], q) for k in range(1, samples.size + 1)])
+    low, high, out = [], [], np.full(samples.size, np.nan)  # two heaps: O(n log n)
+    for k, x in enumerate(samples.tolist(), start=1):
+        if math.isnan(x):
+            break
+        heapq.heappush(low, -heapq.heappushpop(high, x))  # low: the k - len(high) least
+        h = (k - 1) * q  # NumPy's "linear" method: between order statistics i and i + 1
+        i = math.floor(h)
+        while len(low) > i + 1:
+            heapq.heappush(high, -heapq.heappop(low))
+        a = -low[0]
+        b = high[0] if high and h > i else a
+        t = h - i
+        out[k - 1] = b - (b - a) * (1 - t) if t >= 0.5 else a + (b - a) * t  # as NumPy
+    return out
 
 
 # ------------------------------------------------------------ library vehicles (nb 12)

@@ -147,7 +147,7 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
         raise VbiInputError(f"executor must be a concurrent.futures.Executor (or None: one "
                             f"process), not {type(executor).__name__} {executor!r:.40}")
     jobs, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
-                                max_runs, simulate_kwargs)
+                                max_runs, simulate_kwargs, on_row)
     if seeds is not None and len(jobs) == n_per:  # every road crossed once
         for job in jobs:
             job[4].setdefault("road_lattice", False)
@@ -158,7 +158,7 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
 
 
 def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
-                  simulate_kwargs):
+                  simulate_kwargs, on_row=None):
     """Every run of a sweep, each checked before any starts, as ``(case, scenario,
     options, values, simulate's other arguments)`` (``values``: the swept ones, with
     ``seed``); and the seeds per combination."""
@@ -169,13 +169,24 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
                             f"{type(params).__name__}")
     if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
         raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
+    for what, given in (("on_row", on_row), ("t_end_rule", t_end_rule)):
+        if given is not None and not callable(given):
+            raise VbiInputError(f"{what} must be a function (or None), not "
+                                f"{type(given).__name__} {given!r:.40}")
     allowed = (*case.names(), *OPTION_NAMES)
     for name in params:
+        if not isinstance(name, str):
+            raise VbiInputError(f"params: the names are strings (a case parameter, a setting "
+                                f"or vehicle.part.field), not {type(name).__name__} {name!r:.40}")
         if name not in allowed and not _is_vehicle_parameter(name):
             raise VbiInputError(f"cannot sweep '{name}': not a parameter of case "
                                 f"'{case.case_name}' nor a setting of the run; the names are "
                                 f"{', '.join(allowed)} and, with vehicles, "
                                 f"vehicle.part.field (quarter-car.axle.stiffness)")
+    if "V" in params and simulate_kwargs.get("speeds") is not None:
+        raise VbiInputError("V is swept, and speeds sets every vehicle's speed: the rows "
+                            "would be labelled with a V that did not run; sweep V, or give "
+                            "speeds (--speeds), not both")
     if seeds is not None and "seed" in params:
         raise VbiInputError("both a swept 'seed' and seeds are given: give the road seeds "
                             "once, as seeds (vbi sweep: --seed S --seeds K, the seeds S to "

@@ -547,6 +547,13 @@ def _library() -> Path:
     return vehicles_dir()
 
 
+def vehicle_named(name) -> Vehicle:
+    """A library vehicle by name, or a description file by its path (``.toml``)."""
+    if isinstance(name, str) and name.endswith(".toml"):
+        return read_vehicle(name)
+    return load_vehicle(name)
+
+
 def read_vehicle(path) -> Vehicle:
     """A vehicle description from a TOML file (kept while the file's size and time of
     change stay the same: a run reads the case's vehicle every time). Only a regular file
@@ -554,9 +561,12 @@ def read_vehicle(path) -> Vehicle:
     if not isinstance(path, str | os.PathLike):
         raise VbiInputError(f"read_vehicle: path must be a file name (a str or a Path), not "
                             f"{type(path).__name__} {path!r:.40}")
-    path = Path(path)
     try:
+        path = Path(path)
         stat = path.stat()
+    except TypeError:  # a path-like object whose __fspath__ gives bytes or no name
+        raise VbiInputError(f"read_vehicle: path must be a file name (a str or a Path), not "
+                            f"{type(path).__name__} {path!r:.40}") from None
     except (OSError, ValueError) as exc:
         raise VbiInputError(f"cannot read vehicle file {path}: "
                             f"{getattr(exc, 'strerror', None) or exc}") from None
