@@ -865,7 +865,7 @@ def test_signals_held_deliver_one_signal_at_the_end_and_a_second_at_once():
 
 
 # ------------------------------------------------------ issue 24, the third round's findings
-def _vbi(*args, **kw):
+def _run(*args, **kw):
     return subprocess.run([sys.executable, "-m", "vbi", *args], capture_output=True,
                           text=True, timeout=120, **kw)
 
@@ -883,7 +883,7 @@ def test_dev_stdout_onto_a_file_appends_through_the_descriptor(tmp_path):
     assert done.returncode == 0, done.stderr
     text = log.read_text()
     assert text.startswith("previous line\n# vbi table2") and "\nt_s,w_mid" in text
-    refused = _vbi("sweep", "table2", "--t-end", "0.05", "--param", "V", "--values", "10",
+    refused = _run("sweep", "table2", "--t-end", "0.05", "--param", "V", "--values", "10",
                    "--json", "--csv", "/dev/stdout")
     assert refused.returncode == 2 and "both want standard output" in refused.stderr
 
@@ -893,10 +893,10 @@ def test_a_replaced_file_keeps_its_mode_and_a_refused_sweep_leaves_it_alone(tmp_
     kept = tmp_path / "kept.csv"
     kept.write_text("KEEP\n")
     kept.chmod(0o640)
-    assert _vbi("simulate", "table2", "--t-end", "0.05", "--csv", str(kept)).returncode == 0
+    assert _run("simulate", "table2", "--t-end", "0.05", "--csv", str(kept)).returncode == 0
     assert kept.read_text().startswith("# vbi table2") and (kept.stat().st_mode & 0o777) == 0o640
     kept.write_text("KEEP\n")
-    done = _vbi("sweep", "table2", "--t-end", "0.05", "--param", "V", "--values", "10,1000",
+    done = _run("sweep", "table2", "--t-end", "0.05", "--param", "V", "--values", "10,1000",
                 "--csv", str(kept))
     assert done.returncode == 2 and kept.read_text() == "KEEP\n", done.stderr
 

@@ -1,8 +1,10 @@
 """``python -m vbi`` and the ``vbi`` command: :func:`vbi.cli.main`, with a signal at any
 moment one line too: Ctrl-C exits 130, SIGTERM 143, SIGHUP 129 (a sweep keeps its rows)."""
 
+import os
 import signal
 import sys
+import time
 
 _SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
@@ -15,12 +17,19 @@ class Terminated(KeyboardInterrupt):
         self.code = 128 + signum
 
 
+_FIRST: list[float] = []  # when the first signal came
+
+
 def _terminate(signum, frame):
-    """The first signal ends the run; those after it are ignored while it ends (one line,
-    the finished rows closed)."""
-    for sig in _SIGNALS:
-        signal.signal(sig, signal.SIG_IGN)
-    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
+    """The first signal ends the run (one line, the finished rows closed); another within
+    a second of it is the same request and is let go; one after that, while the end still
+    waits (a write to a pipe nobody reads), stops the process at once."""
+    if not _FIRST:
+        _FIRST.append(time.monotonic())
+        raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
+    if time.monotonic() - _FIRST[0] > 1.0:
+        os.write(2, b"vbi: interrupted again: stopped at once\n")
+        os._exit(130 if signum == signal.SIGINT else 128 + signum)
 
 
 def _interrupted(signum: int) -> int:
