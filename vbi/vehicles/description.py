@@ -420,8 +420,10 @@ def validate(v: Vehicle, where: str = "vehicle") -> None:
                                 f"{supports} supports are all at {points.pop():g} m: it would "
                                 f"rotate freely (move one)")
         if b.pitch_inertia == 0 and supports > 1:
-            raise VbiInputError(f"{where}: body '{b.name}' rests on {supports} supports: give "
-                                f"it a pitch_inertia > 0")
+            named = [f"group '{g.name}'" for g in v.groups if g.body == b.name] + \
+                [f"the hitch to '{h.front}'" for h in v.hitches if h.rear == b.name]
+            raise VbiInputError(f"{where}: body '{b.name}' rests on {supports} supports "
+                                f"({', '.join(named)}): give it a pitch_inertia > 0")
     for h in v.hitches:  # the hitch point on the leading body must be carried by it
         body = next(b for b in v.bodies if b.name == h.front)
         if body.pitch_inertia == 0 and h.front_position != 0.0:
