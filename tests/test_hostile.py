@@ -997,3 +997,80 @@ def test_a_cached_kernel_that_is_no_file_is_rebuilt_not_read(tmp_path, make):
                            text=True, timeout=60) for _ in range(2)]
     assert all(r.returncode == 0 for r in runs), runs[0].stderr
     assert runs[1].stderr == ""  # rebuilt once (or never needed), then trusted
+
+
+@pytest.mark.timeout(240)
+def test_a_vehicle_changing_speed_over_a_long_run_reads_the_road_block_by_block():
+    """Points spread over more than the lattice's 200 m are read a block at a time: the
+    values are the lattice's (the same as read in one piece where that is allowed)."""
+    from vbi.model.road import LATTICE_MAX_SPAN, RoadProfile
+
+    road = RoadProfile(6.4e-5, seed=3)
+    x = np.linspace(-150.0, 450.0, 2001)  # 600 m
+    whole = [road.interpolated(x[(x >= a) & (x < a + LATTICE_MAX_SPAN / 2)])
+             for a in (-150.0, 150.0)]
+    height, slope = road.interpolated(x)
+    for a, (h, s) in zip((-150.0, 150.0), whole, strict=True):
+        at = (x >= a) & (x < a + LATTICE_MAX_SPAN / 2)
+        assert np.array_equal(height[at], h) and np.array_equal(slope[at], s)
+    out = _run("simulate", "table2", "--accel", "1", "--t-end", "10", "--json")
+    assert out.returncode == 0 and json.loads(out.stdout)["crossing_complete"], out.stderr
+
+
+@pytest.mark.timeout(240)
+@pytest.mark.parametrize("make", ["not json", "empty", "list", "no cells", "latin-1",
+                                  "fifo", "zero", "folder", "out link", "out fifo",
+                                  "out folder", "out empty"])
+def test_the_student_edition_reads_only_notebooks_and_writes_only_files(tmp_path, make):
+    """A notebook that is none, a pipe or a device is refused naming it, before anything is
+    written; a link, a pipe or a folder at a target's name is refused (a link in the output
+    to the instructor's notebook would have overwritten the answer key)."""
+    from vbi.teach.classroom import student_edition
+
+    src, out = tmp_path / "nb", tmp_path / "out"
+    src.mkdir()
+    (src / "00_a.ipynb").write_text(json.dumps({"cells": [], "metadata": {}, "nbformat": 4,
+                                                "nbformat_minor": 5}))
+    bad = src / "99_bad.ipynb"
+    content = {"not json": b"{not json", "empty": b"", "list": b"[]", "latin-1": b"\xe4\xf6",
+               "no cells": b'{"metadata": {}, "nbformat": 4, "nbformat_minor": 5}'}
+    if make in content:
+        bad.write_bytes(content[make])
+    elif make == "fifo":
+        os.mkfifo(bad)
+    elif make == "zero":
+        os.symlink("/dev/zero", bad)
+    elif make == "folder":
+        bad.mkdir()
+    else:
+        out.mkdir()
+        there = out / "00_a.ipynb"
+        if make == "out link":
+            os.symlink(src / "00_a.ipynb", there)
+        elif make == "out fifo":
+            os.mkfifo(there)
+        elif make == "out folder":
+            there.mkdir()
+    key = (src / "00_a.ipynb").read_bytes()
+    with pytest.raises(VbiInputError) as info:
+        student_edition(src, "" if make == "out empty" else out)
+    assert "\n" not in str(info.value)
+    assert (src / "00_a.ipynb").read_bytes() == key
+    assert not (out / "00_a.ipynb").is_file() or make == "out link"
+
+
+@pytest.mark.parametrize("make", ["figures file", "build file", "build over notebooks"])
+def test_reproduce_refuses_folders_it_cannot_use_before_any_work(tmp_path, make):
+    from vbi.reproduce import reproduce
+
+    nb = tmp_path / "same" / "notebooks"
+    nb.mkdir(parents=True)
+    (nb / "a.ipynb").write_text("{}")
+    (tmp_path / "afile").write_text("")
+    kw = {"figures file": {"figures": tmp_path / "afile"},
+          "build file": {"build": tmp_path / "afile"},
+          "build over notebooks": {"build": tmp_path / "same"}}[make]
+    with pytest.raises(VbiInputError, match="--figures|--build"):
+        reproduce(nb, **{"build": tmp_path / "b", "figures": tmp_path / "f",
+                         "report": tmp_path / "r.md", **kw})
+    assert (nb / "a.ipynb").read_text() == "{}" and not (tmp_path / "r.md").exists()

@@ -236,5 +236,7 @@ def test_interpolated_road_between_lattice_points_is_close_to_the_direct_sum():
         np.testing.assert_allclose(road.interpolated(on)[0], road.on_grid(on[0], 0.997,
                                                                           on.size)[0],
                                    rtol=0, atol=1e-15)
-    with pytest.raises(ValueError, match="more than the lattice keeps"):
-        RoadProfile(64e-6).interpolated(np.array([0.0, 500.0]))
+    far = RoadProfile(64e-6)  # points further apart than a block: read block by block
+    height, slope = far.interpolated(np.array([0.0, 500.0]))
+    for k, x in enumerate((0.0, 500.0)):
+        assert (height[k], slope[k]) == tuple(v[0] for v in far.interpolated(np.array([x])))

@@ -163,19 +163,26 @@ class RoadProfile:
             return (z @ c).real.reshape(x.shape), (z @ cs).real.reshape(x.shape)
 
     def interpolated(self, x) -> tuple[np.ndarray, np.ndarray]:
-        """``r`` and ``dr/dx`` at any points ``x`` (m) within LATTICE_MAX_SPAN of each
-        other, by cubic Hermite interpolation between the millimetre lattice's exact heights
-        and slopes: for points that no grid holds (a vehicle changing speed); relative error
-        ~1e-8 in height and ~1e-6 in slope."""
+        """``r`` and ``dr/dx`` at any points ``x`` (m), by cubic Hermite interpolation between
+        the millimetre lattice's exact heights and slopes: for points that no grid holds (a
+        vehicle changing speed); relative error ~1e-8 in height and ~1e-6 in slope. Points
+        spread over more than LATTICE_MAX_SPAN are read a lattice block at a time."""
         x = np.asarray(x, dtype=float)
         if self.Sn0 == 0.0 or x.size == 0:
             return np.zeros(x.shape), np.zeros(x.shape)
-        u = x / LATTICE_STEP
+        u = (x / LATTICE_STEP).ravel()
         i = np.floor(u)
+        block = (i - i.min()) // (round(LATTICE_MAX_SPAN / LATTICE_STEP) - 2)
+        height, slope = np.empty(u.shape), np.empty(u.shape)
+        for b in np.unique(block):
+            at = block == b
+            height[at], slope[at] = self._hermite(u[at], i[at])
+        return height.reshape(x.shape), slope.reshape(x.shape)
+
+    def _hermite(self, u: np.ndarray, i: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Heights and slopes at lattice coordinates ``u`` (``i = floor(u)``, within one
+        lattice block)."""
         lo, hi = int(i.min()), int(i.max()) + 2
-        if (hi - lo) * LATTICE_STEP > LATTICE_MAX_SPAN:
-            raise ValueError(f"points spread over {(hi - lo) * LATTICE_STEP:.0f} m, more than "
-                             f"the lattice keeps ({LATTICE_MAX_SPAN:g} m)")
         r, s = self._lattice(lo, hi)
         k = (i - lo).astype(np.int64)
         u = u - i

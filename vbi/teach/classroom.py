@@ -7,8 +7,11 @@ cells. Needs the ``[classroom]`` extra (nbgrader).
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
+from vbi.common import write_output
 from vbi.errors import VbiInputError
 
 
@@ -32,11 +35,16 @@ def _preprocessors():
     return [ClearSolutions(enforce_metadata=True), ClearExerciseOutputs()]
 
 
+#: the largest notebook read, bytes (the largest committed one is under 1 MB)
+MAX_NOTEBOOK_BYTES = 50 * 2**20
+
+
 def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "build/student"
                     ) -> list[Path]:
-    """Write the student edition of every notebook in ``notebooks`` to ``out``."""
-    import nbformat
-
+    """Write the student edition of every notebook in ``notebooks`` to ``out``: every
+    notebook is read and checked, and every target checked, before any is written."""
+    if not str(out):
+        raise VbiInputError("--out '': give a folder for the student edition")
     notebooks, out = Path(notebooks), Path(out)
     paths = sorted(notebooks.glob("*.ipynb")) if notebooks.is_dir() else []
     if not paths:
@@ -48,13 +56,47 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
                             f"overwrite; give a folder outside it")
     if out.exists() and not out.is_dir():
         raise VbiInputError(f"--out {out}: not a folder")
+    editions = [_edition(path) for path in paths]
+    for path in paths:  # only regular files are replaced: never through a link or a pipe
+        there = out / path.name
+        if there.is_symlink() or (there.exists() and not there.is_file()):
+            raise VbiInputError(f"--out {out}: {there} is not a regular file (a link, a "
+                                f"pipe or a folder): remove it, the edition writes files")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise VbiInputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
-    for path in paths:
-        nb, resources = nbformat.read(str(path), as_version=4), {}
-        for pre in _preprocessors():
-            nb, resources = pre.preprocess(nb, resources)
-        nbformat.write(nb, str(out / path.name))
+    for path, text in zip(paths, editions, strict=True):
+        write_output(out / path.name, lambda fh, text=text: fh.write(text))
     return [out / path.name for path in paths]
+
+
+def _edition(path: Path) -> str:
+    """The student edition of the notebook ``path`` (a regular file of at most
+    :data:`MAX_NOTEBOOK_BYTES`, a valid notebook), as text."""
+    import nbformat
+
+    try:
+        with os.fdopen(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as f:
+            if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+                raise VbiInputError(f"--notebooks: {path} is not a notebook file (a pipe, a "
+                                    f"device or a folder)")
+            raw = f.read(MAX_NOTEBOOK_BYTES + 1)
+        if len(raw) > MAX_NOTEBOOK_BYTES:
+            raise VbiInputError(f"--notebooks: {path} is larger than "
+                                f"{MAX_NOTEBOOK_BYTES // 2**20} MiB")
+        nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
+        nbformat.validate(nb)
+    except VbiInputError:
+        raise
+    except OSError as exc:
+        raise VbiInputError(f"--notebooks: cannot read {path} ({exc.strerror})") from None
+    except (UnicodeDecodeError, ValueError, AttributeError, TypeError, KeyError,
+            nbformat.ValidationError) as exc:  # NotJSONError is a ValueError
+        raise VbiInputError(f"--notebooks: {path} is not a notebook "
+                            f"({str(exc).splitlines()[0][:120]})") from None
+    resources = {}
+    for pre in _preprocessors():
+        nb, resources = pre.preprocess(nb, resources)
+    text = nbformat.writes(nb)
+    return text if text.endswith("\n") else text + "\n"  # as nbformat.write ends a file
