@@ -146,12 +146,53 @@ def test_check_accepts_the_answer_rejects_20_percent_and_reaches_every_hint(exer
         assert mistake.hint in ex.feedback(exercise.id, value)[1]
 
 
-def test_check_talks_to_the_student():
+def test_check_talks_to_the_student(capsys):
+    import numpy as np
+    import sympy
+
     first = EXERCISES[0]
     assert "give your answer as a number" in ex.feedback(first.id, "ten")[1]
     assert "finite" in ex.feedback(first.id, float("nan"))[1]
     with pytest.raises(KeyError):
         ex.get("99.9")
+    ex.check("99.9", 1.0)  # one line naming the known exercises, not a traceback
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and "no exercise '99.9'" in out and first.id in out
+    ref = ex.reference(first.id)
+    for same in (np.float32(ref), np.array(ref), sympy.Float(ref), sympy.Rational(ref)):
+        assert ex.feedback(first.id, same)[0], type(same)  # numbers of NumPy and SymPy
+
+
+@pytest.mark.parametrize("exercise", [e for e in EXERCISES if e.id not in SLOW],
+                         ids=[e.id for e in EXERCISES if e.id not in SLOW])
+def test_feedback_tells_a_search_no_more_than_the_octave_of_the_answer(exercise):
+    """Two wrong numbers in the same octave (floor(log2 |x|)) that are neither the answer
+    nor a named wrong turn or slip get the same words: a bisection or a search on ratios
+    that reads the feedback learns the answer to a factor of 2, never closer."""
+    from vbi import VbiInputError
+
+    try:
+        ref = ex.reference(exercise.id)
+    except VbiInputError as exc:
+        pytest.skip(f"{exercise.id}: {exc}")
+    if ref == 0:
+        pytest.skip("an answer of zero: the direction is the tolerance's")
+    named = [float(m.value()) for m in exercise.mistakes]
+    factors = [f for f, _ in ex._slips(exercise)]
+
+    def plain(x):
+        return not (math.isclose(x, ref, rel_tol=3 * exercise.rel_tol) or any(
+            math.isclose(x, v, rel_tol=3 * exercise.rel_tol) for v in named) or any(
+            math.isclose(x / f, ref, rel_tol=3 * exercise.rel_tol) for f in factors))
+
+    octave = math.floor(math.log2(abs(ref)))
+    for k in range(octave - 12, octave + 13):
+        xs = [math.copysign(2.0 ** (k + t), ref) for t in (0.01, 0.23, 0.5, 0.77, 0.99)]
+        said = {ex.feedback(exercise.id, x, 1)[1] for x in xs if plain(x)}
+        assert len(said) <= 1, (k, said)
+        for message in said:
+            words = message.split(" — hint:")[0]
+            assert "%" not in words and not any(c.isdigit() for c in words), words
 
 
 def test_the_schematic_draws_every_symbol_with_the_documented_signs():
@@ -353,3 +394,25 @@ def test_vbi_student_never_writes_into_its_source(tmp_path, capsys):
         assert key.read_bytes() == before and not (src / "student").exists()
     assert main(["student", "--notebooks", str(src), "--out", str(tmp_path / "s")]) == 0
     assert key.read_bytes() == before and (tmp_path / "s" / "01.ipynb").exists()
+
+
+@pytest.mark.parametrize("exercise", [e for e in EXERCISES if e.id not in SLOW],
+                         ids=[e.id for e in EXERCISES if e.id not in SLOW])
+def test_every_exercise_diagnoses_a_unit_a_factor_of_2_and_the_sign(exercise):
+    from vbi import VbiInputError
+
+    try:
+        ref = ex.reference(exercise.id)
+    except VbiInputError as exc:
+        pytest.skip(f"{exercise.id}: {exc}")
+    if ref == 0:
+        pytest.skip("an answer of zero has no factor")
+    named = [float(m.value()) for m in exercise.mistakes]
+    for factor, words in [(1000, "1000 times"), (1e-3, "a thousandth"), (100, "100 times"),
+                          (0.01, "a hundredth"), (-1, "the sign"), (2, "twice"),
+                          (0.5, "half")]:
+        slipped = ref * factor
+        if any(math.isclose(slipped, v, rel_tol=exercise.rel_tol) for v in named):
+            continue  # the exercise's own wrong turn says more
+        ok, message = ex.feedback(exercise.id, slipped)
+        assert not ok and words in message, (factor, message)

@@ -109,7 +109,7 @@ register(Exercise(
     rubric="A full answer: 1) a class B road is a random process; seed 0 is one sample of "
            "it, and the impact factor of one crossing depends on the particular bumps the "
            "wheels meet near midspan; 2) over 50 roads the impact factor at a given speed "
-           "spreads widely (the 5-95 % band, 0.3-0.4 wide from 45 m/s up), more than ten "
+           "spreads widely (the 5-95 % band, 0.32-0.42 wide from 45 m/s up), more than ten "
            "times the largest linear-nonlinear difference of seed 0; 3) so a difference "
            "between two models or two parameter values read from one realisation can be "
            "an accident of that road; 4) conclusions need the mean (or a characteristic "
