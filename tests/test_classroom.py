@@ -163,12 +163,9 @@ def test_check_talks_to_the_student(capsys):
         assert ex.feedback(first.id, same)[0], type(same)  # numbers of NumPy and SymPy
 
 
-@pytest.mark.parametrize("exercise", [e for e in EXERCISES if e.id not in SLOW],
-                         ids=[e.id for e in EXERCISES if e.id not in SLOW])
-def test_feedback_tells_a_search_no_more_than_the_octave_of_the_answer(exercise):
-    """Two wrong numbers in the same octave (floor(log2 |x|)) that are neither the answer
-    nor a named wrong turn or slip get the same words: a bisection or a search on ratios
-    that reads the feedback learns the answer to a factor of 2, never closer."""
+def _nonzero_reference(exercise) -> float:
+    """The exercise's answer; the test skipped where it cannot be computed here (the FE
+    exercises need openseespy) or is zero (no octave, no factor)."""
     from vbi import VbiInputError
 
     try:
@@ -176,7 +173,17 @@ def test_feedback_tells_a_search_no_more_than_the_octave_of_the_answer(exercise)
     except VbiInputError as exc:
         pytest.skip(f"{exercise.id}: {exc}")
     if ref == 0:
-        pytest.skip("an answer of zero: the direction is the tolerance's")
+        pytest.skip("an answer of zero: no octave and no factor")
+    return ref
+
+
+@pytest.mark.parametrize("exercise", [e for e in EXERCISES if e.id not in SLOW],
+                         ids=[e.id for e in EXERCISES if e.id not in SLOW])
+def test_feedback_tells_a_search_no_more_than_the_octave_of_the_answer(exercise):
+    """Two wrong numbers in the same octave (floor(log2 |x|)) that are neither the answer
+    nor a named wrong turn or slip get the same words: a bisection or a search on ratios
+    that reads the feedback learns the answer to a factor of 2, never closer."""
+    ref = _nonzero_reference(exercise)
     named = [float(m.value()) for m in exercise.mistakes]
     factors = [f for f, _ in ex._slips(exercise)]
 
@@ -399,14 +406,7 @@ def test_vbi_student_never_writes_into_its_source(tmp_path, capsys):
 @pytest.mark.parametrize("exercise", [e for e in EXERCISES if e.id not in SLOW],
                          ids=[e.id for e in EXERCISES if e.id not in SLOW])
 def test_every_exercise_diagnoses_a_unit_a_factor_of_2_and_the_sign(exercise):
-    from vbi import VbiInputError
-
-    try:
-        ref = ex.reference(exercise.id)
-    except VbiInputError as exc:
-        pytest.skip(f"{exercise.id}: {exc}")
-    if ref == 0:
-        pytest.skip("an answer of zero has no factor")
+    ref = _nonzero_reference(exercise)
     named = [float(m.value()) for m in exercise.mistakes]
     for factor, words in [(1000, "1000 times"), (1e-3, "a thousandth"), (100, "100 times"),
                           (0.01, "a hundredth"), (-1, "the sign"), (2, "twice"),
