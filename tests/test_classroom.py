@@ -11,6 +11,7 @@ import re
 import pytest
 
 from vbi.teach import exercises as ex
+from vbi.teach.classroom import CODE_STUB
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -294,7 +295,7 @@ def _missing_in_student_edition(instructor: list, student: list) -> list[str]:
         if mine["cell_type"] != "code":
             continue
         if mine.get("metadata", {}).get("nbgrader", {}).get("solution"):
-            before_stub = _src(theirs).split("raise NotImplementedError", 1)[0]
+            before_stub = _src(theirs).split(CODE_STUB, 1)[0]
             kept, _ = _names(before_stub)
             solved, _ = _names(_src(mine))
             last.update({n: i for n in solved - kept})
@@ -326,16 +327,16 @@ def test_the_static_check_finds_a_cell_that_needs_a_solution():
                                        "\n### END SOLUTION\ncheck(answer)", True),
                   code("print(span, kept, x)"), code("span = 4"), code("print(span)")]
     student = [*instructor]
-    student[1] = code("kept = 2\nraise NotImplementedError()\ncheck(answer)", True)
+    student[1] = code(f"kept = 2\n{CODE_STUB}\ncheck(answer)", True)
     assert _missing_in_student_edition(instructor, student) == [
         "cell 2: span (from the exercise in cell 1)"]
 
 
 @pytest.mark.timeout(900)
-def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student):
+def test_the_student_edition_runs_to_the_end_and_says_what_is_unanswered(student):
     """One student edition executed top to bottom with errors allowed (notebook 05, short,
-    three exercises between the figures): the cells that fail are exactly the exercise
-    cells, whose stubs raise NotImplementedError; everything else still runs."""
+    three exercises between the figures): no cell fails (*Run All* reaches the end), and
+    every exercise cell with a check says it is not answered yet."""
     import os
 
     import nbformat
@@ -354,7 +355,9 @@ def test_the_student_edition_runs_and_fails_only_in_the_exercise_cells(student):
               and any(o.get("output_type") == "error" for o in c.get("outputs", []))}
     exercises = {i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                  and c.get("metadata", {}).get("nbgrader", {}).get("solution")}
-    assert failed == exercises and len(exercises) >= 2, (failed, exercises)
+    said = {i for i in exercises if "not answered yet" in "".join(
+        o.get("text", "") for o in nb.cells[i].get("outputs", []))}
+    assert not failed and said == exercises and len(exercises) >= 2, (failed, said, exercises)
 
 
 def test_the_instructor_guide_quotes_the_packages_answers():

@@ -1,8 +1,9 @@
 """The student edition: the notebooks with every solution replaced by a stub.
 
 The committed notebooks are the instructor edition, solutions marked the nbgrader way;
-``vbi student`` runs nbgrader's ``ClearSolutions`` and clears the outputs of the exercise
-cells. Needs the ``[classroom]`` extra (nbgrader).
+``vbi student`` runs nbgrader's ``ClearSolutions`` (a code solution becomes
+:data:`CODE_STUB`) and clears the outputs of the exercise cells. Needs the
+``[classroom]`` extra (nbgrader).
 """
 
 from __future__ import annotations
@@ -13,6 +14,10 @@ from pathlib import Path
 
 from vbi.common import write_output
 from vbi.errors import VbiInputError
+
+#: what replaces an exercise's solution code: its ``check`` then says "not answered yet",
+#: and *Run All* goes on to the end (no cell outside the exercises needs a solution's name)
+CODE_STUB = "answer = None  # YOUR ANSWER HERE: replace None by your number (or its code)"
 
 
 def _preprocessors():
@@ -32,7 +37,8 @@ def _preprocessors():
                 cell.execution_count = None
             return cell, resources
 
-    return [ClearSolutions(enforce_metadata=True), ClearExerciseOutputs()]
+    return [ClearSolutions(enforce_metadata=True, code_stub={"python": CODE_STUB}),
+            ClearExerciseOutputs()]
 
 
 #: the largest notebook read, bytes (the largest committed one is under 1 MB)

@@ -203,6 +203,8 @@ def feedback(exercise_id: str, value, attempt: int = 1) -> tuple[bool, str]:
         return False, (f"exercise {exercise_id} is answered in words: compare with a "
                        f"classmate, then with your instructor")
     unit = f" ({ex.unit})" if ex.unit else ""
+    if value is None:  # the student edition's stub
+        return False, f"not answered yet: replace None in `answer` by your number{unit}"
     number = _as_number(value)
     if number is None:
         return False, f"not yet: give your answer as a number{unit}"
