@@ -143,7 +143,7 @@ book: $(BOOK_STAMP)
 	  echo "make: no complete build/notebooks/ (make reproduce): the book renders the" \
 	    "committed notebooks with their stored outputs"; \
 	  cp notebooks/*.ipynb build/book-src/notebooks/; fi
-	cp docs/MODEL.md docs/instructor.md build/book-src/docs/
+	cp docs/MODEL.md docs/instructor.md docs/troubleshooting.md build/book-src/docs/
 	$(BIN)/python -m sphinx -q -b html -W --keep-going -c docs/book build/book-src build/book
 	@echo "make: the book is in build/book/ (open build/book/index.html)"
 

@@ -419,3 +419,15 @@ def test_every_exercise_diagnoses_a_unit_a_factor_of_2_and_the_sign(exercise):
             continue  # the exercise's own wrong turn says more
         ok, message = ex.feedback(exercise.id, slipped)
         assert not ok and words in message, (factor, message)
+
+
+def test_the_setup_check_says_which_loop_runs_and_flags_a_slow_update(monkeypatch):
+    from vbi.teach import setup
+
+    monkeypatch.setenv("VBI_KERNEL", "numpy")
+    monkeypatch.setattr(setup, "WIDGET_BUDGET", 0.0)  # any crossing is then too slow
+    said = setup.lines()
+    assert said[0].startswith("Python 3.") and "integrator: the NumPy reference loop" in said[2]
+    timed = next(line for line in said if line.startswith("one Table 2 crossing"))
+    assert "! over 0.0 s" in timed and "troubleshooting" in timed
+    assert (ROOT / "docs" / "troubleshooting.md").is_file()
