@@ -54,7 +54,7 @@ BAD = [
      "max_runs"),
     ("sweep table2 --param V --values 10:20:1 --max-runs 5", 2, "11 runs"),
     ("sweep moving-force --param V --values 10,0.01", 2, "max_steps"),
-    ("sweep table2 --param V --values 0:1e9:1e-3", 2, "too many"),
+    ("sweep table2 --param V --values 0:1e9:1e-3", 2, "more than the 100,000 a range"),
     # ranges where the model stops making sense (defects 2, 12)
     ("simulate table2 --set V=30000 --t-end 0.1", 2, "'V'"),
     ("simulate table2 --set L=1e300", 2, "'L'"),
@@ -1074,3 +1074,99 @@ def test_reproduce_refuses_folders_it_cannot_use_before_any_work(tmp_path, make)
         reproduce(nb, **{"build": tmp_path / "b", "figures": tmp_path / "f",
                          "report": tmp_path / "r.md", **kw})
     assert (nb / "a.ipynb").read_text() == "{}" and not (tmp_path / "r.md").exists()
+
+
+# ------------------------------------------------------ issue 24, the fourth round's findings
+_HUGE = 10**5000  # more digits than Python prints (4300)
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: common.to_number("x", _HUGE), "more than 4300 digits"),
+    (lambda: common.to_number("x", Fraction(_HUGE, 3)), "more than 4300 digits"),
+    (lambda: common.to_number("x", np.timedelta64(5, "s")), "timedelta64"),
+    (lambda: load_case("table2", V=_HUGE), "'V'"),
+    (lambda: _vehicles().with_value(_vehicles().load_vehicle("half-car"), "body.mass",
+                                    _HUGE), "over 4300-digit integer"),
+    (lambda: monte_carlo([20], _HUGE), "about 10\\^5000 runs"),
+    (lambda: exceedance([10**400, 0.1]), "'ip'"),
+    (lambda: exceedance(np.ma.array([0.1, 0.5], mask=[0, 1])), "masked"),
+    (lambda: exceedance(np.array([True, False])), "array of bool"),
+    (lambda: exceedance(np.array(["2020-01-01"], dtype="datetime64[D]")), "datetime64"),
+    (lambda: running_quantile(np.ma.array([1.0, 100.0], mask=[0, 1])), "masked"),
+    (lambda: sweep("table2", {"V": np.array(10.0)}), "must be a list"),
+    (lambda: sweep("table2", {"V": [10]}, seeds=np.array(0)), "must be a list"),
+    (lambda: vbi.solve.traffic.Traffic.of(["x"], resolve=lambda n: "half-car"),
+     "not a vehicle description"),
+    (lambda: common.write_output(5, lambda fh: fh.write("x")), "a file name and a function"),
+    (lambda: common.write_output("/tmp/x.csv", None), "a file name and a function"),
+])
+def test_the_fourth_rounds_api_findings_are_one_line(call, needle):
+    import vbi.solve.traffic  # noqa: F401 (the lambda above reads it)
+
+    with pytest.raises(VbiInputError, match=needle) as info:
+        call()
+    assert "\n" not in str(info.value) and len(str(info.value)) < 400
+
+
+def test_output_names_that_are_no_descriptor_or_a_socket_and_a_stray_partial(tmp_path):
+    import socket
+
+    huge = _run("simulate", "table2", "--t-end", "0.05", "--csv", "/dev/fd/99999999999999")
+    assert huge.returncode in (1, 2) and "internal error" not in huge.stderr, huge.stderr
+    sock = socket.socket(socket.AF_UNIX)
+    sock.bind(str(tmp_path / "sock"))
+    try:
+        out = _run("simulate", "table2", "--t-end", "0.05", "--csv", str(tmp_path / "sock"))
+    finally:
+        sock.close()
+    assert out.returncode == 2 and "is a socket" in out.stderr, out.stderr
+    (tmp_path / ".vbi-0123456789abcdef.partial").write_text("from a killed run")
+    kept = _run("simulate", "table2", "--t-end", "0.05", "--csv", str(tmp_path / "a.csv"))
+    assert kept.returncode == 0 and (tmp_path / "a.csv").read_text().startswith("# vbi")
+    assert not list(tmp_path.glob(".vbi-*.partial"))[1:]  # only the stray one is left
+
+
+def test_a_relative_vehicle_file_is_the_one_in_this_folder(tmp_path, monkeypatch):
+    """Two folders with a file of one name, size and time (cp -p): each is read as itself."""
+    from vbi.common import data_dir
+    from vbi.vehicles import read_vehicle
+
+    text = (data_dir() / "vehicles" / "quarter-car.toml").read_text()
+    masses = []
+    for folder, first in (("a", "Q"), ("b", "X")):  # the same size, another description
+        (tmp_path / folder).mkdir()
+        path = tmp_path / folder / "twin.toml"
+        path.write_text(text.replace('description = "Q', f'description = "{first}', 1))
+        os.utime(path, ns=(10**18, 10**18))
+        monkeypatch.chdir(tmp_path / folder)
+        masses.append(read_vehicle("twin.toml").description[0])
+    assert masses == ["Q", "X"]
+
+
+def test_integer_settings_in_a_sweep_are_integers_written_as_one_and_own_fields_sweep():
+    from vbi.model.options import parse_values
+
+    assert parse_values("n_modes", "3,5") == [3, 5]
+    for bad in ("3.0", "\u0663"):
+        with pytest.raises(VbiInputError, match="n_modes"):
+            parse_values("n_modes", bad)
+    by_field = sweep("table2", {"half-car.body.mass": [2e4]}, t_end=0.2, progress=False)
+    by_alias = sweep("table2", {"m1": [2e4]}, t_end=0.2, progress=False)
+    assert by_field[0]["w_mid_peak"] == by_alias[0]["w_mid_peak"]
+
+
+@pytest.mark.timeout(180)
+@pytest.mark.parametrize("compiler", ["fifo", "garbage", "dies at load"])
+def test_a_compiler_that_makes_no_library_leaves_one_warning(tmp_path, compiler):
+    script = tmp_path / "cc"
+    body = {"fifo": 'out=""; while [ $# -gt 0 ]; do [ "$1" = -o ] && out="$2"; shift; done; '
+                    'mkfifo "$out"',
+            "garbage": "printf '\\xf0\\x28 bad' >&2; exit 1",
+            "dies at load": 'exec cc -fsanitize=address "$@"'}[compiler]  # ASan's runtime
+    script.write_text(f"#!/bin/bash\n{body}\n")
+    script.chmod(0o755)
+    env = {**os.environ, "VBI_CACHE_DIR": str(tmp_path / "cache"), "CC": str(script)}
+    out = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--t-end", "0.05",
+                          "--json"], env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and json.loads(out.stdout)["steps"] == 50, out.stderr
+    assert out.stderr.count("\n") == 1 and "NumPy reference loop" in out.stderr, out.stderr

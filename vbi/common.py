@@ -7,13 +7,13 @@ and BLAS on one thread."""
 from __future__ import annotations
 
 import errno
-import hashlib
 import math
 import numbers
 import os
 import re
 import signal
 import stat
+import tempfile
 import threading
 import time
 from contextlib import contextmanager, suppress
@@ -37,6 +37,9 @@ def to_number(name: str, raw: object) -> float:
             value = float(raw)
         except OverflowError:
             value = math.inf  # a 400-digit integer: refused below as out of the floats
+        except (TypeError, ValueError):  # a NumPy timedelta64 says it is a number
+            raise ParameterError(name, raw, "a finite number",
+                                 f"got {type(raw).__name__}") from None
     elif isinstance(raw, str):
         try:
             value = float(raw.strip())
@@ -104,7 +107,8 @@ def _descriptor(target: Path) -> int | None:
     for _ in range(40):  # the kernel's limit of links followed
         m = _DESCRIPTOR.fullmatch(os.path.normpath(path))
         if m:
-            return {"stdout": 1, "stderr": 2}[m[1]] if m[1] else int(m[2] or m[3])
+            fd = {"stdout": 1, "stderr": 2}[m[1]] if m[1] else int(m[2] or m[3])
+            return fd if fd < 2**31 else None  # no such descriptor: a name like any other
         try:
             path = os.path.join(os.path.dirname(path), os.readlink(path))
         except OSError:
@@ -149,6 +153,9 @@ def check_output(path, option: str = "--csv") -> Path | None:
             raise VbiInputError(f"{option} {path}: is a folder; give a file name")
         if _descriptor(target) == 1:
             return None
+        if target.exists() and stat.S_ISSOCK(os.stat(target).st_mode):
+            raise VbiInputError(f"{option} {path}: is a socket, which vbi does not write to; "
+                                f"give a file name (or - and a pipe)")
         if writes_through(target):
             return target  # a device or a pipe: written through, never replaced
         real = _resolved(target, option)
@@ -156,9 +163,10 @@ def check_output(path, option: str = "--csv") -> Path | None:
             raise VbiInputError(f"{option} {path}: the folder {target.parent}/ does not exist")
         if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
             raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
-        # a real write of the very name used: os.access says yes for root where it fails
-        os.close(os.open(_partial(real), os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
-        os.unlink(_partial(real))
+        # a real write beside it: os.access says yes for root where it fails
+        fd, tmp = _partial(real)
+        os.close(fd)
+        os.unlink(tmp)
     except OSError as exc:
         raise VbiInputError(f"{option} {path}: cannot write there ({exc.strerror})") from None
     return target
@@ -192,27 +200,36 @@ def open_through(target: Path):
     return os.fdopen(fd, "w", newline="")
 
 
-def _partial(real: Path) -> Path:
-    """The temporary file beside ``real`` (a short name: ``real``'s may take the limit)."""
-    digest = hashlib.sha256(os.fsencode(real.name)).hexdigest()[:16]
-    return real.with_name(f".vbi-{digest}.partial")
+def _partial(real: Path) -> tuple[int, Path]:
+    """A new temporary file beside ``real``, open: its descriptor and name (a short name,
+    since ``real``'s may take the limit; a new one each time, so that a run killed before
+    it moved its file leaves a stray ``.vbi-*.partial`` that blocks nothing)."""
+    fd, name = tempfile.mkstemp(prefix=".vbi-", suffix=".partial", dir=real.parent)
+    return fd, Path(name)
 
 
 def write_output(target: Path, write) -> None:
     """``write(fh)`` into ``target``: a regular file whole or not at all (written beside it,
     then moved onto it with the old file's permissions; a link: onto the file it names); a
     device, a pipe or a descriptor directly. A failed write is an :class:`OutputError`."""
+    if not isinstance(target, str | os.PathLike) or not callable(write):
+        raise VbiInputError(f"write_output: a file name and a function that writes, not "
+                            f"{type(target).__name__} and {type(write).__name__}")
     try:
         if writes_through(target):
             with open_through(target) as fh:
                 write(fh)
             return
         real = _resolved(Path(target), "output")
-        tmp = _partial(real)
+        fd, tmp = _partial(real)
         try:
-            with open(tmp, "w", newline="") as fh:
+            with os.fdopen(fd, "w", newline="") as fh:
                 write(fh)
-            with suppress(OSError):  # a new file keeps the default (umask) mode
+            with suppress(OSError):  # a new file gets the umask's mode, as open() gives
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(tmp, 0o666 & ~umask)
+            with suppress(OSError):  # a replaced one keeps its own
                 old = os.stat(real)
                 os.chmod(tmp, stat.S_IMODE(old.st_mode))
                 if os.geteuid() == 0:

@@ -6,6 +6,18 @@ numerical failure a :class:`NumericalError` (exit code 1).
 from __future__ import annotations
 
 
+def shown(value: object, width: int = 60) -> str:
+    """``repr(value)`` for a message: its ends if it is long (a 400-digit integer, a long
+    list), a description if Python will not print it (an integer of over 4300 digits)."""
+    try:
+        text = repr(value)
+    except ValueError:  # int's limit on digits printed (4300)
+        return f"a number of more than 4300 digits ({type(value).__name__})"
+    if len(text) > width:
+        text = f"{text[:width * 2 // 5]}...{text[-width // 5:]} ({len(text)} characters)"
+    return text
+
+
 class VbiInputError(ValueError):
     """Bad user input: an unknown name, a value out of range, a malformed option."""
 
@@ -20,10 +32,7 @@ class ParameterError(VbiInputError):
 
     def __init__(self, name: str, value: object, allowed: str, reason: str = ""):
         self.name, self.value, self.allowed, self.reason = name, value, allowed, reason
-        shown = repr(value)
-        if len(shown) > 60:  # a 400-digit integer, a long list: its ends
-            shown = f"{shown[:24]}...{shown[-12:]} ({len(shown)} characters)"
-        msg = f"parameter '{name}' = {shown} is not allowed: it must be {allowed}"
+        msg = f"parameter '{name}' = {shown(value)} is not allowed: it must be {allowed}"
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)

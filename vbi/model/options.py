@@ -228,6 +228,12 @@ def to_integer(name: str, raw: object) -> int:
     return int(value)
 
 
+#: options whose sweep values are integers, written as one (``3``, not ``3.0``)
+INTEGER_OPTIONS = ("seed", "n_modes", "max_steps", "newton_max_iter")
+
+#: the most values ``--values A:B:STEP`` may give (a sweep's runs are capped apart)
+MAX_RANGE_VALUES = 100_000
+
 #: options whose sweep values are names, not numbers
 NAMED_OPTIONS = ("model", "ics", "road", "damping")
 
@@ -250,13 +256,16 @@ def parse_values(name: str, text: str) -> list:
         if step <= 0 or b < a:
             raise VbiInputError(f"--values for '{name}': need STEP > 0 and B >= A, got '{text}'")
         count = math.floor((b - a) / step + 1e-9) + 1
-        if count > 100_000:
-            raise VbiInputError(f"--values for '{name}': {count} values is too many")
-        return [a + i * step for i in range(count)]
+        if count > MAX_RANGE_VALUES:
+            raise VbiInputError(f"--values for '{name}': '{text}' gives {count:,} values, "
+                                f"more than the {MAX_RANGE_VALUES:,} a range may give; use a "
+                                f"larger STEP")
+        values = [a + i * step for i in range(count)]
+        return [to_integer(name, v) for v in values] if name in INTEGER_OPTIONS else values
     else:
-        # an integer stays exact (a seed above 2^53 keeps every digit)
-        values = [int(p) if name == "seed" and p.isdecimal() and p.isascii() else
-                  to_number(name, p) for p in items if p]
+        # a count is an integer written as one; a seed keeps every digit (above 2^53 too)
+        values = [to_integer(name, p) if name in INTEGER_OPTIONS else to_number(name, p)
+                  for p in items if p]
     if not values:
         raise VbiInputError(f"--values for '{name}': no values in '{text}'")
     return values

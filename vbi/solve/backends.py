@@ -31,6 +31,7 @@ import shutil
 import signal
 import stat
 import subprocess
+import sys
 import tempfile
 import warnings
 from functools import cache
@@ -183,10 +184,19 @@ def library_path(cc: list[str] | None = None) -> Path | None:
     return _cache_dir() / f"vbi_kernel-{digest}.so"
 
 
+#: a library larger than this is not the kernel (it is about 30 kB)
+MAX_LIBRARY_BYTES = 16 * 2**20
+
+
 def _digest(path: Path) -> str:
-    """What the record beside a library holds: its size and SHA-256."""
-    data = path.read_bytes()
-    return f"{len(data)} {hashlib.sha256(data).hexdigest()}\n"
+    """What the record beside a library holds: its size and SHA-256 (read in pieces, at
+    most :data:`MAX_LIBRARY_BYTES`: a larger file gets a record no library matches)."""
+    sha, size = hashlib.sha256(), 0
+    with open(path, "rb") as f:
+        while (piece := f.read(2**20)) and size <= MAX_LIBRARY_BYTES:
+            sha.update(piece)
+            size += len(piece)
+    return f"{size} {sha.hexdigest()}\n" if size <= MAX_LIBRARY_BYTES else "too large\n"
 
 
 def _build(path: Path, cc: list[str]) -> None:
@@ -198,17 +208,18 @@ def _build(path: Path, cc: list[str]) -> None:
             src.write_text(source())
             proc = subprocess.Popen([*cc, *FLAGS, "-o", str(out), str(src), "-lm"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                    text=True, start_new_session=True)
+                                    text=True, errors="replace", start_new_session=True)
             try:
                 err = proc.communicate(timeout=BUILD_TIMEOUT)[1]
             finally:
                 if proc.poll() is None:  # timed out or interrupted: the compiler's children too
                     os.killpg(proc.pid, signal.SIGKILL) if hasattr(os, "killpg") else proc.kill()
                     proc.communicate()
-            if proc.returncode != 0 or not out.exists():
+            if proc.returncode != 0 or not out.is_file() or out.is_symlink():
                 first = (err.strip().splitlines() or [""])[0][:200]
                 raise _NoKernel(f"{name} failed on the C kernel (exit {proc.returncode}"
                                 f"{': ' + first if first else ''})")
+            _loads_elsewhere(out, name)
             record = out.with_suffix(".sha256")
             record.write_text(_digest(out))
             # atomic: another process sees the old file or the new one; the record last
@@ -221,6 +232,24 @@ def _build(path: Path, cc: list[str]) -> None:
     except OSError as exc:
         raise _NoKernel(f"cannot build the C kernel into {path.parent} with {name}: "
                         f"{exc.strerror or exc}") from None
+
+
+def _loads_elsewhere(lib: Path, name: str) -> None:
+    """A new library is loaded first in a child process, with its functions looked up: a
+    library that kills the process that loads it (a sanitizer's runtime, a wrong
+    architecture) then costs a warning, not this run."""
+    probe = ("import ctypes, sys; lib = ctypes.CDLL(sys.argv[1]); lib.run; "
+             "lib.static_crossing")
+    try:
+        done = subprocess.run([sys.executable, "-c", probe, str(lib)], capture_output=True,
+                              text=True, errors="replace", timeout=BUILD_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise _NoKernel(f"the C kernel built by {name} does not load within "
+                        f"{BUILD_TIMEOUT:g} s") from None
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or [""])[-1][:200]
+        raise _NoKernel(f"the C kernel built by {name} does not load (exit "
+                        f"{done.returncode}{': ' + last if last else ''})")
 
 
 def _verified(path: Path) -> bool:
@@ -245,7 +274,7 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
         path = library_path(cc := _compiler())
         record = path.with_suffix(".sha256")
         if not _verified(path):
-            if path.exists():
+            if os.path.lexists(path):
                 warnings.warn(f"the cached C kernel {path} is not the library recorded at "
                               f"its build (size and SHA-256 in {record.name}): rebuilding "
                               f"it", VbiWarning, stacklevel=4)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vbi.errors import ParameterError, VbiInputError
+from vbi.errors import ParameterError, VbiInputError, shown
 from vbi.model.params import SPEED_LIMITS, to_number
 
 #: what each per-vehicle list accepts: (default, allowed values or None, in words)
@@ -108,6 +108,10 @@ class Traffic:
         if resolve is None:  # a case's run passes solver.run_vehicle (its own vehicle)
             from vbi.vehicles.description import vehicle_named as resolve
         parts = tuple(v if isinstance(v, Vehicle) else resolve(v) for v in vehicles)
+        for name, v in zip(vehicles, parts, strict=True):
+            if not isinstance(v, Vehicle):
+                raise VbiInputError(f"vehicles: {shown(name, 40)} resolved to "
+                                    f"{type(v).__name__}, not a vehicle description")
         named = {}
         for v in parts:
             if named.setdefault(v.name, v) != v:

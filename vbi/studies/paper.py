@@ -47,7 +47,7 @@ def impact_sweep(param: str, values, models=("linear", "local"), case=None, seed
         opts[param] = values[0]  # a valid base; every run sets its own value
     out = {}
     scenario, options = split_settings(opts)
-    for model in models:
+    for model in (models,) if isinstance(models, str) else models:  # "linear": one model
         rows = sweep(case, {param: values}, dict(scenario, model=model), options, seeds=seeds,
                      progress=progress, executor=executor, t_end_rule=until_clear,
                      **(simulate_kwargs or {}))
@@ -124,12 +124,17 @@ def _speeds(speeds) -> list[float]:
 def _samples(name: str, values, one_d: bool = False) -> np.ndarray:
     """``values`` as an array of floats with a value or more along its last axis (1-D if
     ``one_d``), or a :class:`ParameterError` naming ``name``."""
+    if np.ma.isMaskedArray(values):  # asarray would read the masked values too
+        raise ParameterError(name, "a masked array", "an array of numbers (drop the masked "
+                             "values first: a.compressed())")
     try:
-        if np.iscomplexobj(values):  # asarray would drop the imaginary parts with a warning
-            raise TypeError
+        if np.asarray(values).dtype.kind in "bcmMSUV":  # bools, complex, times, text
+            raise TypeError  # (NumPy reads them as numbers, or drops imaginary parts)
         out = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(name, type(values).__name__, "an array of numbers") from None
+    except (TypeError, ValueError, OverflowError):
+        what = f"an array of {values.dtype}" if hasattr(values, "dtype") else \
+            type(values).__name__
+        raise ParameterError(name, what, "an array of real numbers") from None
     if out.ndim == 0 or not out.shape[-1] or (one_d and out.ndim != 1):
         raise ParameterError(name, f"an array of shape {out.shape}", "a 1-D array of one "
                              "value or more" if one_d else "an array of one road or more "

@@ -11,7 +11,7 @@ from collections.abc import Iterable, Mapping, Sequence, Sized
 from concurrent.futures import Executor
 
 from vbi.common import one_blas_thread, signals_held
-from vbi.errors import ParameterError, VbiInputError, WorkLimitError
+from vbi.errors import ParameterError, VbiInputError, WorkLimitError, shown
 from vbi.model.options import Scenario, SolverOptions, split_settings, to_integer
 from vbi.model.params import Parameters
 
@@ -27,15 +27,18 @@ def _is_vehicle_parameter(name: str) -> bool:
 def _with_vehicle_values(case, kwargs: dict, values: dict) -> dict:
     """``kwargs`` with the run's vehicles (of ``case``: its own with its numbers, files,
     library vehicles) changed by the swept vehicle parameters."""
-    from vbi.solve.solver import run_vehicle, vehicle_list
+    from vbi.solve.solver import case_vehicle, run_vehicle, vehicle_list
     from vbi.vehicles.description import Vehicle, with_value
 
     changes = {k: v for k, v in values.items() if _is_vehicle_parameter(k)}
     if not changes:
         return kwargs
     vehicles = kwargs.get("vehicles")
-    parts = [v if isinstance(v, Vehicle) else run_vehicle(case, v)
-             for v in ([] if vehicles is None else vehicle_list(vehicles))]
+    if vehicles is None:  # the case's own vehicle, if it has one (table2's half-car)
+        parts = [case_vehicle(case)] if hasattr(case, "vehicle") else []
+    else:
+        parts = [v if isinstance(v, Vehicle) else run_vehicle(case, v)
+                 for v in vehicle_list(vehicles)]
     for name, value in changes.items():
         target, path = name.split(".", 1)
         hits = [i for i, v in enumerate(parts) if v.name == target]
@@ -101,9 +104,10 @@ def _values(what: str, values, cap: int) -> tuple[Iterable, int]:
     arithmetic (``len`` of a range overflows above 2**63), an iterator listed up to ``cap``
     values; a string, a scalar, an empty list or an iterator of more than ``cap`` values is
     an input error."""
-    if isinstance(values, str | bytes) or not isinstance(values, Iterable):
+    if isinstance(values, str | bytes) or not isinstance(values, Iterable) or \
+            getattr(values, "ndim", None) == 0:  # a 0-d array is one number, not a list
         raise VbiInputError(f"{what} must be a list of values (e.g. [10, 20, 30]), not "
-                            f"{type(values).__name__} {values!r}")
+                            f"{type(values).__name__} {shown(values, 40)}")
     if isinstance(values, range):
         out, count = values, max(0, -(-(values.stop - values.start) // values.step))
     else:
@@ -145,7 +149,7 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
     scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise VbiInputError(f"executor must be a concurrent.futures.Executor (or None: one "
-                            f"process), not {type(executor).__name__} {executor!r:.40}")
+                            f"process), not {type(executor).__name__} {shown(executor, 40)}")
     jobs, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
                                 max_runs, simulate_kwargs, on_row)
     if seeds is not None and len(jobs) == n_per:  # every road crossed once
@@ -172,12 +176,13 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
     for what, given in (("on_row", on_row), ("t_end_rule", t_end_rule)):
         if given is not None and not callable(given):
             raise VbiInputError(f"{what} must be a function (or None), not "
-                                f"{type(given).__name__} {given!r:.40}")
+                                f"{type(given).__name__} {shown(given, 40)}")
     allowed = (*case.names(), *OPTION_NAMES)
     for name in params:
         if not isinstance(name, str):
             raise VbiInputError(f"params: the names are strings (a case parameter, a setting "
-                                f"or vehicle.part.field), not {type(name).__name__} {name!r:.40}")
+                                f"or vehicle.part.field), not {type(name).__name__} "
+                                f"{shown(name, 40)}")
         if name not in allowed and not _is_vehicle_parameter(name):
             raise VbiInputError(f"cannot sweep '{name}': not a parameter of case "
                                 f"'{case.case_name}' nor a setting of the run; the names are "
@@ -202,7 +207,9 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
         seeds, n_seeds = _values("seeds", seeds, max_runs)
     total = math.prod(n for _, n in counted.values()) * (1 if seeds is None else n_seeds)
     if total > max_runs:  # counted, not listed
-        raise WorkLimitError(f"this sweep has {total:,} runs; the cap is max_runs = "
+        count = f"{total:,}" if total.bit_length() < 14_000 else \
+            f"about 10^{math.log10(total):.0f}"  # Python prints at most 4300 digits
+        raise WorkLimitError(f"this sweep has {count} runs; the cap is max_runs = "
                              f"{max_runs:,}: sweep fewer values or seeds, or raise the cap "
                              f"(--max-runs N, or sweep(..., max_runs=N))")
     combos = grid({name: values for name, (values, _) in counted.items()})

@@ -21,7 +21,7 @@ from stat import S_ISREG
 import numpy as np
 
 from vbi.common import data_dir, to_number
-from vbi.errors import VbiInputError
+from vbi.errors import VbiInputError, shown
 from vbi.vehicles.derivation import VehicleEquations, derive, identifier
 
 
@@ -196,15 +196,15 @@ def _number(where: str, name: str, raw, field_name: str | None = None,
     allowed = f"from {lo:g} to {hi:g} {unit}" + (", or 0" if zero_ok and lo > 0 else "")
     outside = f"is outside the range of a road vehicle: {allowed}"
     if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) > 10**18:
-        raise VbiInputError(f"{where}: '{name}' = a {len(str(abs(raw)))}-digit integer "
-                            f"{outside}")  # not float()'s OverflowError
+        digits = len(str(abs(raw))) if raw.bit_length() < 14_000 else "over 4300"
+        raise VbiInputError(f"{where}: '{name}' = a {digits}-digit integer {outside}")
     try:
         if isinstance(raw, str):  # "1000" in a file is text; the command line converts first
             raise VbiInputError(raw)
         value = to_number(f"{where}: {name}", raw)
     except VbiInputError:
         raise VbiInputError(f"{where}: '{name}' must be a number in {unit} (or {{ value = ..., "
-                            f"unit = \"{unit}\", source = ... }}), got {raw!r:.40}") from None
+                            f"unit = \"{unit}\", source = ... }}), got {shown(raw, 40)}") from None
     if not (lo <= value <= hi or zero_ok and value == 0.0):
         raise VbiInputError(f"{where}: '{name}' = {value:g} {unit} {outside}")
     return value
@@ -234,7 +234,7 @@ def _name(where: str, table: dict) -> str:
 def _table(where: str, raw, allowed: set[str], required: set[str]) -> dict:
     if not isinstance(raw, dict):
         raise VbiInputError(f"{where}: expected a table ({{ key = value, ... }}), got "
-                            f"{raw!r:.40}")
+                            f"{shown(raw, 40)}")
     unknown = sorted(set(raw) - allowed)
     if unknown:
         raise VbiInputError(f"{where}: unknown key '{unknown[0]}' (allowed: "
@@ -252,7 +252,7 @@ def _parts(where: str, table: dict, key: str) -> list:
     raw = [raw] if isinstance(raw, dict) else raw
     if not isinstance(raw, list):
         raise VbiInputError(f"{where}: '{key}' must be tables, written [[{key}]] (one "
-                            f"per {key}), got {raw!r:.40}")
+                            f"per {key}), got {shown(raw, 40)}")
     if len(raw) > MAX_PARTS[key]:
         raise VbiInputError(f"{where}: {len(raw)} '{key}' tables, more than the "
                             f"{MAX_PARTS[key]} a description may have")
@@ -499,7 +499,7 @@ def with_value(v: Vehicle, path: str, value) -> Vehicle:
     ``body.mass``, ``rear axle.tyre1.damping``."""
     if not isinstance(v, Vehicle):
         raise VbiInputError(f"with_value: v must be a Vehicle (vbi.vehicles.load_vehicle), not "
-                            f"{type(v).__name__} {v!r:.40}")
+                            f"{type(v).__name__} {shown(v, 40)}")
     where = f"vehicle parameter '{v.name}.{path}'"
     at = _locate(v, path) if isinstance(path, str) and path.isascii() else None
     if at is None:
@@ -537,7 +537,7 @@ def load_vehicle(name: str) -> Vehicle:
     except (OSError, ValueError):
         raise VbiInputError(f"unknown vehicle {name!r}; the library has: "
                             f"{', '.join(list_vehicles())}") from None
-    vehicle = _read(path, stat.st_mtime_ns, stat.st_size)
+    vehicle = _read(path.absolute(), stat.st_dev, stat.st_ino, stat.st_mtime_ns, stat.st_size)
     if vehicle.name != name:
         raise VbiInputError(f"library file {path.name} names its vehicle {vehicle.name!r}: "
                             f"a library vehicle's name is its file's name ({name!r})")
@@ -562,21 +562,23 @@ def read_vehicle(path) -> Vehicle:
     of at most :data:`MAX_BYTES` is read (not a pipe or a device)."""
     if not isinstance(path, str | os.PathLike):
         raise VbiInputError(f"read_vehicle: path must be a file name (a str or a Path), not "
-                            f"{type(path).__name__} {path!r:.40}")
+                            f"{type(path).__name__} {shown(path, 40)}")
     try:
         path = Path(path)
         stat = path.stat()
     except TypeError:  # a path-like object whose __fspath__ gives bytes or no name
         raise VbiInputError(f"read_vehicle: path must be a file name (a str or a Path), not "
-                            f"{type(path).__name__} {path!r:.40}") from None
+                            f"{type(path).__name__} {shown(path, 40)}") from None
     except (OSError, ValueError) as exc:
         raise VbiInputError(f"cannot read vehicle file {path}: "
                             f"{getattr(exc, 'strerror', None) or exc}") from None
-    return _read(path, stat.st_mtime_ns, stat.st_size)
+    # keyed by the file itself (absolute name, inode), not a relative name another folder
+    # may hold too with the same size and time (as cp -p and tar leave them)
+    return _read(path.absolute(), stat.st_dev, stat.st_ino, stat.st_mtime_ns, stat.st_size)
 
 
 @lru_cache(maxsize=64)
-def _read(path: Path, mtime_ns: int, size: int) -> Vehicle:
+def _read(path: Path, dev: int, ino: int, mtime_ns: int, size: int) -> Vehicle:
     what = f"vehicle file {path}"
     try:
         # O_NONBLOCK: opening a pipe does not wait for its writer (a file ignores it)
