@@ -163,6 +163,10 @@ def check_output(path, option: str = "--csv") -> Path | None:
             raise VbiInputError(f"{option} {path}: the folder {target.parent}/ does not exist")
         if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
             raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
+        if real.exists() and not _may_replace(real):
+            raise VbiInputError(f"{option} {path}: cannot replace it: it belongs to another "
+                                f"user, in a folder where only a file's owner may replace it "
+                                f"(the sticky bit, as /tmp)")
         # a real write beside it: os.access says yes for root where it fails
         fd, tmp = _partial(real)
         os.close(fd)
@@ -170,6 +174,21 @@ def check_output(path, option: str = "--csv") -> Path | None:
     except OSError as exc:
         raise VbiInputError(f"{option} {path}: cannot write there ({exc.strerror})") from None
     return target
+
+
+def _may_replace(real: Path) -> bool:
+    """Whether this process may move a file onto ``real``: not where the folder's sticky
+    bit keeps another user's file (without the capability CAP_FOWNER, bit 3 on Linux)."""
+    folder, mine = os.stat(real.parent), os.geteuid()
+    owner = os.stat(real).st_uid
+    if not folder.st_mode & stat.S_ISVTX or mine in (owner, folder.st_uid):
+        return True
+    try:
+        caps = next(line for line in Path("/proc/self/status").read_text().splitlines()
+                    if line.startswith("CapEff:"))
+        return bool(int(caps.split()[1], 16) & 1 << 3)
+    except (OSError, StopIteration, ValueError):
+        return mine == 0
 
 
 #: how long a write to a pipe waits for a process to read it, s
