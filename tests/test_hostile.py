@@ -1170,3 +1170,37 @@ def test_a_compiler_that_makes_no_library_leaves_one_warning(tmp_path, compiler)
                           "--json"], env=env, capture_output=True, text=True, timeout=60)
     assert out.returncode == 0 and json.loads(out.stdout)["steps"] == 50, out.stderr
     assert out.stderr.count("\n") == 1 and "NumPy reference loop" in out.stderr, out.stderr
+
+
+@pytest.mark.parametrize("make", ["no end", "nested", "deep"])
+def test_a_notebook_with_a_broken_solution_block_is_refused_naming_it(tmp_path, make):
+    from vbi.teach.classroom import student_edition
+
+    (tmp_path / "nb").mkdir()
+    lines = {"no end": ["### BEGIN SOLUTION\n", "answer = 1\n"],
+             "nested": ["### BEGIN SOLUTION\n", "### BEGIN SOLUTION\n", "answer = 1\n",
+                        "### END SOLUTION\n"]}.get(make)
+    cell = {"cell_type": "code", "execution_count": None, "id": "a1", "outputs": [],
+            "metadata": {"nbgrader": {"solution": True, "grade": False, "locked": False,
+                                      "schema_version": 3, "grade_id": "x"}},
+            "source": lines}
+    text = "[" * 100_000 + "]" * 100_000 if make == "deep" else json.dumps(
+        {"cells": [cell], "metadata": {}, "nbformat": 4, "nbformat_minor": 5})
+    (tmp_path / "nb" / "01.ipynb").write_text(text)
+    with pytest.raises(VbiInputError, match="01.ipynb") as info:
+        student_edition(tmp_path / "nb", tmp_path / "out")
+    assert "\n" not in str(info.value)
+
+
+def test_a_seed_of_5000_digits_and_a_double_minus_alias_are_refused(tmp_path):
+    from vbi.common import data_dir
+    from vbi.vehicles import read_vehicle
+
+    with pytest.raises(ParameterError, match="at most 4300 digits"):
+        to_integer("seed", "1" * 5000)
+    text = (data_dir() / "vehicles" / "half-car.toml").read_text()
+    assert 'e1 = "-rear axle.position"' in text
+    bad = tmp_path / "hc.toml"
+    bad.write_text(text.replace('e1 = "-rear axle.position"', 'e1 = "--rear axle.position"'))
+    with pytest.raises(VbiInputError, match="--rear axle.position"):
+        read_vehicle(bad)

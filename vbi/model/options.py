@@ -216,6 +216,8 @@ def to_integer(name: str, raw: object) -> int:
     if isinstance(raw, int | np.integer):
         return int(raw)
     if isinstance(raw, str):
+        if len(raw.strip()) > 4300:  # Python's limit on the digits int() reads
+            raise ParameterError(name, raw, "an integer of at most 4300 digits")
         try:
             if not raw.isascii():  # int() reads '٣' as 3; a count is written in 0-9
                 raise ValueError

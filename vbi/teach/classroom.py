@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import stat
+import tempfile
 from pathlib import Path
 
 from vbi.common import write_output
@@ -70,8 +71,9 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
                                 f"pipe or a folder): remove it, the edition writes files")
     try:
         out.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=out).close()  # a folder this process may write in
     except OSError as exc:
-        raise VbiInputError(f"--out {out}: cannot create the folder ({exc.strerror})") from None
+        raise VbiInputError(f"--out {out}: cannot write there ({exc.strerror})") from None
     for path, text in zip(paths, editions, strict=True):
         write_output(out / path.name, lambda fh, text=text: fh.write(text))
     return [out / path.name for path in paths]
@@ -98,11 +100,14 @@ def _edition(path: Path) -> str:
     except OSError as exc:
         raise VbiInputError(f"--notebooks: cannot read {path} ({exc.strerror})") from None
     except (UnicodeDecodeError, ValueError, AttributeError, TypeError, KeyError,
-            nbformat.ValidationError) as exc:  # NotJSONError is a ValueError
+            RecursionError, nbformat.ValidationError) as exc:  # NotJSONError: a ValueError
         raise VbiInputError(f"--notebooks: {path} is not a notebook "
                             f"({str(exc).splitlines()[0][:120]})") from None
     resources = {}
-    for pre in _preprocessors():
-        nb, resources = pre.preprocess(nb, resources)
+    try:
+        for pre in _preprocessors():
+            nb, resources = pre.preprocess(nb, resources)
+    except RuntimeError as exc:  # nbgrader: a BEGIN SOLUTION without its END, or nested
+        raise VbiInputError(f"--notebooks: {path}: {exc}") from None
     text = nbformat.writes(nb)
     return text if text.endswith("\n") else text + "\n"  # as nbformat.write ends a file

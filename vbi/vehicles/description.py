@@ -362,7 +362,7 @@ def _locate(v: Vehicle, path: str):
 
 def _field(v: Vehicle, path: str, where: str | None = None) -> float:
     """The number at ``path`` (a :attr:`Vehicle.aliases` path, ``-`` for the other way)."""
-    at = _locate(v, path.lstrip("-"))
+    at = None if path.startswith("--") else _locate(v, path.removeprefix("-"))
     if at is None:
         raise VbiInputError(f"{where or v.name}: '{path}' names no number of the "
                             f"description (part.field, e.g. 'body.mass')")
