@@ -202,3 +202,16 @@ def test_the_model_document_has_its_sections():
                                "Known problems in the paper"], start=1):
         assert f"## {n}. {title}" in text
     assert "## Nomenclature" in text
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_every_nbval_marker_is_one_nbval_reads(path):
+    """nbval acts on a comment that is exactly its marker (``# NBVAL_IGNORE_OUTPUT``):
+    one with words after it is silently no marker (notebook 00's setup check then compared
+    this machine's paths)."""
+    from nbval.plugin import comment_markers
+
+    for cell in json.loads(path.read_text())["cells"]:
+        for line in "".join(cell["source"]).splitlines() if cell["cell_type"] == "code" else ():
+            if "NBVAL_" in line:
+                assert line.strip().lstrip("#").strip() in comment_markers, line
