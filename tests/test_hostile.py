@@ -1065,7 +1065,8 @@ def test_reproduce_refuses_folders_it_cannot_use_before_any_work(tmp_path, make)
 
     nb = tmp_path / "same" / "notebooks"
     nb.mkdir(parents=True)
-    (nb / "a.ipynb").write_text("{}")
+    empty = json.dumps({"cells": [], "metadata": {}, "nbformat": 4, "nbformat_minor": 5})
+    (nb / "a.ipynb").write_text(empty)
     (tmp_path / "afile").write_text("")
     kw = {"figures file": {"figures": tmp_path / "afile"},
           "build file": {"build": tmp_path / "afile"},
@@ -1073,7 +1074,7 @@ def test_reproduce_refuses_folders_it_cannot_use_before_any_work(tmp_path, make)
     with pytest.raises(VbiInputError, match="--figures|--build"):
         reproduce(nb, **{"build": tmp_path / "b", "figures": tmp_path / "f",
                          "report": tmp_path / "r.md", **kw})
-    assert (nb / "a.ipynb").read_text() == "{}" and not (tmp_path / "r.md").exists()
+    assert (nb / "a.ipynb").read_text() == empty and not (tmp_path / "r.md").exists()
 
 
 # ------------------------------------------------------ issue 24, the fourth round's findings
@@ -1204,3 +1205,63 @@ def test_a_seed_of_5000_digits_and_a_double_minus_alias_are_refused(tmp_path):
     bad.write_text(text.replace('e1 = "-rear axle.position"', 'e1 = "--rear axle.position"'))
     with pytest.raises(VbiInputError, match="--rear axle.position"):
         read_vehicle(bad)
+
+
+# ------------------------------------------------------ issue 24, the fifth round's findings
+def test_an_output_that_is_an_input_of_the_run_is_refused(tmp_path):
+    """--csv onto the run's vehicle file, --report onto a notebook it runs, a name ending
+    in /. : refused before any work (the vehicle file and the notebook were replaced)."""
+    from vbi.common import data_dir
+    from vbi.reproduce import reproduce
+
+    own = tmp_path / "my.toml"
+    own.write_text((data_dir() / "vehicles" / "quarter-car.toml").read_text())
+    before = own.read_text()
+    for command in ("simulate", "sweep"):
+        out = _run(command, "table2", "--t-end", "0.05", "--vehicles", str(own), "--csv",
+                   str(own), *(["--param", "V", "--values", "10"] if command == "sweep" else []))
+        assert out.returncode == 2 and "which this run reads" in out.stderr, out.stderr
+    assert own.read_text() == before
+    nb = tmp_path / "nb"
+    nb.mkdir()
+    (nb / "a.ipynb").write_text(json.dumps({"cells": [], "metadata": {}, "nbformat": 4,
+                                            "nbformat_minor": 5}))
+    with pytest.raises(VbiInputError, match="which this run reads"):
+        reproduce(nb, tmp_path / "b", tmp_path / "f", nb / "a.ipynb")
+    (tmp_path / "ex.csv").write_text("KEEP")
+    out = _run("simulate", "table2", "--t-end", "0.05", "--csv", f"{tmp_path / 'ex.csv'}/.")
+    assert out.returncode == 2 and (tmp_path / "ex.csv").read_text() == "KEEP"
+    (nb / "b.ipynb").write_text("# not json")
+    with pytest.raises(VbiInputError, match="b.ipynb is not a notebook"):
+        reproduce(nb, tmp_path / "b", tmp_path / "f", tmp_path / "r.md")
+
+
+@pytest.mark.timeout(120)
+def test_a_sigterm_while_reproduce_runs_a_notebook_is_one_line(tmp_path):
+    nb = tmp_path / "nb"
+    nb.mkdir()
+    cell = {"cell_type": "code", "execution_count": None, "id": "s", "metadata": {},
+            "outputs": [], "source": ["import time\n", "time.sleep(30)"]}
+    (nb / "slow.ipynb").write_text(json.dumps({"cells": [cell], "metadata": {}, "nbformat": 4,
+                                               "nbformat_minor": 5}))
+    proc = subprocess.Popen([sys.executable, "-m", "vbi", "reproduce", "--notebooks", str(nb),
+                             "--build", str(tmp_path / "b"), "--figures", str(tmp_path / "f"),
+                             "--report", str(tmp_path / "r.md")], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(8)  # the kernel is up and running the cell
+    proc.send_signal(signal.SIGTERM)
+    err = proc.communicate(timeout=60)[1]
+    lines = [line for line in err.splitlines() if line.strip() and "notebooks:" not in line]
+    assert proc.returncode in (130, 143) and len(lines) == 1 and "interrupted" in lines[0], err
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: vbi.solve.traffic.Traffic.of(None), "a name, a description or a list"),
+    (lambda: vbi.solve.traffic.Traffic.of(5), "a name, a description or a list"),
+    (lambda: vbi.solve.traffic.Traffic.of(["x"], resolve=5), "resolve must be a function"),
+])
+def test_the_fifth_rounds_api_findings_are_one_line(call, needle):
+    import vbi.solve.traffic  # noqa: F401 (the lambdas read it)
+
+    with pytest.raises(VbiInputError, match=needle):
+        call()

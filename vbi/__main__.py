@@ -26,6 +26,9 @@ def _terminate(signum, frame):
     waits (a write to a pipe nobody reads), stops the process at once."""
     if not _FIRST:
         _FIRST.append(time.monotonic())
+        from vbi.common import SIGNALLED
+
+        SIGNALLED.append(signum)
         raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
     if time.monotonic() - _FIRST[0] > 1.0:
         os.write(2, b"vbi: interrupted again: stopped at once\n")

@@ -96,8 +96,8 @@ def one_blas_thread():
 
 
 # ---------------------------------------------------------------------- output files
-_DESCRIPTOR = re.compile(r"/dev/(stdout|stderr)|/dev/fd/(\d+)|/proc/(?:self|thread-self|"
-                         rf"{os.getpid()})/fd/(\d+)")
+_DESCRIPTOR = re.compile(r"/dev/(stdout|stderr)|/dev/fd/(0|[1-9][0-9]*)|/proc/(?:self|"
+                         rf"thread-self|{os.getpid()})/fd/(0|[1-9][0-9]*)")
 
 
 def _descriptor(target: Path) -> int | None:
@@ -136,9 +136,10 @@ def _resolved(target: Path, option: str) -> Path:
         raise VbiInputError(f"{option} {target}: is a loop of symbolic links") from None
 
 
-def check_output(path, option: str = "--csv") -> Path | None:
+def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
     """Check before any work that ``path`` (given as ``option``) can be written (``-`` and
-    standard output's own descriptor, e.g. ``/dev/stdout``: standard output, None).
+    standard output's own descriptor, e.g. ``/dev/stdout``: standard output, None), and is
+    none of the run's ``inputs`` (files it reads: a notebook, a vehicle description).
     A symbolic link stands for the file it names; a device or a pipe is written through."""
     if path == "-":
         return None
@@ -149,8 +150,12 @@ def check_output(path, option: str = "--csv") -> Path | None:
         raise VbiInputError(f"{option} {path!r}: give a file name (or - for standard output)")
     target = Path(path)
     try:
-        if target.is_dir() or path.endswith(os.sep):
+        if target.is_dir() or path.endswith(os.sep) or os.path.basename(path) in (".", ".."):
             raise VbiInputError(f"{option} {path}: is a folder; give a file name")
+        for given in inputs:
+            if target.exists() and os.path.exists(given) and os.path.samefile(target, given):
+                raise VbiInputError(f"{option} {path}: is {given}, which this run reads; "
+                                    f"write the output elsewhere")
         if _descriptor(target) == 1:
             return None
         if target.exists() and stat.S_ISSOCK(os.stat(target).st_mode):
@@ -260,6 +265,21 @@ def write_output(target: Path, write) -> None:
         raise
     except OSError as exc:
         raise OutputError(exc.errno, exc.strerror or str(exc)) from None
+
+
+#: the signals the command line was asked to stop by, first first (vbi.__main__ records
+#: them): where a library turns the interrupt into its own error (nbclient's event loop)
+SIGNALLED: list[int] = []
+
+
+def interruption() -> KeyboardInterrupt:
+    """The interrupt of the first signal in :data:`SIGNALLED`, as the command line reports
+    it (``code``: 128 + the signal's number, for all but Ctrl-C)."""
+    signum = SIGNALLED[0]
+    exc = KeyboardInterrupt(signal.Signals(signum).name)
+    if signum != signal.SIGINT:
+        exc.code = 128 + signum
+    return exc
 
 
 @contextmanager

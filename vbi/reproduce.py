@@ -7,9 +7,11 @@ writes) and ``VBI_REPRODUCE=1`` (the full-resolution grids) set.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import os
 import shutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -23,9 +25,9 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     """Execute every ``*.ipynb`` in ``notebooks``; return 0 if all ran, 1 otherwise."""
     import nbformat
     from nbclient import NotebookClient
-    from nbclient.exceptions import CellExecutionError
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
-    from vbi.common import check_output
+    from vbi.common import SIGNALLED, check_output, interruption
     from vbi.errors import VbiInputError
 
     notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
@@ -35,7 +37,10 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it; "
                             f"REPORT.md is left as it is")
-    target = check_output(report, "--report")  # before any work; "-": standard output
+    target = check_output(report, "--report", inputs=paths)  # "-": standard output
+    from vbi.teach.classroom import read_notebook
+
+    sources = [read_notebook(path) for path in paths]  # every one a notebook, before work
     _check_folders(notebooks, build, figures)
     rows_file = (build / "report_rows.jsonl").resolve()
     rows_file.unlink(missing_ok=True)
@@ -46,19 +51,33 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     from tqdm.auto import tqdm
 
     rows: list[tuple[str, str, float]] = []
-    for path in tqdm(paths, desc="notebooks", unit="nb"):
+    for path, nb in tqdm(list(zip(paths, sources, strict=True)), desc="notebooks", unit="nb"):
         copy = build / "notebooks" / path.name
         shutil.copyfile(path, copy)
-        nb = nbformat.read(copy, as_version=4)
         client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
                                 resources={"metadata": {"path": str(copy.parent)}})
         start = time.perf_counter()
         print(f"vbi reproduce: executing {path} ...", flush=True)
-        try:
-            client.execute()
+        ours = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:  # the kernel's own messages (and its traceback when it is stopped) to a log
+            with open(build / "kernels.log", "a") as log:
+                client.execute(stderr=log)
             status = "ok"
         except CellExecutionError as exc:
             status = "FAILED: " + str(exc).strip().splitlines()[-1][:200]
+        except (asyncio.CancelledError, Exception) as exc:
+            # nbclient takes Ctrl-C and SIGTERM while it runs (it stops the kernel), and
+            # its event loop ends in its own errors: an interruption, not a failure
+            if SIGNALLED or getattr(client, "_async_cleanup_kernel_future", None):
+                SIGNALLED or SIGNALLED.append(signal.SIGINT)
+                raise interruption() from None
+            if not isinstance(exc, DeadKernelError | CellTimeoutError):
+                raise
+            status = f"FAILED: {type(exc).__name__}: {str(exc).strip()[:200]}"
+        finally:  # nbclient leaves SIGTERM at the default (killed, no line): ours again
+            for sig, handler in ours.items():
+                if handler is not None:
+                    signal.signal(sig, handler)
         elapsed = time.perf_counter() - start
         nbformat.write(nb, copy)
         rows.append((path.name, status, elapsed))

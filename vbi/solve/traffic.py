@@ -98,6 +98,12 @@ class Traffic:
         descriptions) and their per-vehicle lists, each a value for all or one each."""
         from vbi.vehicles.description import Vehicle
 
+        if not isinstance(vehicles, str | Vehicle | list | tuple):
+            raise VbiInputError(f"vehicles: a name, a description or a list of them, not "
+                                f"{type(vehicles).__name__} {shown(vehicles, 40)}")
+        if resolve is not None and not callable(resolve):
+            raise VbiInputError(f"resolve must be a function of a name, not "
+                                f"{type(resolve).__name__}")
         vehicles = [vehicles] if isinstance(vehicles, str | Vehicle) else list(vehicles)
         if not vehicles:
             raise VbiInputError("vehicles: give at least one vehicle")

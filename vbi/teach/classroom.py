@@ -80,8 +80,23 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
 
 
 def _edition(path: Path) -> str:
-    """The student edition of the notebook ``path`` (a regular file of at most
-    :data:`MAX_NOTEBOOK_BYTES`, a valid notebook), as text."""
+    """The student edition of the notebook ``path``, as text."""
+    import nbformat
+
+    nb = read_notebook(path)
+    resources = {}
+    try:
+        for pre in _preprocessors():
+            nb, resources = pre.preprocess(nb, resources)
+    except RuntimeError as exc:  # nbgrader: a BEGIN SOLUTION without its END, or nested
+        raise VbiInputError(f"--notebooks: {path}: {exc}") from None
+    text = nbformat.writes(nb)
+    return text if text.endswith("\n") else text + "\n"  # as nbformat.write ends a file
+
+
+def read_notebook(path: Path):
+    """The notebook ``path`` (a regular file of at most :data:`MAX_NOTEBOOK_BYTES`, valid
+    JSON in UTF-8, a valid notebook), or an input error naming it."""
     import nbformat
 
     try:
@@ -103,11 +118,4 @@ def _edition(path: Path) -> str:
             RecursionError, nbformat.ValidationError) as exc:  # NotJSONError: a ValueError
         raise VbiInputError(f"--notebooks: {path} is not a notebook "
                             f"({str(exc).splitlines()[0][:120]})") from None
-    resources = {}
-    try:
-        for pre in _preprocessors():
-            nb, resources = pre.preprocess(nb, resources)
-    except RuntimeError as exc:  # nbgrader: a BEGIN SOLUTION without its END, or nested
-        raise VbiInputError(f"--notebooks: {path}: {exc}") from None
-    text = nbformat.writes(nb)
-    return text if text.endswith("\n") else text + "\n"  # as nbformat.write ends a file
+    return nb
