@@ -291,8 +291,8 @@ def _cmd_simulate(args) -> int:
 def _csv_target(args) -> tuple[Path | None, bool]:
     """``--csv``'s target checked before any work, and whether it is standard output (``-``,
     ``/dev/stdout``), which ``--json`` cannot share."""
-    files = [v.strip() for v in (getattr(args, "vehicles", None) or "").split(",")
-             if v.strip().endswith(".toml")]  # the run reads them: not its output
+    files = [v for v in _vehicle_list(getattr(args, "vehicles", None)) or ()
+             if v.endswith(".toml")]  # the run reads them: not its output
     target = check_output(args.csv, inputs=files) if args.csv is not None else None
     to_stdout = args.csv is not None and target is None
     if to_stdout and args.json:

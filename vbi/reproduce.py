@@ -68,8 +68,9 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
         except (asyncio.CancelledError, Exception) as exc:
             # nbclient takes Ctrl-C and SIGTERM while it runs (it stops the kernel), and
             # its event loop ends in its own errors: an interruption, not a failure
-            if SIGNALLED or getattr(client, "_async_cleanup_kernel_future", None):
-                SIGNALLED or SIGNALLED.append(signal.SIGINT)
+            if getattr(client, "_async_cleanup_kernel_future", None) and not SIGNALLED:
+                SIGNALLED.append(signal.SIGINT)  # nbclient's handler took it: which is lost
+            if SIGNALLED:
                 raise interruption() from None
             if not isinstance(exc, DeadKernelError | CellTimeoutError):
                 raise

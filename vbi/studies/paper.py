@@ -128,9 +128,10 @@ def _samples(name: str, values, one_d: bool = False) -> np.ndarray:
         raise ParameterError(name, "a masked array", "an array of numbers (drop the masked "
                              "values first: a.compressed())")
     try:
-        if np.asarray(values).dtype.kind in "bcmMSUV":  # bools, complex, times, text
-            raise TypeError  # (NumPy reads them as numbers, or drops imaginary parts)
-        out = np.asarray(values, dtype=float)
+        out = np.asarray(values)
+        if out.dtype.kind in "bcmMSUV":  # bools, complex, times, text: NumPy would read
+            raise TypeError  # them as numbers (or drop the imaginary parts)
+        out = out.astype(float)
     except (TypeError, ValueError, OverflowError):
         what = f"an array of {values.dtype}" if hasattr(values, "dtype") else \
             type(values).__name__

@@ -150,8 +150,12 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise VbiInputError(f"executor must be a concurrent.futures.Executor (or None: one "
                             f"process), not {type(executor).__name__} {shown(executor, 40)}")
+    for what, given in (("on_row", on_row), ("t_end_rule", t_end_rule)):
+        if given is not None and not callable(given):
+            raise VbiInputError(f"{what} must be a function (or None), not "
+                                f"{type(given).__name__} {shown(given, 40)}")
     jobs, n_per = _combinations(case, scenario, options, params, seeds, t_end_rule,
-                                max_runs, simulate_kwargs, on_row)
+                                max_runs, simulate_kwargs)
     if seeds is not None and len(jobs) == n_per:  # every road crossed once
         for job in jobs:
             job[4].setdefault("road_lattice", False)
@@ -162,7 +166,7 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
 
 
 def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
-                  simulate_kwargs, on_row=None):
+                  simulate_kwargs):
     """Every run of a sweep, each checked before any starts, as ``(case, scenario,
     options, values, simulate's other arguments)`` (``values``: the swept ones, with
     ``seed``); and the seeds per combination."""
@@ -173,10 +177,6 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
                             f"{type(params).__name__}")
     if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
         raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
-    for what, given in (("on_row", on_row), ("t_end_rule", t_end_rule)):
-        if given is not None and not callable(given):
-            raise VbiInputError(f"{what} must be a function (or None), not "
-                                f"{type(given).__name__} {shown(given, 40)}")
     allowed = (*case.names(), *OPTION_NAMES)
     for name in params:
         if not isinstance(name, str):
