@@ -168,6 +168,33 @@ def test_a_hanging_compiler_holds_a_run_for_the_bound_at_most(tmp_path):
     assert backends._verified(backends.Path(out.stdout.strip()))
 
 
+def test_a_compiler_whose_child_holds_stderr_open_is_not_waited_for(tmp_path):
+    """A compiler that ends but leaves a child with its stderr (a cache daemon): the build
+    is taken when the compiler ends, not when the child lets go (was: the 5 s bound, then
+    the NumPy loop)."""
+    cc = tmp_path / "cc"
+    cc.write_text(f"#!/bin/sh\n(sleep 20) &\nexec {shutil.which('cc')} \"$@\"\n")
+    cc.chmod(0o755)
+    env = {"VBI_CACHE_DIR": str(tmp_path / "cache"), "CC": str(cc)}
+    assert _cli(env) == []  # no warning: built (the old wait ran into BUILD_TIMEOUT)
+    assert backends._verified(next((tmp_path / "cache").glob("*.so")))
+
+
+@pytest.mark.parametrize("name", [".so", ".sha256"])
+def test_a_folder_at_the_cache_s_name_is_one_line(tmp_path, name):
+    cache = tmp_path / "cache"
+    env = {"VBI_CACHE_DIR": str(cache)}
+    probe = subprocess.run([sys.executable, "-c", "from vbi.solve.backends import "
+                            "library_path; print(library_path())"], capture_output=True,
+                           text=True, env={**os.environ, **env}, timeout=60)
+    folder = backends.Path(probe.stdout.strip()).with_suffix(name)
+    folder.mkdir(parents=True)
+    lines = _cli(env)
+    assert len(lines) == 1 and "is a folder where the C kernel's cache keeps a file" in \
+        lines[0] and "NumPy" in lines[0], lines
+    assert folder.is_dir()
+
+
 @pytest.fixture
 def fresh(monkeypatch, tmp_path):
     """backends as a new process finds it, in a temporary cache."""

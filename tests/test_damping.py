@@ -318,12 +318,13 @@ def test_cli_simulates_with_modal_damping():
 
 
 @pytest.mark.parametrize(("args", "needle"), [
-    (["--damping", "modal"], "damping_ratio"),
-    (["--zeta", "0.05"], "damping_ratio"),
-    (["--damping", "modal", "--zeta", "1.5"], "damping_ratio"),
-    (["--damping", "modal", "--zeta", "nan"], "damping_ratio"),
+    (["--damping", "modal"], "--damping modal needs --zeta Z"),
+    (["--zeta", "0.05"], "--zeta 0.05 needs --damping modal or --damping rayleigh"),
+    (["--damping", "modal", "--zeta", "1.5"], "--zeta 1.5 is not allowed"),
+    (["--damping", "modal", "--zeta", "nan"], "--zeta nan is not allowed"),
     (["--damping", "viscous"], "--damping"),
-    (["--damping", "rayleigh", "--zeta", "0.02", "--rayleigh-modes", "1"], "rayleigh_modes"),
+    (["--damping", "rayleigh", "--zeta", "0.02", "--rayleigh-modes", "1"],
+     "--rayleigh-modes 1 is not allowed"),
 ])
 def test_cli_bad_damping_exits_2_with_one_line(args, needle):
     out = run("simulate", "table2", *args)

@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 
 from vbi.common import check_output, open_through, write_output, writes_through
-from vbi.errors import NumericalError, VbiInputError
+from vbi.errors import NumericalError, ParameterError, VbiInputError, shown
 from vbi.model.cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
 from vbi.model.options import (
     DAMPING_MODELS,
@@ -168,6 +168,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: the scenario's and options' fields that a flag of the command line gives
+_FLAGS = {"damping_ratio": ("--zeta", "damping_ratio"), "seed": ("--seed", "seed"),
+          "rayleigh_modes": ("--rayleigh-modes", "rayleigh_modes"), "dt": ("--dt", "dt"),
+          "n_modes": ("--modes", "modes"), "t_end": ("--t-end", "t_end"),
+          "max_steps": ("--max-steps", "max_steps")}
+
+
 def _case_and_options(args, swept=None) -> tuple[object, Scenario, SolverOptions]:
     """The case, scenario and options of the command line; a swept (``swept``: parsed
     values) ``damping`` or ``damping_ratio`` takes its first value in the base scenario."""
@@ -177,10 +184,29 @@ def _case_and_options(args, swept=None) -> tuple[object, Scenario, SolverOptions
              else tuple(m.strip() for m in args.rayleigh_modes.split(",")))
     damping = {"damping": args.damping, "damping_ratio": args.damping_ratio}
     damping.update({k: v[0] for k, v in (swept or {}).items() if k in damping and v})
-    scenario = Scenario(model=args.model, **damping, rayleigh_modes=modes, ics=args.ics,
-                        road=args.road, seed=args.seed, unilateral=args.unilateral)
-    options = SolverOptions(n_modes=args.modes, dt=args.dt, t_end=args.t_end,
-                            max_steps=args.max_steps)
+    if damping["damping"] == "kelvin-voigt" and args.damping_ratio is not None:
+        raise VbiInputError(f"--zeta {args.damping_ratio} needs --damping modal or --damping "
+                            "rayleigh: the default Kelvin-Voigt damping is set by the case's "
+                            "eta (--set eta=...)")
+    flagged = {f: flag for f, flag in _FLAGS.items() if f not in (swept or {})}
+    try:
+        scenario = Scenario(model=args.model, **damping, rayleigh_modes=modes, ics=args.ics,
+                            road=args.road, seed=args.seed, unilateral=args.unilateral)
+        options = SolverOptions(n_modes=args.modes, dt=args.dt, t_end=args.t_end,
+                                max_steps=args.max_steps)
+    except ParameterError as exc:
+        if exc.name not in flagged:
+            raise
+        flag, dest = flagged[exc.name]
+        given = getattr(args, dest)
+        if given is None and exc.name == "damping_ratio":
+            raise VbiInputError(f"--damping {damping['damping']} needs {flag} Z, the damping "
+                                "ratio of every mode it damps, 0 <= Z < 1") from None
+        if not (isinstance(given, str) and given.isprintable() and len(given) <= 40):
+            given = shown(given)
+        reason = f" ({exc.reason})" if exc.reason else ""
+        raise VbiInputError(f"{flag} {given} is not allowed: it must be {exc.allowed}"
+                            f"{reason}") from None
     if args.road is not None and any(a.partition("=")[0].strip() == "Sn0" for a in given):
         raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give one: "
                             "--road names a class of Table 1 (or none), --set Sn0 any S(n0)")

@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from vbi.errors import ParameterError, VbiInputError
+from vbi.errors import ParameterError, VbiInputError, shown
 from vbi.model.cases import roughness_classes
 from vbi.model.params import to_number
 
@@ -97,6 +97,19 @@ def check_damping(damping: object, damping_ratio: object = None,
 class _Settings:
     """What :class:`Scenario` and :class:`SolverOptions` share: validated copies."""
 
+    def __new__(cls, *args, **kwargs):
+        """Refuse an unknown name or too many values in one line, before the dataclass's
+        ``__init__`` would raise its TypeError."""
+        names = tuple(f.name for f in fields(cls))
+        unknown = [k for k in kwargs if k not in names]
+        if unknown:
+            raise VbiInputError(f"unknown {cls._KIND} {shown(unknown[0])}; the "
+                                f"{cls._KIND}s are: {', '.join(names)}")
+        if len(args) > len(names):
+            raise VbiInputError(f"{cls.__name__} takes at most {len(names)} values "
+                                f"({', '.join(names)}), not {len(args)}")
+        return super().__new__(cls)
+
     def _convert(self, name: str, convert, ok=lambda v: True, allowed: str = "") -> None:
         """Store field ``name`` converted by ``convert``, or raise unless ``ok(value)``."""
         value = convert(name, getattr(self, name))
@@ -106,11 +119,6 @@ class _Settings:
 
     def replace(self, **changes):
         """A validated copy with some fields changed; an unknown name is an input error."""
-        names = tuple(f.name for f in fields(self))
-        unknown = [k for k in changes if k not in names]
-        if unknown:
-            raise VbiInputError(f"unknown {self._KIND} '{unknown[0]}'; the "
-                                f"{self._KIND}s are: {', '.join(names)}")
         return replace(self, **changes)
 
     @classmethod

@@ -206,15 +206,21 @@ def _build(path: Path, cc: list[str]) -> None:
         with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
             src, out = Path(tmp) / "vbi_kernel.c", Path(tmp) / path.name
             src.write_text(source())
-            proc = subprocess.Popen([*cc, *FLAGS, "-o", str(out), str(src), "-lm"],
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                    text=True, errors="replace", start_new_session=True)
-            try:
-                err = proc.communicate(timeout=BUILD_TIMEOUT)[1]
-            finally:
-                if proc.poll() is None:  # timed out or interrupted: the compiler's children too
-                    os.killpg(proc.pid, signal.SIGKILL) if hasattr(os, "killpg") else proc.kill()
-                    proc.communicate()
+            # stderr to a file, not a pipe: a child the compiler leaves behind (a cache
+            # daemon) may hold the pipe open long after the compiler has ended
+            with open(Path(tmp) / "stderr", "w+", errors="replace") as log:
+                proc = subprocess.Popen([*cc, *FLAGS, "-o", str(out), str(src), "-lm"],
+                                        stdout=subprocess.DEVNULL, stderr=log,
+                                        start_new_session=True)
+                try:
+                    proc.wait(timeout=BUILD_TIMEOUT)
+                finally:
+                    if proc.poll() is None:  # timed out or interrupted: its children too
+                        os.killpg(proc.pid, signal.SIGKILL) if hasattr(os, "killpg") else \
+                            proc.kill()
+                        proc.wait()
+                log.seek(0)
+                err = log.read(4096)
             if proc.returncode != 0 or not out.is_file() or out.is_symlink():
                 first = (err.strip().splitlines() or [""])[0][:200]
                 raise _NoKernel(f"{name} failed on the C kernel (exit {proc.returncode}"
@@ -274,6 +280,10 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
         path = library_path(cc := _compiler())
         record = path.with_suffix(".sha256")
         if not _verified(path):
+            for name in (path, record):
+                if os.path.isdir(name) and not os.path.islink(name):  # os.replace cannot
+                    raise _NoKernel(f"{name} is a folder where the C kernel's cache keeps a "
+                                    f"file: remove it, or set VBI_CACHE_DIR to another folder")
             if os.path.lexists(path):
                 warnings.warn(f"the cached C kernel {path} is not the library recorded at "
                               f"its build (size and SHA-256 in {record.name}): rebuilding "

@@ -41,7 +41,7 @@ def count_steps(t0: float, t_end: float, dt: float, max_steps: int,
     how much memory (``size`` unknowns) it would take."""
     span = t_end - t0
     if not span > 0:  # NaN included; an infinite span is refused by the cap below
-        raise VbiInputError(f"t_end = {t_end:g} s must be later than the start t0 = {t0:g} s "
+        raise VbiInputError(f"t_end = {t_end:g} s must be later than the start t0 = {t0 + 0.0:g} s "
                             "(t = 0 is when the front load reaches the beam; an approach "
                             "run-in starts earlier)")
     ratio = span / dt
