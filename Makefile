@@ -13,7 +13,7 @@ NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with .ci/nbval-sanitize.c
 unexport MPLBACKEND
 
 .PHONY: help install test test-fast lint fe-check browser-check unit reproduce lab app book \
-        bench student clean
+        bench student student-book clean
 
 help:
 	@echo "make reproduce  execute every notebook, write figures/ and REPORT.md"
@@ -23,7 +23,9 @@ help:
 	@echo "make app        serve the widget notebooks as apps (Voila) on http://localhost:8866"
 	@echo "make book       render the executed notebooks as a static HTML book (build/book/)"
 	@echo "make bench      run the benchmarks (benchmarks/)"
-	@echo "make student    write the student edition of the notebooks to build/student/"
+	@echo "make student    write the student edition (notebooks, and the package without"
+	@echo "                the answer key) to build/student/"
+	@echo "make student-book  the students' HTML book (build/student-book/, no answers)"
 
 # the virtual environment itself (Python >= 3.11, an up-to-date pip)
 $(VENV)/.ready:
@@ -125,9 +127,10 @@ $(APP_STAMP): pyproject.toml $(VENV)/.ready
 app: $(APP_STAMP)
 	cd notebooks && ../$(BIN)/voila --no-browser $(VOILA_ARGS) .
 
-# The static HTML book: Sphinx + MyST-NB render the notebooks as executed and stored (by
-# make reproduce or by hand), without running them again, with 00_start_here as the front
-# page and docs/MODEL.md and docs/instructor.md as pages. Offline: no CDN is needed.
+# The static HTML book (the instructor's: it shows the solutions): Sphinx + MyST-NB render
+# the notebooks as executed and stored (by make reproduce or by hand), without running them
+# again, with 00_start_here as the front page and docs/MODEL.md and docs/instructor.md as
+# pages. Offline: no CDN is needed. The students' book is make student-book.
 BOOK_STAMP := $(VENV)/.installed-book
 $(BOOK_STAMP): pyproject.toml $(VENV)/.ready
 	$(BIN)/python -m pip install --quiet -e '.[book]'
@@ -147,12 +150,21 @@ book: $(BOOK_STAMP)
 	$(BIN)/python -m sphinx -q -b html -W --keep-going -c docs/book build/book-src build/book
 	@echo "make: the book is in build/book/ (open build/book/index.html)"
 
+# The students' book: the student edition (make student) with MODEL.md and the
+# troubleshooting page, without the instructor's guide (it has the answers)
+student-book: student $(BOOK_STAMP)
+	rm -rf build/student-book-src && mkdir -p build/student-book-src/notebooks build/student-book-src/docs
+	cp build/student/*.ipynb build/student-book-src/notebooks/
+	cp docs/MODEL.md docs/troubleshooting.md build/student-book-src/docs/
+	$(BIN)/python -m sphinx -q -b html -W --keep-going -c docs/book build/student-book-src build/student-book
+	@echo "make: the students' book is in build/student-book/ (open build/student-book/index.html)"
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
 # the notebooks with every solution replaced by a stub (nbgrader's ClearSolutions)
 student: $(STAMP)
-	$(BIN)/python -m vbi student --notebooks notebooks --out build/student
+	$(BIN)/python -m vbi student --notebooks notebooks --out build/student --wheel
 
 clean:
 	rm -rf build figures REPORT.md .pytest_cache

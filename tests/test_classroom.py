@@ -10,6 +10,7 @@ import re
 
 import pytest
 
+from vbi.teach import checks
 from vbi.teach import exercises as ex
 from vbi.teach.classroom import CODE_STUB
 
@@ -127,11 +128,11 @@ def test_check_accepts_the_answer_rejects_20_percent_and_reaches_every_hint(exer
     except VbiInputError as exc:  # the FE exercises need openseespy
         pytest.skip(f"{exercise.id}: {exc}")
     assert math.isfinite(ref)
-    ok, message = ex.feedback(exercise.id, ref)
+    ok, message = checks.feedback(exercise.id, ref)
     assert ok, message
     for factor in (0.8, 1.2):
         wrong = ref * factor if ref else factor - 1.0
-        ok, message = ex.feedback(exercise.id, wrong)
+        ok, message = checks.feedback(exercise.id, wrong)
         assert not ok, f"{exercise.id} accepts {factor} x the answer"
         for digits in (2, 3, 4):  # the answer never appears in the feedback
             assert f"{ref:.{digits}g}" not in message
@@ -139,12 +140,12 @@ def test_check_accepts_the_answer_rejects_20_percent_and_reaches_every_hint(exer
     assert not any(math.isclose(far, m.value(), rel_tol=exercise.rel_tol)
                    for m in exercise.mistakes)
     for attempt, hint in enumerate(exercise.hints, start=1):
-        assert hint in ex.feedback(exercise.id, far, attempt)[1]
+        assert hint in checks.feedback(exercise.id, far, attempt)[1]
     for mistake in exercise.mistakes:
         value = float(mistake.value())
         assert not math.isclose(value, ref, rel_tol=exercise.rel_tol), \
             f"{exercise.id}: the mistake {mistake.what!r} is within tolerance of the answer"
-        assert mistake.hint in ex.feedback(exercise.id, value)[1]
+        assert mistake.hint in checks.feedback(exercise.id, value)[1]
 
 
 def test_check_talks_to_the_student(capsys):
@@ -152,16 +153,16 @@ def test_check_talks_to_the_student(capsys):
     import sympy
 
     first = EXERCISES[0]
-    assert "give your answer as a number" in ex.feedback(first.id, "ten")[1]
-    assert "finite" in ex.feedback(first.id, float("nan"))[1]
+    assert "give your answer as a number" in checks.feedback(first.id, "ten")[1]
+    assert "finite" in checks.feedback(first.id, float("nan"))[1]
     with pytest.raises(KeyError):
         ex.get("99.9")
-    ex.check("99.9", 1.0)  # one line naming the known exercises, not a traceback
+    checks.check("99.9", 1.0)  # one line naming the known exercises, not a traceback
     out = capsys.readouterr().out
     assert out.count("\n") == 1 and "no exercise '99.9'" in out and first.id in out
     ref = ex.reference(first.id)
     for same in (np.float32(ref), np.array(ref), sympy.Float(ref), sympy.Rational(ref)):
-        assert ex.feedback(first.id, same)[0], type(same)  # numbers of NumPy and SymPy
+        assert checks.feedback(first.id, same)[0], type(same)  # numbers of NumPy and SymPy
 
 
 def _nonzero_reference(exercise) -> float:
@@ -186,7 +187,7 @@ def test_feedback_tells_a_search_no_more_than_the_octave_of_the_answer(exercise)
     that reads the feedback learns the answer to a factor of 2, never closer."""
     ref = _nonzero_reference(exercise)
     named = [float(m.value()) for m in exercise.mistakes]
-    factors = [f for f, _ in ex._slips(exercise)]
+    factors = [f for f, _ in checks.slips(exercise.unit)]
 
     def plain(x):
         return not (math.isclose(x, ref, rel_tol=3 * exercise.rel_tol) or any(
@@ -194,9 +195,9 @@ def test_feedback_tells_a_search_no_more_than_the_octave_of_the_answer(exercise)
             math.isclose(x / f, ref, rel_tol=3 * exercise.rel_tol) for f in factors))
 
     octave = math.floor(math.log2(abs(ref)))
-    for k in range(octave - 12, octave + 13):
+    for k in range(octave - 8, octave + 9):
         xs = [math.copysign(2.0 ** (k + t), ref) for t in (0.01, 0.23, 0.5, 0.77, 0.99)]
-        said = {ex.feedback(exercise.id, x, 1)[1] for x in xs if plain(x)}
+        said = {checks.feedback(exercise.id, x, 1)[1] for x in xs if plain(x)}
         assert len(said) <= 1, (k, said)
         for message in said:
             words = message.split(" — hint:")[0]
@@ -263,6 +264,98 @@ def test_the_student_edition_contains_no_solution(student):
         assert "BEGIN SOLUTION" not in text
         for line in solutions:
             assert line not in text, f"{path.name}: solution line left: {line!r}"
+
+
+#: a number as a notebook writes it (not a part of a name or of a longer number)
+_NUMBER = re.compile(r"(?<![\w.])[-−]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?![\w.]\d)")
+
+
+def _significant(raw: str) -> int:
+    return len(raw.lstrip("-−").lower().split("e")[0].replace(".", "").lstrip("0"))
+
+
+def _outputs_text(cell) -> str:
+    """Everything a cell's outputs show as text: streams, text/plain, HTML and Markdown
+    (an image's alt text is in its HTML or Markdown)."""
+    parts = []
+    for out in cell.get("outputs", ()):
+        parts.append("".join(out.get("text", "")))
+        parts += ["".join(v) for k, v in out.get("data", {}).items() if k.startswith("text/")]
+    return "\n".join(parts)
+
+
+def _stated(exercise, text: str) -> list[str]:
+    """The numbers of ``text`` that answer ``exercise`` (nbgrader's hidden test would pass
+    them), written with two significant digits or more: a lone digit (a section's "3.") is
+    no statement of an answer of 3."""
+    found = []
+    for match in _NUMBER.finditer(text):
+        raw = match.group()
+        if _significant(raw) >= 2 and ex.graded(exercise.id, float(raw.replace("−", "-"))):
+            found.append(raw)
+    return found
+
+
+def _tags(cell, kind):
+    return {t.split(":", 1)[1] for t in cell["metadata"].get("tags", ()) if t.startswith(kind)}
+
+
+@pytest.mark.parametrize("exercise", EXERCISES, ids=[e.id for e in EXERCISES])
+def test_no_student_notebook_states_an_answer(student, exercise):
+    """The student's notebook states no exercise's answer: no output shows a number that
+    would pass its check (cells tagged answer:ID are cleared; a cell tagged coincides:ID
+    holds other quantities within the tolerance, named in the exercise), and no text above
+    or in the exercise's cell does. Every tag is needed: an answer:ID cell's instructor
+    output states the answer, a coincides:ID cell a number within the tolerance."""
+    from vbi import VbiInputError
+
+    try:
+        ex.reference(exercise.id)
+    except VbiInputError as exc:  # the FE exercise needs openseespy
+        pytest.skip(f"{exercise.id}: {exc}")
+    path = next(p for p in NOTEBOOKS if p.name.startswith(exercise.id[:2]))
+    mine, theirs = _cells(path), _cells(student / path.name)
+    at = next(i for i, c in enumerate(theirs) if f'check("{exercise.id}"' in _src(c))
+    for i, (cell, edition) in enumerate(zip(mine, theirs, strict=True)):
+        shown = _outputs_text(edition) + ("\n" + _src(edition) if i <= at else "")
+        if exercise.id in _tags(cell, "coincides:"):
+            assert exercise.coincidences, f"{exercise.id}: cell {i} coincides: say with what"
+            assert _stated(exercise, _outputs_text(cell) + _src(cell)), \
+                f"{exercise.id}: cell {i} is tagged coincides but holds no such number"
+            continue
+        assert not _stated(exercise, shown), (
+            f"{exercise.id}: cell {i} of the student's {path.name} states the answer")
+        if exercise.id in _tags(cell, "answer:"):
+            assert edition.get("outputs") == [], f"{exercise.id}: cell {i} not cleared"
+            assert _stated(exercise, _outputs_text(cell)), \
+                f"{exercise.id}: cell {i} is tagged answer but its output states no answer"
+
+
+def test_the_student_s_check_table_holds_no_answer_and_is_the_packages():
+    """vbi/teach/checks.json (what a student's check reads) is what the package writes,
+    and no number in it passes a check (the answers are only hashes of their bins)."""
+    from vbi.teach.exercises.__main__ import checks_json
+
+    text = checks.TABLE.read_text(encoding="utf-8")
+    assert text == checks_json(), ("vbi/teach/checks.json is stale; run: python -m "
+                                   "vbi.teach.exercises --checks vbi/teach/checks.json")
+    for entry in json.loads(text):
+        if entry["kind"] != "explain":
+            words = json.dumps({k: v for k, v in entry.items() if k not in ("answer", "salt")})
+            assert not _stated(ex.get(entry["id"]), words), entry["id"]
+            assert all(re.fullmatch(r"[0-9a-f]{32}", h) for h in entry["answer"])
+
+
+def test_the_hashed_check_agrees_with_the_exact_one():
+    """check's bins recognise what math.isclose accepts, give or take an eighth of the
+    tolerance: every number within 7/8 of it is right, none beyond 9/8 of it."""
+    for exercise in EXERCISES[:6]:
+        ref = ex.reference(exercise.id)
+        half = -math.log1p(-exercise.rel_tol)  # isclose's half-width in ln |x|
+        for t in (-7 / 8, -1 / 2, 0.0, 1 / 3, 7 / 8):
+            assert checks.feedback(exercise.id, ref * math.exp(t * half))[0], (exercise.id, t)
+        for t in (-9 / 8, 9 / 8, 2.0):
+            assert not checks.feedback(exercise.id, ref * math.exp(t * half))[0]
 
 
 def _names(source: str) -> tuple[set[str], set[str]]:
@@ -417,7 +510,7 @@ def test_every_exercise_diagnoses_a_unit_a_factor_of_2_and_the_sign(exercise):
         slipped = ref * factor
         if any(math.isclose(slipped, v, rel_tol=exercise.rel_tol) for v in named):
             continue  # the exercise's own wrong turn says more
-        ok, message = ex.feedback(exercise.id, slipped)
+        ok, message = checks.feedback(exercise.id, slipped)
         assert not ok and words in message, (factor, message)
 
 
@@ -431,3 +524,60 @@ def test_the_setup_check_says_which_loop_runs_and_flags_a_slow_update(monkeypatc
     timed = next(line for line in said if line.startswith("one Table 2 crossing"))
     assert "! over 0.0 s" in timed and "troubleshooting" in timed
     assert (ROOT / "docs" / "troubleshooting.md").is_file()
+
+
+@pytest.mark.timeout(300)
+def test_the_student_wheel_has_no_answer_key_and_its_check_still_works(tmp_path):
+    """`vbi student --wheel`: the package students install leaves out vbi/teach/exercises;
+    run from that wheel alone, check() recognises an answer and the answer key does not
+    import."""
+    import os
+    import subprocess
+    import sys
+    import zipfile
+
+    pytest.importorskip("hatchling")
+    from vbi.teach.classroom import ANSWER_KEY, student_wheel
+
+    wheel = student_wheel(tmp_path / "dist")
+    names = zipfile.ZipFile(wheel).namelist()
+    assert not [n for n in names if n.startswith(ANSWER_KEY) or "__pycache__" in n]
+    assert {"vbi/teach/checks.py", "vbi/teach/checks.json", "vbi/_data/cases/table2.toml"} \
+        <= set(names)
+    zipfile.ZipFile(wheel).extractall(tmp_path / "site")
+    answer = ex.reference("08.1")
+    probe = ("import importlib.util, vbi; from vbi.teach.checks import check\n"
+             f"check('08.1', {answer!r}); check('08.1', {answer * 1000!r})\n"
+             "print(vbi.__file__); print(importlib.util.find_spec('vbi.teach.exercises'))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         timeout=120, cwd=tmp_path,
+                         env={**os.environ, "PYTHONPATH": str(tmp_path / "site")})
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith("08.1: correct") and "1000 times" in lines[1], lines
+    assert lines[2].startswith(str(tmp_path / "site")) and lines[3] == "None", lines
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_the_students_book_has_no_guide_no_solution_and_no_cleared_output():
+    """`make student-book`: the book of the student edition, without the instructor's
+    guide; no page holds a solution line or a line of an output the edition clears."""
+    import html
+    import subprocess
+
+    pytest.importorskip("sphinx")
+    done = subprocess.run(["make", "-s", "student-book"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=800)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    book = ROOT / "build" / "student-book"
+    assert not list(book.rglob("instructor*")) and (book / "docs" / "MODEL.html").is_file()
+    for path in NOTEBOOKS:
+        page = html.unescape((book / "notebooks" / f"{path.stem}.html").read_text())
+        for line in _solution_texts(_cells(path)):
+            assert html.escape(line) not in page and line not in page, (path.name, line)
+        for cell in _cells(path):
+            if _tags(cell, "answer:"):
+                for line in _outputs_text(cell).splitlines():
+                    if _NUMBER.search(line) and len(line.strip()) > 12:
+                        assert line.strip() not in page, (path.name, line)

@@ -162,9 +162,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("student", help="write the student edition of the notebooks",
                        description="Write the student edition: every solution replaced by "
-                       "a stub (nbgrader's ClearSolutions), exercise outputs cleared.")
+                       "a stub (nbgrader's ClearSolutions), hidden tests removed, and the "
+                       "outputs that state an answer cleared; --wheel also builds the package "
+                       "without the answer key.")
     p.add_argument("--notebooks", default="notebooks", help="folder of notebooks")
     p.add_argument("--out", default="build/student", help="folder for the student edition")
+    p.add_argument("--wheel", action="store_true", help="also build the package students "
+                   "install, without the answer key, into OUT/dist/ (from a source checkout)")
     return parser
 
 
@@ -424,6 +428,12 @@ def _cmd_student(args) -> int:
 
     written = student_edition(args.notebooks, args.out)
     print(f"vbi student: {len(written)} notebook(s) in {args.out}/ (solutions replaced by stubs)")
+    if args.wheel:
+        from vbi.teach.classroom import student_wheel
+
+        wheel = student_wheel(Path(args.out) / "dist")
+        print(f"vbi student: {wheel} (the package without the answer key, "
+              f"vbi/teach/exercises/)")
     return EXIT_OK
 
 

@@ -9,6 +9,7 @@ no network.
 """
 
 import json
+from pathlib import Path
 
 project = "The nonlinear vehicle-bridge workbook"
 author = "vbi-workbook contributors"
@@ -56,7 +57,9 @@ def _front_page_toc(app, docname, source):
     if docname != root_doc:
         return
     nb = json.loads(source[0])
-    entries = "\n".join(f"/{page}" for page in PAGES)
+    here = Path(app.srcdir)  # the students' book has no instructor's guide
+    entries = "\n".join(f"/{page}" for page in PAGES
+                         if any((here / f"{page}{ext}").exists() for ext in (".md", ".ipynb")))
     nb["cells"].append({"cell_type": "markdown", "id": "book-toc", "metadata": {}, "source":
                         f"```{{toctree}}\n:hidden:\n:maxdepth: 1\n\n{entries}\n```\n"})
     source[0] = json.dumps(nb)

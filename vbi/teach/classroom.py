@@ -2,7 +2,9 @@
 
 The committed notebooks are the instructor edition, solutions marked the nbgrader way;
 ``vbi student`` runs nbgrader's ``ClearSolutions`` (a code solution becomes
-:data:`CODE_STUB`) and clears the outputs of the exercise cells. Needs the
+:data:`CODE_STUB`) and clears the outputs of the exercise cells and of the cells whose
+output states an answer (tagged ``answer:ID``); ``--wheel`` builds the package without the
+answer key. Needs the
 ``[classroom]`` extra (nbgrader).
 """
 
@@ -30,10 +32,14 @@ def _preprocessors():
                             "'vbi-workbook[classroom]'") from exc
 
     class ClearExerciseOutputs(Preprocessor):
-        """Clear the outputs of the exercise (solution) cells only."""
+        """Clear the outputs of the exercise (solution) cells and of the cells tagged
+        ``answer:ID``, whose output states an exercise's answer (a student who runs the
+        notebook sees them again, after the exercise)."""
 
         def preprocess_cell(self, cell, resources, index):
-            if cell.cell_type == "code" and cell.metadata.get("nbgrader", {}).get("solution"):
+            tagged = any(t.startswith(ANSWER_TAG) for t in cell.metadata.get("tags", ()))
+            if cell.cell_type == "code" and (tagged or cell.metadata.get("nbgrader", {}).get(
+                    "solution")):
                 cell.outputs = []
                 cell.execution_count = None
             return cell, resources
@@ -41,6 +47,9 @@ def _preprocessors():
     return [ClearSolutions(enforce_metadata=True, code_stub={"python": CODE_STUB}),
             ClearExerciseOutputs()]
 
+
+#: the tag of a cell whose output states the answer of exercise ID (``answer:ID``)
+ANSWER_TAG = "answer:"
 
 #: the largest notebook read, bytes (the largest committed one is under 1 MB)
 MAX_NOTEBOOK_BYTES = 50 * 2**20
@@ -119,3 +128,36 @@ def read_notebook(path: Path):
         raise VbiInputError(f"--notebooks: {path} is not a notebook "
                             f"({str(exc).splitlines()[0][:120]})") from None
     return nb
+
+
+#: what the student's package leaves out: the exercises' answers and the instructor's tools
+ANSWER_KEY = "vbi/teach/exercises"
+
+
+def student_wheel(out: str | Path) -> Path:
+    """Build the wheel students install: the package of this source checkout without
+    :data:`ANSWER_KEY` (their ``check`` reads the hashed ``checks.json``). Built by
+    hatchling, the project's own build backend, with one exclusion added."""
+    import tomllib
+
+    root = Path(__file__).resolve().parents[2]
+    if not (root / "pyproject.toml").is_file() or not (root / ANSWER_KEY).is_dir():
+        raise VbiInputError(f"--wheel: {root} is not the workbook's source checkout (no "
+                            f"pyproject.toml beside vbi/): build the student wheel from one")
+    try:
+        from hatchling.builders.wheel import WheelBuilder
+    except ImportError:  # pragma: no cover - depends on the installation
+        raise VbiInputError("--wheel needs hatchling: pip install "
+                            "'vbi-workbook[classroom]'") from None
+    config = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))
+    wheel = config["tool"]["hatch"]["build"]["targets"]["wheel"]
+    wheel["exclude"] = [*wheel.get("exclude", []), ANSWER_KEY, "**/__pycache__"]
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        built = WheelBuilder(str(root), config=config).build(directory=str(out),
+                                                             versions=["standard"])
+        return Path(next(iter(built)))
+    except OSError as exc:
+        raise VbiInputError(f"--wheel: cannot write into {out} ({exc.strerror})") from None
+

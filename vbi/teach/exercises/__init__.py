@@ -1,29 +1,19 @@
-"""Exercises with feedback that guides without giving the answer away.
-
-In a notebook::
-
-    from vbi.teach.exercises import check
-    check("08.2", my_answer)
-
-prints ``correct (within 2 %)`` or ``not yet: too high in size — hint: …``. The hints grow
-more specific with every wrong attempt, a known mistake (e.g. the static deflection under
-one axle instead of both) gets its own hint, so do the slips every exercise is checked
-for (a unit off by 1000 or 100, a factor of 2 or 2π, the sign), and the reference number
-is never printed, nor how far off a number is: at most whether it is in a higher or lower
-octave than the answer (a factor of 2).
+"""The exercises and their answers: the instructor's material, not the student's.
 
 Every reference answer is **computed by the package** (a function of the same code the
 notebook uses, never a typed number), and every tolerance says why it is what it is. The
-exercises live in one module per notebook (``vbi.teach.exercises.nb01`` ... ``nb12``), loaded on
-first use; ``python -m vbi.teach.exercises`` writes the answer table of ``docs/instructor.md``.
-Explain-type exercises have no ``check``: they carry a rubric for the instructor instead.
+exercises live in one module per notebook (``vbi.teach.exercises.nb01`` ... ``nb12``), loaded
+on first use. ``python -m vbi.teach.exercises`` writes the answer table of
+``docs/instructor.md`` and (``--checks``) the hashed table the student's
+:func:`vbi.teach.checks.check` reads; :func:`graded` is what nbgrader's hidden tests assert.
+Explain-type exercises have no check: they carry a rubric for the instructor instead.
+This subpackage is left out of the student edition's wheel (``make student``).
 """
 
 from __future__ import annotations
 
 import importlib
 import math
-import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -70,6 +60,11 @@ class Exercise:
         Absolute tolerance, for answers near zero.
     discussion : str
         For the instructor guide: a discussion prompt, or what to say after the exercise.
+    coincidences : str
+        What the other numbers of the notebook within the tolerance of the answer are, in
+        the cells tagged ``coincides:ID`` (a speed of the grid, another quantity); cells
+        whose output states the answer are tagged ``answer:ID`` and cleared in the
+        student edition (tests/test_classroom.py holds both).
     """
 
     id: str
@@ -84,6 +79,7 @@ class Exercise:
     rubric: str = ""
     abs_tol: float = 0.0
     discussion: str = ""
+    coincidences: str = ""
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -99,7 +95,6 @@ class Exercise:
 
 _REGISTRY: dict[str, Exercise] = {}
 _ANSWERS: dict[str, float] = {}
-_attempts: dict[str, int] = {}
 
 
 def register(exercise: Exercise) -> Exercise:
@@ -146,112 +141,38 @@ def reference(exercise_id: str) -> float:
     return _ANSWERS[exercise_id]
 
 
-def _close(value: float, target: float, ex: Exercise) -> bool:
-    return math.isclose(value, target, rel_tol=ex.rel_tol, abs_tol=ex.abs_tol)
+def graded(exercise_id: str, value) -> bool:
+    """Whether ``value`` answers the exercise within its tolerance: what nbgrader's hidden
+    tests assert (the instructor's package; the student's ``check`` reads hashes)."""
+    from vbi.teach.checks import as_number
+
+    ex, number = get(exercise_id), as_number(value)
+    return number is not None and math.isclose(number, reference(exercise_id),
+                                               rel_tol=ex.rel_tol, abs_tol=ex.abs_tol)
 
 
-def _as_number(value) -> float | None:
-    """``value`` as a float if it is a real number: Python's, NumPy's (a 0-d array too) or
-    SymPy's (``0.0013125*pi**4``); else None (a bool is not a number)."""
-    if isinstance(value, bool):
-        return None
-    if isinstance(value, numbers.Real):
-        return float(value)
-    if getattr(value, "ndim", None) == 0 and getattr(value, "dtype", None) is not None:
-        return float(value) if value.dtype.kind in "iuf" else None  # a 0-d NumPy array
-    if getattr(value, "is_number", False) and getattr(value, "is_real", False):  # SymPy
-        try:
-            return float(value)
-        except (TypeError, ValueError):
-            return None
-    return None
+def checks_table() -> list[dict]:
+    """The table the student's ``check`` reads (:mod:`vbi.teach.checks`): per exercise its
+    kind, unit, tolerance, hints, the sign and octave of the answer, and the salted hashes
+    of the answer's bins and of each named wrong turn's; no number of an answer."""
+    from vbi.teach.checks import bins
+
+    rows = []
+    for ex in all_exercises():
+        row = {"id": ex.id, "title": ex.title, "kind": ex.kind}
+        if ex.answer is not None:
+            target, salt = reference(ex.id), f"vbi-workbook:{ex.id}"
+            if target == 0 or ex.abs_tol:
+                raise ValueError(f"exercise {ex.id}: a check needs a nonzero answer and a "
+                                 f"relative tolerance")
+            row.update(unit=ex.unit, rel_tol=ex.rel_tol, hints=list(ex.hints), salt=salt,
+                       sign=1 if target > 0 else -1, octave=math.floor(math.log2(abs(target))),
+                       answer=bins(salt, target, ex.rel_tol),
+                       mistakes=[[m.hint, bins(salt, float(m.value()), ex.rel_tol)]
+                                 for m in ex.mistakes])
+        rows.append(row)
+    return rows
 
 
-def _slips(ex: Exercise) -> list[tuple[float, str]]:
-    """The slips every numeric exercise diagnoses, in one place: the student's number is
-    the answer times ``factor`` (within the tolerance), and ``what`` to check."""
-    unit = f" (the answer is asked in {ex.unit})" if ex.unit else ""
-    slips = [(1000.0, f"your number is 1000 times the answer: check the unit{unit}"),
-             (0.001, f"your number is a thousandth of the answer: check the unit{unit}"),
-             (100.0, f"your number is 100 times the answer: a per cent, or cm for m?{unit}"),
-             (0.01, f"your number is a hundredth of the answer: a per cent, or m for cm?"
-                    f"{unit}"),
-             (-1.0, "the size is right but the sign is not: check the notebook's sign "
-                    "convention (up is positive)"),
-             (2.0, "your number is twice the answer: look for a factor of 2 (two axles, "
-                   "half the span, peak-to-peak against amplitude)"),
-             (0.5, "your number is half the answer: look for a factor of 2 (two axles, "
-                   "half the span, peak-to-peak against amplitude)")]
-    if ex.unit in ("Hz", "rad/s"):
-        slips += [(2 * math.pi, f"your number is 2π times the answer: rad/s for Hz?{unit}"),
-                  (1 / (2 * math.pi), f"your number is 1/(2π) of the answer: Hz for "
-                                      f"rad/s?{unit}")]
-    return slips
-
-
-def feedback(exercise_id: str, value, attempt: int = 1) -> tuple[bool, str]:
-    """``(correct, message)`` for ``value`` at the ``attempt``-th try (no printing).
-
-    Right; or a named wrong turn of the exercise, or a slip every exercise diagnoses (x or
-    / 1000, 100, 2, 2π for a frequency, the sign) with what to check; or "not yet" with a
-    hint that grows more specific try by try and at most a direction from the octave
-    ``floor(log2 |value|)``: "too high" or "too low" only when ``value`` lies in another
-    octave than the answer, so a search that reads the feedback learns the answer to a
-    factor of 2, never closer (never a percentage)."""
-    ex = get(exercise_id)
-    if ex.answer is None:
-        return False, (f"exercise {exercise_id} is answered in words: compare with a "
-                       f"classmate, then with your instructor")
-    unit = f" ({ex.unit})" if ex.unit else ""
-    if value is None:  # the student edition's stub
-        return False, f"not answered yet: replace None in `answer` by your number{unit}"
-    number = _as_number(value)
-    if number is None:
-        return False, f"not yet: give your answer as a number{unit}"
-    if not math.isfinite(number):
-        return False, f"not yet: your answer is {number}; give a finite number{unit}"
-    target = reference(exercise_id)
-    if _close(number, target, ex):
-        within = (f"within {100 * ex.rel_tol:g} %" if ex.rel_tol else
-                  f"within {ex.abs_tol:g}{' ' + ex.unit if ex.unit else ''}")
-        return True, f"correct ({within})"
-    for mistake in ex.mistakes:
-        if _close(number, float(mistake.value()), ex):
-            return False, f"not yet — {mistake.hint}"
-    for factor, what in _slips(ex) if target != 0 else ():
-        if _close(number / factor, target, ex):
-            return False, f"not yet — {what}"
-    hint = ex.hints[min(attempt, len(ex.hints)) - 1]
-    return False, f"not yet{_direction(number, target, ex)} — hint: {hint}"
-
-
-def _direction(value: float, target: float, ex: Exercise) -> str:
-    """``": too high"``, ``": too low"`` or ``""``: by octaves (powers of 2 fixed in advance,
-    not around the answer), or for an answer of zero by its absolute tolerance."""
-    if target == 0:
-        return ": too large" if abs(value) > ex.abs_tol else ""
-    if value == 0 or (value > 0) != (target > 0):
-        return ": the sign is wrong" if value else ": too low in size"
-    mine, right = math.floor(math.log2(abs(value))), math.floor(math.log2(abs(target)))
-    if mine == right:
-        return ""
-    return ": too high in size" if mine > right else ": too low in size"
-
-
-def check(exercise_id: str, value) -> None:
-    """Print whether ``value`` answers exercise ``exercise_id`` (and a hint if not). The
-    reference number is never shown; :func:`feedback` returns the verdict instead. An
-    unknown exercise is one line naming the known ones."""
-    try:
-        get(exercise_id)
-    except KeyError as exc:
-        print(f"{exercise_id!r}: {exc.args[0]}")
-        return
-    attempt = _attempts.get(exercise_id, 0) + 1
-    ok, message = feedback(exercise_id, value, attempt)
-    _attempts[exercise_id] = 0 if ok else attempt
-    print(f"{exercise_id}: {message}")
-
-
-__all__ = ["Exercise", "Mistake", "all_exercises", "check", "feedback", "get", "reference",
-           "register"]
+__all__ = ["Exercise", "Mistake", "all_exercises", "checks_table", "get", "graded",
+           "reference", "register"]

@@ -1,5 +1,6 @@
-"""``python -m vbi.teach.exercises [--write docs/instructor.md]``: the answer table of the
-instructor guide, computed by the package.
+"""``python -m vbi.teach.exercises [--write docs/instructor.md] [--checks FILE]``: the
+answer table of the instructor guide, computed by the package, and the hashed table of the
+student's checks (``vbi/teach/checks.json``; a test holds both to the package).
 
 Prints the Markdown of every exercise (answer, tolerance and why, expected mistakes and
 their hints, graded hints, rubric, discussion); with ``--write FILE`` it replaces the part
@@ -10,10 +11,11 @@ the guide quotes the package's numbers and cannot drift from them (a test regene
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
-from vbi.teach.exercises import all_exercises, reference
+from vbi.teach.exercises import all_exercises, checks_table, reference
 
 BEGIN, END = "<!-- exercises:begin -->", "<!-- exercises:end -->"
 
@@ -42,12 +44,20 @@ def markdown() -> str:
                              f"(gives {_number(float(m.value()))}{unit}) → hint: “{m.hint}”")
             for k, hint in enumerate(ex.hints, start=1):
                 lines.append(f"- Hint {k}: “{hint}”")
+            if ex.coincidences:
+                lines.append(f"- Other numbers of the notebook within its tolerance (cells "
+                             f"tagged coincides:{ex.id}): {ex.coincidences}.")
         else:
             lines.append(f"- Rubric: {ex.rubric}")
         if ex.discussion:
             lines.append(f"- Discussion: {ex.discussion}")
         lines.append("")
     return "\n".join(lines).strip() + "\n"
+
+
+def checks_json() -> str:
+    """The student's check table as the text of ``checks.json``."""
+    return json.dumps(checks_table(), indent=1, ensure_ascii=False) + "\n"
 
 
 def write(path: Path) -> None:
@@ -62,10 +72,13 @@ def write(path: Path) -> None:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m vbi.teach.exercises", description=__doc__)
     parser.add_argument("--write", metavar="FILE", help="update the marked part of FILE")
+    parser.add_argument("--checks", metavar="FILE", help="write the student's check table")
     args = parser.parse_args(argv)
     if args.write:
         write(Path(args.write))
-    else:
+    if args.checks:
+        Path(args.checks).write_text(checks_json(), encoding="utf-8")
+    if not (args.write or args.checks):
         sys.stdout.write(markdown())
     return 0
 

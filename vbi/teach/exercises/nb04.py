@@ -132,6 +132,8 @@ register(Exercise(
                      "move the V slider and read the summary",
                 what="typed the guess that the deflection grows like the speed"),
     ),
+    coincidences="cell 11 prints the share of its peak left after 2.5 s, 0.82 %: a percentage of "
+                 "another quantity",
     discussion="Most students predict a larger deflection at a higher speed. With the "
                "paper's zero initial conditions it is smaller: the body, dropped onto its "
                "springs at t = 0, bounces, and how hard it pushes when the vehicle is near "

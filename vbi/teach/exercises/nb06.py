@@ -57,6 +57,7 @@ register(Exercise(
                 hint="use circular frequencies (rad/s), not frequencies in Hz",
                 what="frequencies in Hz"),
     ),
+    coincidences="the damping table (cell 11) holds impact factors near 0.57, not damping ratios",
     discussion="ζ_1 grows like 1/L² at fixed η: compare with the table above (12, 16, 21 m). "
                "A bridge of this size has a few per cent; the legend's η makes it tens of "
                "per cent, and at 12 m more than critical. Ask what a single η would have to "

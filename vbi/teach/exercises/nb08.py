@@ -93,6 +93,8 @@ register(Exercise(
                      "where the force's impact factor is actually largest",
                 what="gave the resonance alpha = 1"),
     ),
+    coincidences="the speed tables and the app print impact factors near 0.55, not speed "
+                 "parameters",
     discussion="Compare with alpha of the half-car's maximum (the notebook prints both): "
                "they nearly coincide for this beam, which is the reading of the 55 m/s "
                "peak; the stiffness test of the notebook then shows it is partly a "
@@ -150,6 +152,9 @@ register(Exercise(
                      "'initial' to static?",
                 what="kept zero initial conditions"),
     ),
+    coincidences="35 m/s is one of the nine speeds of the grids every table prints; the tables "
+                 "also give other candidate speeds (eq. (46) with mode 2, 33 m/s; the maxima at "
+                 "37.5 m/s with a softer beam)",
     discussion="The maximum with static initial conditions is at a much lower speed and "
                "is lower: the 55 m/s peak owes much to the drop onto the springs. Link to "
                "notebook 9, section 3.",

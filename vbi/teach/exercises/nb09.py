@@ -54,6 +54,7 @@ register(Exercise(
                      "model=\"integrated\"",
                 what="copied the local model's reversed-sign change"),
     ),
+    coincidences="the static curve's table has a load of 3.0 MN",
     discussion="The mirror image is a good prediction because the nonlinear change is "
                "small (the deflection is a third of the radius of gyration); ask what "
                "would break the symmetry (deflections of the order of r_g, notebook 9 "
@@ -98,6 +99,8 @@ register(Exercise(
                      "factors, (R_d - R_s)/R_s",
                 what="ratio of R_d instead of IP"),
     ),
+    coincidences="the body's drop of 2.3 cm (cells 9-10) and the damping ratios 0.42-2.3 (cell "
+                 "22) are other quantities",
     discussion="The peaks differ by about a fifth, the impact factors by more than a "
                "factor of two: IP subtracts R_s, which is the same for both, so a modest "
                "change of R_d is a large change of IP. Ask which start a real vehicle has.",
