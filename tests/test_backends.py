@@ -124,7 +124,7 @@ def test_a_cached_library_unlike_its_record_is_rebuilt_with_one_line(built, tmp_
     _spoil(library, how)
     lines = _cli({"VBI_CACHE_DIR": str(cache)})
     assert len(lines) == 1 and "vbi: warning: the cached C kernel" in lines[0], lines
-    assert "rebuilding it" in lines[0]
+    assert "rebuilt it" in lines[0]
     assert library.read_bytes() == good
     assert library.with_suffix(".sha256").read_text() == backends._digest(library)
     assert _cli({"VBI_CACHE_DIR": str(cache)}) == []  # then trusted: no line, no rebuild
@@ -143,7 +143,7 @@ def test_a_library_recorded_but_not_the_kernel_is_not_used(built, tmp_path):
     assert len(lines) == 1 and "does not load" in lines[0] and "NumPy" in lines[0], lines
     assert "next run rebuilds it" in lines[0]
     lines = _cli({"VBI_CACHE_DIR": str(cache)})  # the record dropped: rebuilt
-    assert len(lines) == 1 and "rebuilding it" in lines[0] and backends._verified(library)
+    assert len(lines) == 1 and "rebuilt it" in lines[0] and backends._verified(library)
     assert _cli({"VBI_CACHE_DIR": str(cache)}) == []
 
 

@@ -11,6 +11,7 @@ import itertools
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -99,8 +100,8 @@ BAD = [
      "--rayleigh-modes 2,2 is not allowed"),
     ("sweep table2 --damping modal --param damping_ratio --values 0.1,2", 2,
      "'damping_ratio' = 2.0"),
-    ("simulate table2 --approach -1", 2, "'approach'"),
-    ("simulate table2 --approach nan", 2, "'approach'"),
+    ("simulate table2 --approach -1", 2, "--approach -1"),
+    ("simulate table2 --approach nan", 2, "--approach nan is not"),
     ("simulate table2 --model softening", 2, "unknown model 'softening'"),
     ("simulate table2 --ics hot", 2, "unknown initial conditions 'hot'"),
     ("simulate table2 --road Z", 2, "unknown road class 'Z'"),
@@ -127,9 +128,9 @@ BAD = [
     ("reproduce --timeout abc", 2, "--timeout"),
     # seeds (defect 9)
     ("sweep table2 --param V --values 10 --seeds 0", 2, "--seeds"),
-    ("sweep table2 --param V --values 10 --seeds 1.5", 2, "'seeds'"),
-    ("sweep table2 --param V --values 10 --seeds 1e30", 2, "'seeds'"),
-    ("sweep table2 --param V --values 10 --max-runs 0", 2, "'max_runs'"),
+    ("sweep table2 --param V --values 10 --seeds 1.5", 2, "--seeds 1.5 is not"),
+    ("sweep table2 --param V --values 10 --seeds 1e30", 2, "--seeds 1e30 is not"),
+    ("sweep table2 --param V --values 10 --max-runs 0", 2, "--max-runs 0 is not"),
     # sweep grammar (defect 11)
     ("sweep table2 --param V --values 10 --param V --values 20", 2, "twice"),
     ("sweep table2 --param speed --values 1,2", 2, "cannot sweep 'speed'"),
@@ -693,11 +694,11 @@ def test_a_nan_impact_factor_makes_its_exceedance_nan():
 @given(st.one_of(st.integers(1, 10**6).map(str), st.integers(-10, 10**6)),
        st.sampled_from(["{}.0", "{}e0", "{}.5", "0x{}", "{} runs", "1_0{}", "", "nan"]))
 def test_a_count_is_an_integer_written_as_one(count, spelling):
-    """Counts (seeds, runs, modes, steps) take ``7`` or ``"7"``, never ``"7.0"``: the same
-    message for every spelling that is not an integer's."""
+    """Counts (seeds, runs, modes, steps) take ``7`` or ``"7"``, never ``"7.0"`` or
+    ``"1_0"``: the same message for every spelling that is not an integer's."""
     assert to_integer("seeds", count) == int(count)
     text = spelling.format(count)
-    if text.strip().lstrip("+-").replace("_", "").isdecimal():
+    if re.fullmatch(r"[-+]?[0-9]+", text.strip()):  # not "1_0": int() reads it, we don't
         assert to_integer("seeds", text) == int(text)
     else:
         with pytest.raises(ParameterError, match="'seeds'.*written as one"):
@@ -1279,3 +1280,195 @@ def test_the_fifth_rounds_api_findings_are_one_line(call, needle):
 
     with pytest.raises(VbiInputError, match=needle):
         call()
+
+
+# ------------------------------------------------------ issue 24, the sixth round's findings
+@pytest.mark.timeout(240)
+def test_a_folder_that_is_not_there_and_the_workbooks_data_are_no_output(tmp_path):
+    """"nodir/../x" is resolved by the file system (no such folder: refused, as a shell's
+    > is), not as text, which replaced x; the workbook's data files (the case's half-car,
+    a library vehicle) are inputs of every run, never its output."""
+    from vbi.common import data_dir
+
+    own = tmp_path / "w.toml"
+    own.write_text((data_dir() / "vehicles" / "quarter-car.toml").read_text())
+    (tmp_path / "x.csv").write_text("KEEP")
+    library = data_dir() / "vehicles" / "half-car.toml"
+    before = library.read_bytes()
+    for target, needle in [(f"{tmp_path}/nodir/../w.toml", "does not exist"),
+                           (f"{tmp_path}/nodir/../x.csv", "does not exist"),
+                           (f"{tmp_path}/x.csv/../y.csv", "does not exist"),
+                           (str(library), "which this run reads"),
+                           (str(data_dir() / "cases" / "table2.toml"), "which this run reads")]:
+        out = _run("simulate", "table2", "--t-end", "0.05", "--vehicles", str(own), "--csv",
+                   target)
+        assert out.returncode == 2 and needle in out.stderr, (target, out.stderr)
+        assert out.stderr.count("\n") == 1
+    assert own.read_text().startswith((data_dir() / "vehicles" / "quarter-car.toml")
+                                      .read_text()[:20])
+    assert (tmp_path / "x.csv").read_text() == "KEEP" and not (tmp_path / "y.csv").exists()
+    assert library.read_bytes() == before
+
+
+@pytest.mark.parametrize("name", ["/dev/fd/9", "/proc/self/fd/8"])
+def test_a_descriptor_that_is_not_open_is_refused_before_the_run(name):
+    out = _run("simulate", "table2", "--t-end", "0.05", "--csv", name)
+    assert out.returncode == 2 and "is not open" in out.stderr and "--csv" in out.stderr
+
+
+@pytest.mark.timeout(120)
+def test_a_device_nothing_reads_is_bounded_and_a_signal_acts_while_it_waits(monkeypatch):
+    """--csv /dev/ptmx (a terminal's master nobody reads) blocked forever: a write through
+    a device or a pipe that finds no room for PIPE_WAIT s is one line, exit 1; a SIGTERM
+    while it waits ends the run at once (143)."""
+    if not os.path.exists("/dev/ptmx"):
+        pytest.skip("no /dev/ptmx here")
+    probe = ("import sys, vbi.common as c; c.PIPE_WAIT = 1.0\n"
+             "from vbi.__main__ import console; sys.argv[0] = 'vbi'; sys.exit(console())")
+    cmd = [sys.executable, "-c", probe, "simulate", "table2", "--t-end", "0.5", "--csv",
+           "/dev/ptmx"]
+    start = time.monotonic()
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1 and "nothing reads it" in out.stderr, out.stderr
+    assert out.stderr.count("\n") == 1 and time.monotonic() - start < 30
+    probe = probe.replace("PIPE_WAIT = 1.0", "PIPE_WAIT = 60.0")
+    proc = subprocess.Popen([cmd[0], "-c", probe, *cmd[3:]], stderr=subprocess.PIPE,
+                            text=True)
+    time.sleep(4)
+    proc.send_signal(signal.SIGTERM)
+    err = proc.communicate(timeout=30)[1]
+    assert proc.returncode == 143 and "interrupted by SIGTERM" in err, err
+
+
+def test_a_full_disk_keeps_the_sweeps_whole_rows(tmp_path, monkeypatch, capsys):
+    """A row that does not fit (ENOSPC on its write) is cut off: the file keeps its whole
+    rows and the line says how many (was: half a row left at the end)."""
+    import errno
+
+    import vbi.cli as cli
+
+    real, calls = os.write, []
+
+    def full_after_two(fd, data):
+        if fd == getattr(full_after_two, "fd", None):
+            calls.append(len(data))
+            if len(calls) == 3:
+                real(fd, data[: len(data) // 3])  # a part of the row reaches the disk
+                raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data)
+
+    opened = cli._RowFile.__init__
+
+    def remember(self, target):
+        opened(self, target)
+        full_after_two.fd = self.fd
+
+    monkeypatch.setattr(cli._RowFile, "__init__", remember)
+    monkeypatch.setattr(cli.os, "write", full_after_two)
+    csv = tmp_path / "sw.csv"
+    assert main(["sweep", "table2", "--t-end", "0.05", "--param", "V", "--values",
+                 "10,20,30,40", "--csv", str(csv)]) == 1
+    err = capsys.readouterr().err
+    assert "No space left on device after 2 rows" in err and err.count("\n") == 1
+    lines = csv.read_text().splitlines()
+    assert len(lines) == 3 and {line.count(",") for line in lines} == {lines[0].count(",")}
+
+
+def test_a_run_larger_than_half_the_memory_is_refused_whatever_the_step_cap():
+    out = _run("simulate", "table2", "--json", "--t-end", "1e5", "--dt", "1e-4",
+               "--max-steps", "1000000000")
+    assert out.returncode == 2 and "more than half of this machine's" in out.stderr
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["simulate", "table2", "--seed", "1_000"], "--seed 1_000 is not allowed"),
+    (["simulate", "table2", "--modes", "0_3"], "--modes 0_3 is not allowed"),
+    (["sweep", "table2", "--param", "V", "--values", "10", "--seeds", "1_0"],
+     "--seeds 1_0 is not allowed"),
+    (["sweep", "table2", "--param", "V", "--values", "10", "--max-runs", "2.0"],
+     "--max-runs 2.0 is not allowed"),
+    (["sweep", "table2", "--param", "seed", "--values", "1_0"], "'seed' = '1_0'"),
+    (["simulate", "table2", "--vehicles", "quarter-car,half-car", "--seed-offsets", "1e0,0"],
+     "--seed-offsets 1e0 is not allowed"),
+    (["simulate", "table2", "--vehicles", "quarter-car,half-car", "--seed-offsets", "٣,0"],
+     "--seed-offsets ٣ is not allowed"),
+    (["simulate", "table2", "--vehicles", "quarter-car,half-car", "--seed-offsets",
+      "4294967296,0"], "--seed-offsets 4294967296 is not allowed"),
+    (["simulate", "moving-force", "--speeds", "20"], "speeds (--speeds on the command"),
+    (["simulate", "moving-mass", "--accel", "1"], "accel (--accel on the command"),
+    (["sweep", "table2", "--param", "V", "--values", "10:20:5,30"], "mixes a range"),
+])
+def test_integers_written_otherwise_and_flags_named_as_typed(args, needle, capsys):
+    assert main([*args, "--t-end", "0.05"]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: simulate("table2", Scenario(model="linear"), t_end=0.1, model="local"),
+     "both set model"),
+    (lambda: simulate("table2", options=SolverOptions(dt=0.001), dt=0.0005, t_end=0.1),
+     "both set dt"),
+    (lambda: sweep("table2", {"V": [10]}, t_end=0.05, t_end_rule=lambda c: 0.1,
+                   progress=False), "not both"),
+    (lambda: simulate("table2", vehicles={"quarter-car", "half-car"}, t_end=0.1),
+     "has no order"),
+    (lambda: monte_carlo([20.0], 1, models=[]), "at least one beam model"),
+    (lambda: monte_carlo([20.0], 1, settings=[]), "at least one"),
+])
+def test_the_sixth_rounds_api_findings_are_one_line(call, needle):
+    with pytest.raises(VbiInputError, match=needle):
+        call()
+
+
+def test_numpy_booleans_and_decimals_are_what_they_say():
+    from decimal import Decimal
+
+    assert Scenario(unilateral=np.bool_(True)).unilateral is True
+    assert SolverOptions(dt=Decimal("0.001")).dt == 0.001
+    same = simulate("table2", Scenario(model="linear"), t_end=0.1, model="linear")
+    assert same.summary()["model"] == "linear"  # the same value twice is no conflict
+    assert simulate("moving-mass", inertia=np.bool_(False), t_end=0.1).summary()
+
+
+def test_the_student_edition_refuses_odd_metadata_and_a_loop_of_links(tmp_path, capsys):
+    nb = tmp_path / "nb"
+    nb.mkdir()
+    cell = {"cell_type": "code", "source": "x = 1", "metadata": {"nbgrader": "yes"},
+            "outputs": [], "execution_count": None, "id": "a1"}
+    (nb / "a.ipynb").write_text(json.dumps({"cells": [cell], "metadata": {}, "nbformat": 4,
+                                            "nbformat_minor": 5}))
+    assert main(["student", "--notebooks", str(nb), "--out", str(tmp_path / "s")]) == 2
+    assert "metadata 'nbgrader' must be a mapping" in capsys.readouterr().err
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    assert main(["student", "--notebooks", str(nb), "--out", str(loop)]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and "loop of symbolic links" in err
+
+
+@pytest.mark.timeout(180)
+def test_a_spoiled_kernel_that_cannot_be_rebuilt_is_one_warning(tmp_path):
+    """A spoiled record in a cache whose folder cannot be written: one line (what is wrong
+    and why it stays so), not "rebuilding" and then "cannot build"."""
+    from vbi.solve import backends
+
+    cache = tmp_path / "cache"
+    env = {**os.environ, "VBI_CACHE_DIR": str(cache)}
+    run = [sys.executable, "-m", "vbi", "simulate", "table2", "--t-end", "0.05"]
+    assert subprocess.run(run, capture_output=True, env=env, timeout=120).returncode == 0
+    record = next(cache.glob("*.sha256"))
+    record.write_text("0 spoiled\n")
+    fake_cc = tmp_path / "cc"  # the rebuild fails: as a read-only folder makes it fail
+    fake_cc.write_text("#!/bin/sh\necho 'Permission denied' >&2\nexit 1\n")
+    fake_cc.chmod(0o755)
+    lib = next(cache.glob("*.so"))
+    env["CC"] = str(fake_cc)
+    probe = ("import sys, vbi.solve.backends as b\nb.library_path = lambda cc=None: "
+             f"b.Path({str(lib)!r})\nfrom vbi.cli import main; sys.exit(main(sys.argv[1:]))")
+    out = subprocess.run([sys.executable, "-c", probe, *run[3:]], capture_output=True,
+                         text=True, env=env, timeout=120)
+    lines = out.stderr.strip().splitlines()
+    assert out.returncode == 0 and len(lines) == 1, out.stderr
+    assert "rebuilding it failed" in lines[0] and "NumPy" in lines[0]
+    assert backends.MAX_LIBRARY_BYTES  # the module the probe patched

@@ -11,16 +11,18 @@ from __future__ import annotations
 
 import argparse
 import functools
+import io
 import json
 import math
 import os
 import re
 import sys
 import warnings
+from contextlib import suppress
 from pathlib import Path
 
-from vbi.common import check_output, open_through, write_output, writes_through
-from vbi.errors import NumericalError, ParameterError, VbiInputError, shown
+from vbi.common import check_output, data_dir, open_through, write_output, writes_through
+from vbi.errors import NumericalError, OutputError, ParameterError, VbiInputError, shown
 from vbi.model.cases import CASE_TYPES, case_entries, list_cases, load_case, parse_assignments
 from vbi.model.options import (
     DAMPING_MODELS,
@@ -206,11 +208,7 @@ def _case_and_options(args, swept=None) -> tuple[object, Scenario, SolverOptions
         if given is None and exc.name == "damping_ratio":
             raise VbiInputError(f"--damping {damping['damping']} needs {flag} Z, the damping "
                                 "ratio of every mode it damps, 0 <= Z < 1") from None
-        if not (isinstance(given, str) and given.isprintable() and len(given) <= 40):
-            given = shown(given)
-        reason = f" ({exc.reason})" if exc.reason else ""
-        raise VbiInputError(f"{flag} {given} is not allowed: it must be {exc.allowed}"
-                            f"{reason}") from None
+        raise VbiInputError(_not_allowed(flag, given, exc)) from None
     if args.road is not None and any(a.partition("=")[0].strip() == "Sn0" for a in given):
         raise VbiInputError(f"--road {args.road} and --set Sn0=... both give the road; give one: "
                             "--road names a class of Table 1 (or none), --set Sn0 any S(n0)")
@@ -322,7 +320,8 @@ def _csv_target(args) -> tuple[Path | None, bool]:
     """``--csv``'s target checked before any work, and whether it is standard output (``-``,
     ``/dev/stdout``), which ``--json`` cannot share."""
     files = [v for v in _vehicle_list(getattr(args, "vehicles", None)) or ()
-             if v.endswith(".toml")]  # the run reads them: not its output
+             if v.endswith(".toml")]  # the run reads them: not its output, nor the data's
+    files += [str(f) for f in sorted(data_dir().rglob("*")) if f.is_file()]
     target = check_output(args.csv, inputs=files) if args.csv is not None else None
     to_stdout = args.csv is not None and target is None
     if to_stdout and args.json:
@@ -368,17 +367,21 @@ def _cmd_sweep(args) -> int:
     max_runs = MAX_RUNS if args.max_runs is None else args.max_runs  # checked by sweep
 
     writer = fh = None
+    text = io.StringIO()  # each row as text first: a file gets it whole or not at all
 
     def on_row(row):  # the file opened at the first row: a refused sweep leaves it as it was
         nonlocal writer, fh
         if to_stdout or target is not None:
             if writer is None:
                 fh = sys.stdout if to_stdout else (open_through(target) if writes_through(
-                    target) else open(target, "w", newline=""))
-                writer = csv.DictWriter(fh, fieldnames=list(row))
+                    target) else _RowFile(target))
+                writer = csv.DictWriter(text, fieldnames=list(row))
                 writer.writeheader()
             writer.writerow(_strict(row))
+            fh.write(text.getvalue())
             fh.flush()
+            text.seek(0)
+            text.truncate()
         if args.json or fh is None:
             print(_json(row), flush=True)
 
@@ -408,6 +411,37 @@ def _cmd_sweep(args) -> int:
         if fh is not None and fh is not sys.stdout:
             fh.close()
     return EXIT_OK
+
+
+class _RowFile:
+    """A sweep's CSV file, written row by row without a buffer: a row that does not fit
+    (a full disk) is cut off, so the file keeps whole rows only, and the error says how
+    many."""
+
+    def __init__(self, target):
+        self.fd = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+        self.size = self.rows = 0
+        self.target = target
+
+    def write(self, text: str) -> None:
+        data, done = text.encode(), 0
+        try:
+            while done < len(data):
+                done += os.write(self.fd, data[done:])
+        except OSError as exc:
+            with suppress(OSError):
+                os.ftruncate(self.fd, self.size)
+            raise OutputError(exc.errno, f"{self.target}: {exc.strerror} after {self.rows} "
+                              f"rows (the file keeps those whole rows, not a part of the "
+                              f"next)") from None
+        self.size += len(data)
+        self.rows += 1  # the header goes with the first row
+
+    def flush(self) -> None:
+        pass
+
+    def close(self) -> None:
+        os.close(self.fd)
 
 
 def _cmd_reproduce(args) -> int:
@@ -455,6 +489,35 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"vbi: warning: {message}", file=sys.stderr)
 
 
+#: the names of the command line's own options in messages of the layers below
+_OPTION_NAMES = {"seed_offsets": "--seed-offsets", "directions": "--direction",
+                 "speeds": "--speeds", "accel": "--accel", "spacing": "--spacing",
+                 "approach": "--approach", "seeds": "--seeds", "max_runs": "--max-runs"}
+
+
+def _flagged(exc: VbiInputError) -> str:
+    """The message of ``exc``, a value of one of the command line's own options named by
+    its flag (``--max-runs 2.0``), not by the parameter below it (``'max_runs'``)."""
+    if not isinstance(exc, ParameterError) or exc.name not in _OPTION_NAMES:
+        return str(exc)
+    return _not_allowed(_OPTION_NAMES[exc.name], exc.value, exc)
+
+
+def _not_allowed(flag: str, given, exc: ParameterError) -> str:
+    """``--flag VALUE is not allowed: it must be ...`` (the value as typed when short)."""
+    if not (isinstance(given, str) and given.isprintable() and len(given) <= 40):
+        given = shown(given)
+    reason = f" ({exc.reason})" if exc.reason else ""
+    return f"{flag} {given} is not allowed: it must be {exc.allowed}{reason}"
+
+
+def _quiet_stdout() -> None:
+    """Standard output to /dev/null, so that the final flush at the exit says nothing more
+    (not where standard output is no descriptor: a test's capture)."""
+    with suppress(OSError, ValueError, io.UnsupportedOperation):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
@@ -474,7 +537,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stdout.flush()  # here, where a full disk is one line, not at the exit
         return code
     except VbiInputError as exc:
-        print(f"{name}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {_flagged(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except NumericalError as exc:
         print(f"{name}: numerical failure: {exc}", file=sys.stderr)
@@ -485,11 +548,11 @@ def main(argv: list[str] | None = None) -> int:
         return getattr(exc, "code", EXIT_INTERRUPTED)
     except BrokenPipeError:
         # the reader went away (`vbi sweep ... | head`): stdout to /dev/null for the final flush
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _quiet_stdout()
         return EXIT_PIPE
     except OSError as exc:  # the output cannot take it (a full disk, /dev/full)
         print(f"{name}: error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _quiet_stdout()
         return EXIT_NUMERICAL
     except MemoryError:
         print(f"{name}: out of memory; shorten the run or lower --max-steps", file=sys.stderr)

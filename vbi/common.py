@@ -6,7 +6,9 @@ and BLAS on one thread."""
 
 from __future__ import annotations
 
+import decimal
 import errno
+import io
 import math
 import numbers
 import os
@@ -32,7 +34,7 @@ def to_number(name: str, raw: object) -> float:
     :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "a finite number", "got a boolean")
-    if isinstance(raw, numbers.Real):  # Python and NumPy numbers, fractions
+    if isinstance(raw, numbers.Real | decimal.Decimal):  # Python and NumPy numbers, fractions
         try:
             value = float(raw)
         except OverflowError:
@@ -152,6 +154,13 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
     try:
         if target.is_dir() or path.endswith(os.sep) or os.path.basename(path) in (".", ".."):
             raise VbiInputError(f"{option} {path}: is a folder; give a file name")
+        folder = os.path.dirname(path) or "."  # by the file system: "nodir/.." is no folder
+        if not os.path.isdir(folder):
+            raise VbiInputError(f"{option} {path}: the folder {folder}/ does not exist (or "
+                                f"is not a folder)")
+        fd = _descriptor(target)
+        if fd is not None and fd != 1:
+            _check_descriptor(fd, option, path)
         for given in inputs:
             if target.exists() and os.path.exists(given) and os.path.samefile(target, given):
                 raise VbiInputError(f"{option} {path}: is {given}, which this run reads; "
@@ -179,6 +188,19 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
     except OSError as exc:
         raise VbiInputError(f"{option} {path}: cannot write there ({exc.strerror})") from None
     return target
+
+
+def _check_descriptor(fd: int, option: str, path: str) -> None:
+    """Refuse a descriptor that is not open for writing, before any work."""
+    import fcntl
+
+    try:
+        mode = fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_ACCMODE
+    except OSError:
+        raise VbiInputError(f"{option} {path}: descriptor {fd} is not open (a shell opens it "
+                            f"with {fd}> FILE)") from None
+    if mode == os.O_RDONLY:
+        raise VbiInputError(f"{option} {path}: descriptor {fd} is open for reading only")
 
 
 def _may_replace(real: Path) -> bool:
@@ -213,15 +235,61 @@ def open_through(target: Path):
     deadline = time.monotonic() + PIPE_WAIT
     while True:
         try:
-            fd = os.open(target, os.O_WRONLY | os.O_NONBLOCK)
+            fd = os.open(target, os.O_WRONLY | os.O_NONBLOCK | os.O_NOCTTY)
             break
         except OSError as exc:
-            if exc.errno != errno.ENXIO or time.monotonic() > deadline:
-                raise OutputError(exc.errno, "no process reads this pipe" if exc.errno ==
-                                  errno.ENXIO else exc.strerror) from None
+            pipe = exc.errno == errno.ENXIO and _is_fifo(target)
+            if not pipe or time.monotonic() > deadline:
+                why = ("no process reads this pipe" if pipe else "no terminal here"
+                       if exc.errno == errno.ENXIO else exc.strerror)
+                raise OutputError(exc.errno, f"{target}: {why}") from None
             time.sleep(0.05)
-    os.set_blocking(fd, True)
-    return os.fdopen(fd, "w", newline="")
+    raw = _Bounded(fd, target)
+    return io.TextIOWrapper(io.BufferedWriter(raw), newline="", write_through=False)
+
+
+def _is_fifo(target: Path) -> bool:
+    try:
+        return stat.S_ISFIFO(os.stat(target).st_mode)
+    except OSError:
+        return False
+
+
+class _Bounded(io.RawIOBase):
+    """A device or a pipe opened by name, written without blocking: a write that finds no
+    room for :data:`PIPE_WAIT` s (nothing reads the pipe or the terminal) is an
+    :class:`OutputError`, not a wait forever; a signal acts while it waits."""
+
+    def __init__(self, fd: int, target: Path):
+        self.fd, self.target, self.stuck = fd, target, False
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, data) -> int:
+        import select
+
+        if self.stuck is None:  # interrupted: the rest goes nowhere (no second wait)
+            return len(data)
+        deadline = time.monotonic() + (0 if self.stuck else PIPE_WAIT)  # once, not per flush
+        while True:
+            try:
+                return os.write(self.fd, data)
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    self.stuck = True
+                    raise OutputError(errno.EAGAIN, f"{self.target}: nothing reads it (no "
+                                      f"room for {PIPE_WAIT:g} s)") from None
+                try:
+                    select.select([], [self.fd], [], 0.2)
+                except BaseException:  # a signal while it waits: acted on now
+                    self.stuck = None
+                    raise
+
+    def close(self) -> None:
+        if not self.closed:
+            super().close()
+            os.close(self.fd)
 
 
 def _partial(real: Path) -> tuple[int, Path]:

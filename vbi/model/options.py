@@ -6,6 +6,7 @@ validation: the physics of each setting is in docs/MODEL.md sections 2-5.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields, replace
 
@@ -167,6 +168,8 @@ class Scenario(_Settings):
         if self.road is not None:
             check_choice("road class", self.road, road_names())
         self._convert("seed", to_integer, lambda v: v >= 0, "an integer >= 0")
+        if isinstance(self.unilateral, np.bool_):
+            object.__setattr__(self, "unilateral", bool(self.unilateral))
         if not isinstance(self.unilateral, bool):
             raise ParameterError("unilateral", self.unilateral, "True or False")
 
@@ -227,7 +230,7 @@ def to_integer(name: str, raw: object) -> int:
         if len(raw.strip()) > 4300:  # Python's limit on the digits int() reads
             raise ParameterError(name, raw, "an integer of at most 4300 digits")
         try:
-            if not raw.isascii():  # int() reads '٣' as 3; a count is written in 0-9
+            if not re.fullmatch(r"\s*[-+]?[0-9]+\s*", raw):  # int() reads '٣', '1_000'
                 raise ValueError
             return int(raw.strip())
         except ValueError:
@@ -259,6 +262,10 @@ def parse_values(name: str, text: str) -> list:
     if name in NAMED_OPTIONS:
         values = [v for v in items if v]
     elif ":" in text:
+        if "," in text:
+            raise VbiInputError(f"--values for '{name}': '{text}' mixes a range A:B:STEP and a "
+                                f"list v1,v2; give one of them (a sweep takes one --values "
+                                f"per --param)")
         parts = text.split(":")
         if len(parts) != 3:
             raise VbiInputError(f"--values for '{name}': expected A:B:STEP, got '{text}'")

@@ -284,11 +284,18 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
                 if os.path.isdir(name) and not os.path.islink(name):  # os.replace cannot
                     raise _NoKernel(f"{name} is a folder where the C kernel's cache keeps a "
                                     f"file: remove it, or set VBI_CACHE_DIR to another folder")
-            if os.path.lexists(path):
-                warnings.warn(f"the cached C kernel {path} is not the library recorded at "
-                              f"its build (size and SHA-256 in {record.name}): rebuilding "
-                              f"it", VbiWarning, stacklevel=4)
-            _build(path, cc)
+            stale = os.path.lexists(path)
+            try:
+                _build(path, cc)
+            except _NoKernel as exc:  # one line: what was wrong and why it stays so
+                if stale:
+                    raise _NoKernel(f"the cached C kernel {path} is not the library recorded "
+                                    f"at its build, and rebuilding it failed: {exc}") from None
+                raise
+            if stale:
+                warnings.warn(f"the cached C kernel {path} was not the library recorded at "
+                              f"its build (size and SHA-256 in {record.name}): rebuilt it",
+                              VbiWarning, stacklevel=4)
         try:
             lib = ctypes.CDLL(str(path))
             lib.run.restype = lib.static_crossing.restype = ctypes.c_int

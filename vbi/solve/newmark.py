@@ -10,6 +10,7 @@ reference of the loop (:func:`_reference_loop`); the C kernel runs the same algo
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -53,6 +54,12 @@ def count_steps(t0: float, t_end: float, dt: float, max_steps: int,
             f"about {_memory(steps, size)} of memory; the cap is max_steps = {max_steps:,}: "
             f"shorten the run (t_end), take a larger dt, or raise the cap (--max-steps N, or "
             f"SolverOptions(max_steps=N))")
+    need = (ratio + 2) * 8.0 * (3 * size + 16)
+    if need > memory_cap():
+        raise WorkLimitError(
+            f"this run needs {math.ceil(ratio):,} time steps, about {_memory(ratio, size)} of "
+            f"memory, more than half of this machine's {memory_cap() * 2 / 1e9:.1f} GB "
+            f"whatever the cap on steps: shorten the run (t_end) or take a larger dt")
     full = math.floor(ratio + 1e-9)
     if full < 1:
         raise VbiInputError(f"t_end - t0 = {span:g} s is shorter than one time step "
@@ -68,6 +75,14 @@ def time_grid(t0: float, t_end: float, dt: float, max_steps: int, size: int = 10
     if partial:  # a last, shorter step ends the run at t_end
         t = np.append(t, t_end)
     return t
+
+
+def memory_cap() -> float:
+    """The most memory, bytes, a run's histories may take: half of the machine's."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2
+    except (ValueError, OSError, AttributeError):  # not a POSIX system: 4 GB
+        return 4e9
 
 
 def _memory(steps: float, size: int) -> str:

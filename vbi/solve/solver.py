@@ -12,11 +12,11 @@ import functools
 import math
 import time as _time
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Set
 
 import numpy as np
 
-from vbi.errors import NumericalError, ParameterError, VbiInputError, VbiWarning
+from vbi.errors import NumericalError, ParameterError, VbiInputError, VbiWarning, shown
 from vbi.model.galerkin import BeamConstants, GalerkinSystem, galerkin_system
 from vbi.model.options import Scenario, SolverOptions, split_settings
 from vbi.model.params import MovingForceCase, Parameters, Table2Case, to_number
@@ -254,6 +254,7 @@ def simulate(case: Parameters | str, scenario: Scenario | None = None,
         cubic stiffness (:func:`reversed_cubic_sign`).
     """
     start = _time.perf_counter()
+    _one_value_each(scenario, options, settings)
     case, scenario, options, problem = prepare(
         case, scenario, options, approach=approach, convective=convective, inertia=inertia,
         road_profile=road_profile, static=static, reverse_cubic_sign=reverse_cubic_sign,
@@ -261,6 +262,29 @@ def simulate(case: Parameters | str, scenario: Scenario | None = None,
         seed_offsets=seed_offsets, speeds=speeds, road_lattice=road_lattice, **settings)
     return run(problem, case, scenario, options, static=static, start=start,
                explicit_road=road_profile is not None)
+
+
+def _one_value_each(scenario, options, settings) -> None:
+    """Refuse a keyword that sets a field the given scenario or options already set to
+    another value (``simulate(c, Scenario(model="linear"), model="local")``): one of the
+    two would be dropped without a word."""
+    if not settings:
+        return
+    for given, kind in ((scenario, Scenario), (options, SolverOptions)):
+        if given is None:
+            continue
+        given, default = kind.coerce(given), kind()
+        for name, value in settings.items():
+            if name in (f.name for f in dataclasses.fields(kind)):
+                there = getattr(given, name)
+                try:  # the value as the field keeps it ("0.001" is 0.001)
+                    value = getattr(default.replace(**{name: value}), name)
+                except VbiInputError:
+                    pass
+                if there != getattr(default, name) and there != value:
+                    raise VbiInputError(
+                        f"{name} = {shown(value, 40)} and the {kind.__name__}'s {name} = "
+                        f"{shown(there, 40)} both set {name}; give it once")
 
 
 def prepare(case: Parameters | str, scenario: Scenario | None = None,
@@ -278,6 +302,9 @@ def prepare(case: Parameters | str, scenario: Scenario | None = None,
     if settings:
         changes, option_changes = split_settings(settings)
         scenario, options = scenario.replace(**changes), options.replace(**option_changes)
+    convective, inertia, static, reverse_cubic_sign, road_lattice = (
+        bool(f) if isinstance(f, np.bool_) else f  # NumPy's booleans are booleans
+        for f in (convective, inertia, static, reverse_cubic_sign, road_lattice))
     for name, flag in (("convective", convective), ("inertia", inertia), ("static", static),
                        ("reverse_cubic_sign", reverse_cubic_sign),
                        ("road_lattice", road_lattice)):
@@ -309,8 +336,13 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
     if vehicles is None and plain:
         return None
     if not case.on_road:
-        raise VbiInputError(f"--vehicles (library vehicles) and their options apply to the "
-                            f"table2 case only, not '{case.case_name}'")
+        given = next(k for k, v in (("vehicles", vehicles), *how.items()) if v is not None
+                     and not (k in ("spacing", "accel") and isinstance(v, int | float) and
+                              v == 0))
+        flag = {"directions": "direction"}.get(given, given).replace("_", "-")
+        raise VbiInputError(f"{given} (--{flag} on the command line): the vehicles on the "
+                            f"road and how they drive are for the table2 case only, not "
+                            f"'{case.case_name}'")
     own = case_vehicle(case)
     if vehicles is None:
         if spacing:  # not silently ignored
@@ -342,7 +374,10 @@ def vehicle_list(vehicles) -> list:
         return [vehicles]
     if isinstance(vehicles, bytes) or not isinstance(vehicles, Iterable):
         raise VbiInputError(f"vehicles must be a vehicle's name, a Vehicle or a list of them, "
-                            f"not {type(vehicles).__name__} {vehicles!r}")
+                            f"not {type(vehicles).__name__} {shown(vehicles, 60)}")
+    if isinstance(vehicles, Set | Mapping):  # no order: the convoy would vary by process
+        raise VbiInputError(f"vehicles: a {type(vehicles).__name__} has no order; give a list "
+                            f"or a tuple, front vehicle first")
     return list(vehicles)
 
 

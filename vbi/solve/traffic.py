@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vbi.errors import ParameterError, VbiInputError, shown
+from vbi.model.options import to_integer
 from vbi.model.params import SPEED_LIMITS, to_number
 
 #: what each per-vehicle list accepts: (default, allowed values or None, in words)
@@ -30,12 +31,13 @@ def per_vehicle(name: str, values, count: int) -> list[int]:
         values = values.ravel().tolist()
     out = []
     for x in _one_each(name, values, count):
-        number = to_number(name, x)
-        ok = number == int(number) and (int(number) in allowed if allowed else
-                                        0 <= number < 2**32)
-        if not ok:
+        try:
+            number = to_integer(name, x)  # written as an integer: not "1e0", "1_0" or "١"
+        except ParameterError:
+            raise ParameterError(name, x, words) from None
+        if not (number in allowed if allowed else 0 <= number < 2**32):
             raise ParameterError(name, x, words)
-        out.append(int(number))
+        out.append(number)
     return out
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from vbi.common import reproducing as full_grids
-from vbi.errors import ParameterError, VbiInputError
+from vbi.errors import ParameterError, VbiInputError, shown
 from vbi.model.cases import load_case
 from vbi.model.options import split_settings, to_integer
 from vbi.model.params import MovingForceCase, Table2Case, to_number
@@ -111,6 +111,12 @@ def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "l
     except (TypeError, ValueError):
         raise VbiInputError(f"settings must be (road class, initial conditions) pairs, e.g. "
                             f"{MC_SETTINGS}, not {settings!r}") from None
+    if not settings:
+        raise VbiInputError(f"settings: give at least one (road class, initial conditions) "
+                            f"pair, e.g. {MC_SETTINGS[0]}")
+    if not isinstance(models, str) and not list(models):
+        raise VbiInputError(f"models: give a list of at least one beam model, e.g. "
+                            f"('linear', 'local'), not {shown(models, 40)}")
     return {(road, ics): impact_sweep("V", speeds, models=models, case=case, road=road, ics=ics,
                                       seeds=range(n_roads), progress=False, executor=executor)
             for road, ics in settings}

@@ -175,7 +175,8 @@ def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,
     if not isinstance(params, Mapping):
         raise VbiInputError(f"params must be a mapping of names to lists of values, not "
                             f"{type(params).__name__}")
-    if t_end_rule is not None and (options.t_end is not None or "t_end" in params):
+    if t_end_rule is not None and (options.t_end is not None or "t_end" in params
+                                   or simulate_kwargs.get("t_end") is not None):
         raise VbiInputError("give either a t_end or a t_end_rule for a sweep, not both")
     allowed = (*case.names(), *OPTION_NAMES)
     for name in params:

@@ -65,7 +65,7 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
     paths = sorted(notebooks.glob("*.ipynb")) if notebooks.is_dir() else []
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it")
-    source, target = notebooks.resolve(), out.resolve()
+    source, target = _real(notebooks, "--notebooks"), _real(out, "--out")
     if target == source or source in target.parents or target in source.parents:
         raise VbiInputError(f"--out {out}: it is, holds or lies inside --notebooks "
                             f"{notebooks}, whose notebooks (the answer key) it would "
@@ -88,11 +88,24 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
     return [out / path.name for path in paths]
 
 
+def _real(path: Path, option: str) -> Path:
+    try:
+        return path.resolve()
+    except (RuntimeError, OSError):  # Python 3.11's word for a loop of symbolic links
+        raise VbiInputError(f"{option} {path}: a loop of symbolic links") from None
+
+
 def _edition(path: Path) -> str:
     """The student edition of the notebook ``path``, as text."""
     import nbformat
 
     nb = read_notebook(path)
+    for i, cell in enumerate(nb.cells):  # nbgrader reads these as mappings of lists
+        meta = cell.get("metadata", {})
+        if not isinstance(meta.get("nbgrader", {}), dict) or not isinstance(
+                meta.get("tags", []), list):
+            raise VbiInputError(f"--notebooks: {path}: cell {i}'s metadata 'nbgrader' must be "
+                                f"a mapping and 'tags' a list")
     resources = {}
     try:
         for pre in _preprocessors():
