@@ -389,7 +389,7 @@ def _missing_in_student_edition(instructor: list, student: list) -> list[str]:
             continue
         if mine.get("metadata", {}).get("nbgrader", {}).get("solution"):
             before_stub = _src(theirs).split(CODE_STUB, 1)[0]
-            kept, _ = _names(before_stub)
+            kept, _ = _names(before_stub + "\n" + CODE_STUB)  # the stub binds `answer`
             solved, _ = _names(_src(mine))
             last.update({n: i for n in solved - kept})
             last = {n: j for n, j in last.items() if n not in kept}
@@ -581,3 +581,98 @@ def test_the_students_book_has_no_guide_no_solution_and_no_cleared_output():
                 for line in _outputs_text(cell).splitlines():
                     if _NUMBER.search(line) and len(line.strip()) > 12:
                         assert line.strip() not in page, (path.name, line)
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_nbgrader_grades_a_lab_with_its_own_gradebook(tmp_path, monkeypatch):
+    """A course built with docs/nbgrader_config.py, through nbgrader's API and its SQLite
+    gradebook: generate_assignment gives the student edition (the same cells as `vbi
+    student`, hidden tests removed); autograding the instructor's solutions gives every
+    autograded point, the untouched release none, and one unit slip (02.1 in mm) loses
+    exactly that exercise's points; the explain cell waits for the grader's hand."""
+    import os
+    import shutil
+    import sys
+
+    from nbgrader.api import Gradebook
+    from nbgrader.apps import NbGraderAPI
+    from traitlets.config import Config, PyFileConfigLoader
+
+    monkeypatch.setenv("PATH", f"{os.path.dirname(sys.executable)}{os.pathsep}"
+                       f"{os.environ['PATH']}")  # nbgrader runs its venv's `alembic`
+    name = "02_validation_moving_mass"
+    root = tmp_path / "course"
+    (root / "source" / "lab").mkdir(parents=True)
+    shutil.copy(ROOT / "notebooks" / f"{name}.ipynb", root / "source" / "lab")
+    config = Config(PyFileConfigLoader("nbgrader_config.py", str(ROOT / "docs")).load_config())
+    config.CourseDirectory.root = str(root)
+    config.CourseDirectory.db_url = db = f"sqlite:///{root / 'gradebook.db'}"
+    api = NbGraderAPI(config=config)
+    done = api.generate_assignment("lab")
+    assert done["success"], done["error"][-2000:]
+    release = json.loads((root / "release" / "lab" / f"{name}.ipynb").read_text())
+
+    from vbi.teach.classroom import student_edition
+
+    student_edition(ROOT / "notebooks", tmp_path / "student")
+    ours = _cells(tmp_path / "student" / f"{name}.ipynb")
+    assert [_src(c) for c in release["cells"]] == [_src(c) for c in ours]
+    assert "HIDDEN TESTS" not in json.dumps(release) and "graded(" not in json.dumps(release)
+
+    solved = _cells(ROOT / "notebooks" / f"{name}.ipynb")
+    slip = json.loads((ROOT / "notebooks" / f"{name}.ipynb").read_text())
+    for cell in slip["cells"]:
+        if cell["metadata"].get("nbgrader", {}).get("grade_id") == "ex-02-1":
+            cell["source"] = _src(cell).replace("### END SOLUTION",
+                                                "answer = answer * 1000  # in mm\n"
+                                                "### END SOLUTION")
+    submissions = {"solved": json.dumps({**slip, "cells": solved}), "untouched":
+                   json.dumps(release), "slip": json.dumps(slip)}
+    for student, text in submissions.items():
+        folder = root / "submitted" / student / "lab"
+        folder.mkdir(parents=True)
+        (folder / f"{name}.ipynb").write_text(text)
+        done = api.autograde("lab", student)
+        assert done["success"], done["error"][-2000:]
+    points = {e.id: ex.POINTS[e.kind] for e in ex.all_exercises() if e.id.startswith("02.")}
+    auto = sum(p for i, p in points.items() if ex.get(i).kind != "explain")
+    with Gradebook(db) as gradebook:
+        scores = {s: gradebook.find_submission_notebook(name, "lab", s) for s in submissions}
+        assert scores["solved"].max_score == sum(points.values())
+        assert (scores["solved"].code_score, scores["solved"].max_code_score) == (auto, auto)
+        assert scores["untouched"].code_score == 0
+        assert scores["slip"].code_score == auto - points["02.1"]
+        graded = {g.name: g.score for g in scores["slip"].grades}
+        assert graded["test-02-1"] == 0 and graded["test-02-3"] == points["02.3"]
+        assert scores["solved"].needs_manual_grade  # the explain cell: by hand
+
+
+@pytest.mark.parametrize("path", STUDIED, ids=[p.stem for p in STUDIED])
+def test_every_exercise_is_an_nbgrader_cell_with_its_points(path):
+    """A number asked for: its answer cell (solution, not graded), then a locked test cell
+    with the kind's points whose hidden test asserts graded(id, answer); an explanation: a
+    Markdown answer cell graded by hand with its points. Grade ids follow the exercises."""
+    cells = _cells(path)
+    seen = set()
+    for i, cell in enumerate(cells):
+        meta = cell["metadata"].get("nbgrader", {})
+        if not meta.get("solution"):
+            continue
+        if cell["cell_type"] == "markdown":
+            exercise_id = HEADING.findall("\n".join(_src(c) for c in cells[:i]))[-1][0]
+            exercise = ex.get(exercise_id)
+            assert exercise.kind == "explain" and meta["grade"] is True
+            assert meta["points"] == ex.POINTS["explain"]
+        else:
+            exercise = ex.get(re.search(r'check\("(\d\d\.\d+)"', _src(cell)).group(1))
+            test = cells[i + 1]
+            tmeta = test["metadata"]["nbgrader"]
+            assert meta["grade"] is False and tmeta["grade"] and tmeta["locked"]
+            assert not tmeta["solution"] and tmeta["points"] == ex.POINTS[exercise.kind]
+            hidden = _src(test).split("### BEGIN HIDDEN TESTS", 1)[1]
+            assert f'assert graded("{exercise.id}", answer)' in hidden
+            assert tmeta["grade_id"] == f"test-{exercise.id.replace('.', '-')}"
+        assert meta["grade_id"] == f"ex-{exercise.id.replace('.', '-')}"
+        seen.add(exercise.id)
+    assert seen == {e.id for e in ex.all_exercises() if e.id[:2] == path.stem[:2]}

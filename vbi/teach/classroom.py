@@ -2,7 +2,8 @@
 
 The committed notebooks are the instructor edition, solutions marked the nbgrader way;
 ``vbi student`` runs nbgrader's ``ClearSolutions`` (a code solution becomes
-:data:`CODE_STUB`) and clears the outputs of the exercise cells and of the cells whose
+:data:`CODE_STUB`), ``ClearHiddenTests`` (the graded tests' hidden part) and ``LockCells``,
+and clears the outputs of the exercise cells and of the cells whose
 output states an answer (tagged ``answer:ID``); ``--wheel`` builds the package without the
 answer key. Needs the
 ``[classroom]`` extra (nbgrader).
@@ -26,7 +27,7 @@ CODE_STUB = "answer = None  # YOUR ANSWER HERE: replace None by your number (or 
 def _preprocessors():
     try:
         from nbconvert.preprocessors import Preprocessor
-        from nbgrader.preprocessors import ClearSolutions
+        from nbgrader.preprocessors import ClearHiddenTests, ClearSolutions, LockCells
     except ImportError as exc:  # pragma: no cover - depends on the installation
         raise VbiInputError("the student edition needs nbgrader: pip install "
                             "'vbi-workbook[classroom]'") from exc
@@ -45,7 +46,7 @@ def _preprocessors():
             return cell, resources
 
     return [ClearSolutions(enforce_metadata=True, code_stub={"python": CODE_STUB}),
-            ClearExerciseOutputs()]
+            ClearHiddenTests(enforce_metadata=True), LockCells(), ClearExerciseOutputs()]
 
 
 #: the tag of a cell whose output states the answer of exercise ID (``answer:ID``)

@@ -18,6 +18,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 KINDS = ("compute", "predict", "derive", "explain")
+#: nbgrader's points of an exercise, by kind: a number computed or derived 2 (its hidden
+#: test), a prediction 1 (the number that follows it; the prediction itself is discussed),
+#: an explanation 2 (graded by hand against its rubric)
+POINTS = {"compute": 2, "derive": 2, "predict": 1, "explain": 2}
 NOTEBOOKS = ("00", "01", "02", "03", "04", "05", "06", "07", "08", "09", "10", "11",
              "12")
 

@@ -15,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from vbi.teach.exercises import all_exercises, checks_table, reference
+from vbi.teach.exercises import POINTS, all_exercises, checks_table, reference
 
 BEGIN, END = "<!-- exercises:begin -->", "<!-- exercises:end -->"
 
@@ -31,8 +31,13 @@ def markdown() -> str:
         nb = ex.id.split(".")[0]
         if nb != notebook:
             notebook = nb
-            lines += ["", f"### Notebook {nb}", ""]
-        lines.append(f"**{ex.id} ({ex.kind}) — {ex.title}**")
+            mine = [e for e in all_exercises() if e.id.startswith(f"{nb}.")]
+            auto = sum(POINTS[e.kind] for e in mine if e.answer is not None)
+            hand = sum(POINTS[e.kind] for e in mine if e.answer is None)
+            lines += ["", f"### Notebook {nb} ({auto + hand} points: {auto} autograded, "
+                          f"{hand} by hand)", ""]
+        points = f"{POINTS[ex.kind]} point{'s' * (POINTS[ex.kind] != 1)}"
+        lines.append(f"**{ex.id} ({ex.kind}, {points}) — {ex.title}**")
         lines.append("")
         if ex.answer is not None:
             unit = f" {ex.unit}" if ex.unit else ""
