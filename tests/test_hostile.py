@@ -1472,3 +1472,115 @@ def test_a_spoiled_kernel_that_cannot_be_rebuilt_is_one_warning(tmp_path):
     assert out.returncode == 0 and len(lines) == 1, out.stderr
     assert "rebuilding it failed" in lines[0] and "NumPy" in lines[0]
     assert backends.MAX_LIBRARY_BYTES  # the module the probe patched
+
+
+# ------------------------------------------------------ issue 24, the seventh round's findings
+def test_the_package_s_own_files_are_no_output():
+    """--csv onto vbi/vehicles/_generated.py replaced it, and every later command was a
+    traceback: a file inside the package is refused (its data files were already)."""
+    from vbi.common import data_dir
+
+    package = data_dir().parent / "vbi" if (data_dir().parent / "vbi").is_dir() else \
+        __import__("pathlib").Path(vbi.__file__).parent
+    for target in (package / "vehicles" / "_generated.py", package / "solve" / "kernel.c",
+                   package / "new.csv"):
+        before = target.read_bytes() if target.exists() else None
+        out = _run("simulate", "table2", "--t-end", "0.05", "--csv", str(target))
+        assert out.returncode == 2 and "inside the vbi package" in out.stderr, out.stderr
+        assert (target.read_bytes() if target.exists() else None) == before
+
+
+def test_a_full_disk_behind_a_descriptor_keeps_whole_rows(tmp_path, monkeypatch, capsys):
+    """The sweep's rows to an open descriptor (as to standard output) are written whole
+    or cut back (a regular file behind it), with the count (was: half a row, no count)."""
+    import errno
+
+    import vbi.cli as cli
+
+    real, calls = os.write, []
+    opened = cli._RowFile.__init__
+
+    def remember(self, target=None, fd=None):
+        opened(self, target, fd)
+        calls.append(self.fd)
+
+    def full(fd, data):
+        if calls and fd == calls[0]:
+            calls.append(len(data))
+            if len(calls) == 4:
+                real(fd, data[: len(data) // 2])
+                raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data)
+
+    monkeypatch.setattr(cli._RowFile, "__init__", remember)
+    monkeypatch.setattr(cli.os, "write", full)
+    path = tmp_path / "fd.csv"
+    with open(path, "w") as fh:
+        number = fh.fileno()
+        code = main(["sweep", "table2", "--t-end", "0.05", "--param", "V", "--values",
+                     "10,20,30,40", "--csv", f"/dev/fd/{number}"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert f"descriptor {number}" in err and "after 2 rows" in err, err
+    lines = path.read_text().splitlines()
+    assert len(lines) == 3 and len({line.count(",") for line in lines}) == 1
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--vehicles", "quarter-car,half-car", "--accel", "-2,"], "--accel '-2,': an empty item"),
+    (["--vehicles", "quarter-car,half-car", "--direction", "-1,,1"], "an empty item"),
+    (["--vehicles", "quarter-car,half-car", "--seed-offsets", "1,"], "--seed-offsets '1,'"),
+    (["--vehicles", "half-car", "--speeds", "20", "--set", "V=30"], "both give the speed"),
+    (["--set", "V=20", "--set", "V=30"], "V is given twice"),
+])
+def test_lists_with_an_empty_item_and_two_speeds_are_named(args, needle, capsys):
+    assert main(["simulate", "table2", "--t-end", "0.05", *args]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: vbi.model.params.Table2Case(beam="x", vehicle=None, V=20.0, Sn0=1e-6),
+     "'beam' = 'x'"),
+    (lambda: vbi.model.params.MovingForceCase(beam="beam", F=1e5, V=10.0), "a Beam"),
+    (lambda: vbi.model.params.Table2Case(beam=load_case("table2").beam,
+                                         vehicle=vbi.vehicles.load_vehicle("quarter-car"),
+                                         V=20.0, Sn0=1e-6), "vehicles=\\[...\\]"),
+    (lambda: vbi.model.galerkin.galerkin_system("local", 3, "beam"), "beam must be"),
+    (lambda: simulate("table2", seed=10**5000, t_end=0.1), "at most 4000 digits"),
+    (lambda: Scenario(damping="rayleigh", damping_ratio=0.02, rayleigh_modes=(1, 10**400)),
+     "from 1 to 50"),
+    (lambda: vbi.case_entries("table2", include_derived="no"), "True or False"),
+    (lambda: monte_carlo([20.0], 1, models=["linear"], case="moving-force"), "has no road"),
+])
+def test_the_seventh_rounds_api_findings_are_one_line(call, needle):
+    import vbi.model.galerkin  # noqa: F401 (the lambdas read them)
+    import vbi.model.params  # noqa: F401
+    import vbi.vehicles  # noqa: F401
+
+    with pytest.raises(VbiInputError, match=needle):
+        call()
+
+
+def test_a_zero_d_array_is_a_number():
+    assert SolverOptions(dt=np.array(0.001)).dt == 0.001
+
+
+@pytest.mark.timeout(180)
+def test_a_cached_file_that_does_not_load_is_rebuilt_in_the_same_run(tmp_path):
+    """Text under the kernel's name with a record that matches it: one warning, rebuilt
+    at once (was: two runs, two warnings, the second with the wrong reason)."""
+    from vbi.solve import backends
+
+    env = {**os.environ, "VBI_CACHE_DIR": str(tmp_path)}
+    run = [sys.executable, "-m", "vbi", "simulate", "table2", "--t-end", "0.05"]
+    assert subprocess.run(run, capture_output=True, env=env, timeout=120).returncode == 0
+    library = next(tmp_path.glob("*.so"))
+    library.write_text("not a library\n")
+    library.with_suffix(".sha256").write_text(backends._digest(library))
+    first = subprocess.run(run, capture_output=True, text=True, env=env, timeout=120)
+    lines = first.stderr.strip().splitlines()
+    assert first.returncode == 0 and len(lines) == 1 and "did not load" in lines[0], lines
+    assert "rebuilt it" in lines[0] and backends._verified(library)
+    again = subprocess.run(run, capture_output=True, text=True, env=env, timeout=120)
+    assert again.returncode == 0 and again.stderr == ""

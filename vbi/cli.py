@@ -16,6 +16,7 @@ import json
 import math
 import os
 import re
+import stat
 import sys
 import warnings
 from contextlib import suppress
@@ -40,10 +41,9 @@ from vbi.model.params import to_number
 EXIT_OK, EXIT_NUMERICAL, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_PIPE = 0, 1, 2, 130, 141
 
 
-#: a number or a comma-separated list of numbers, any of them negative (``-2,-2``,
-#: ``-1e0``, ``-inf``): the value of an option, not an option
-_NUMBERS = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?(,\s*[-+]?((\d+\.?\d*|\.\d+)"
-                      r"(e[-+]?\d+)?|inf|nan))*$|^-(inf|nan)(,.*)?$", re.IGNORECASE)
+#: a value that starts like a negative number (``-2,-2``, ``-1e0``, ``-inf``, ``-2,``: a
+#: list with an empty item, which its parser then names): no option of ours looks so
+_NUMBERS = re.compile(r"^-(\d|\.\d|inf|nan)\S*$", re.IGNORECASE)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -185,7 +185,11 @@ def _case_and_options(args, swept=None) -> tuple[object, Scenario, SolverOptions
     """The case, scenario and options of the command line; a swept (``swept``: parsed
     values) ``damping`` or ``damping_ratio`` takes its first value in the base scenario."""
     given = [a for group in args.assignments for a in group]
-    case = load_case(args.case, **parse_assignments(given))
+    assigned = parse_assignments(given)
+    if "V" in assigned and getattr(args, "speeds", None) is not None:
+        raise VbiInputError(f"--set V={assigned['V']} and --speeds {args.speeds} both give "
+                            f"the speed, and --speeds wins: give one")
+    case = load_case(args.case, **assigned)
     modes = (None if args.rayleigh_modes is None
              else tuple(m.strip() for m in args.rayleigh_modes.split(",")))
     damping = {"damping": args.damping, "damping_ratio": args.damping_ratio}
@@ -274,14 +278,21 @@ def _cmd_vehicles(args) -> int:
 
 def _traffic(args) -> dict:
     """spacing, accel, directions, seed offsets and speeds of ``--vehicles`` runs, as given."""
-    def listed(raw):
-        return None if raw is None else [x.strip() for x in str(raw).split(",")]
+    def listed(raw, flag):
+        if raw is None:
+            return None
+        items = [x.strip() for x in str(raw).split(",")]
+        if not all(items):
+            raise VbiInputError(f"{flag} '{raw}': an empty item; give values separated by "
+                                f"single commas")
+        return items
 
-    accel = [to_number("accel", a) for a in str(args.accel).split(",")]  # numbers: 0 = none
+    accel = [to_number("accel", a) for a in listed(args.accel, "--accel")]  # 0 = none
     return {"spacing": to_number("spacing", args.spacing),
             "accel": accel if len(accel) > 1 else accel[0],
-            "directions": listed(args.directions), "seed_offsets": listed(args.seed_offsets),
-            "speeds": listed(args.speeds)}
+            "directions": listed(args.directions, "--direction"),
+            "seed_offsets": listed(args.seed_offsets, "--seed-offsets"),
+            "speeds": listed(args.speeds, "--speeds")}
 
 
 def _cmd_simulate(args) -> int:
@@ -366,15 +377,14 @@ def _cmd_sweep(args) -> int:
         seeds = range(scenario.seed, scenario.seed + count)
     max_runs = MAX_RUNS if args.max_runs is None else args.max_runs  # checked by sweep
 
-    writer = fh = None
+    writer = fh = lines = None
     text = io.StringIO()  # each row as text first: a file gets it whole or not at all
 
     def on_row(row):  # the file opened at the first row: a refused sweep leaves it as it was
-        nonlocal writer, fh
+        nonlocal writer, fh, lines
         if to_stdout or target is not None:
             if writer is None:
-                fh = sys.stdout if to_stdout else (open_through(target) if writes_through(
-                    target) else _RowFile(target))
+                fh = _rows_to(target, to_stdout)
                 writer = csv.DictWriter(text, fieldnames=list(row))
                 writer.writeheader()
             writer.writerow(_strict(row))
@@ -383,7 +393,9 @@ def _cmd_sweep(args) -> int:
             text.seek(0)
             text.truncate()
         if args.json or fh is None:
-            print(_json(row), flush=True)
+            if lines is None:
+                lines = _RowFile(stream=sys.stdout)
+            lines.write(_json(row) + "\n")
 
     rule = None
     if args.until_clear:
@@ -408,40 +420,77 @@ def _cmd_sweep(args) -> int:
               file=sys.stderr)
         return getattr(exc.__context__, "code", EXIT_INTERRUPTED)
     finally:
-        if fh is not None and fh is not sys.stdout:
-            fh.close()
+        for out in (fh, lines):
+            if out is not None:
+                with suppress(OSError):  # a device's last words: its error is reported
+                    out.close()
     return EXIT_OK
 
 
-class _RowFile:
-    """A sweep's CSV file, written row by row without a buffer: a row that does not fit
-    (a full disk) is cut off, so the file keeps whole rows only, and the error says how
-    many."""
+def _rows_to(target, to_stdout: bool):
+    """Where a sweep's CSV rows go: standard output or an open descriptor (unbuffered, as
+    a file), a device or a pipe by name (bounded waits), or a regular file."""
+    from vbi.common import descriptor_of
 
-    def __init__(self, target):
-        self.fd = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
-        self.size = self.rows = 0
-        self.target = target
+    if to_stdout:
+        return _RowFile(stream=sys.stdout)
+    fd = descriptor_of(target)
+    if fd is not None:
+        return _RowFile(fd=fd)
+    return open_through(target) if writes_through(target) else _RowFile(target)
+
+
+class _RowFile:
+    """A sweep's rows (CSV or JSON lines) into a file or a descriptor (standard output, an
+    open one), written row by row without a buffer: a row that does not fit (a full disk)
+    is cut off a regular file, which keeps whole rows only, and the error says how many."""
+
+    def __init__(self, target=None, fd: int | None = None, stream=None):
+        """A file ``target`` (created or emptied), an open descriptor ``fd``, or a text
+        ``stream`` (standard output: written through it, so a caller's capture sees it)."""
+        self.stream = stream
+        if stream is not None:
+            self.fd = None
+            with suppress(OSError, ValueError, AttributeError, io.UnsupportedOperation):
+                self.fd = stream.fileno()
+                if stat.S_ISREG(os.fstat(self.fd).st_mode):  # a file: written whole, or cut
+                    stream.flush()
+                    self.stream, self.fd = None, os.dup(self.fd)
+        else:
+            self.fd = os.open(target, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666) \
+                if fd is None else os.dup(fd)
+        self.rows = 0
+        self.target = target if target is not None else "standard output" if \
+            stream is not None or fd == 1 else f"descriptor {fd}"
 
     def write(self, text: str) -> None:
-        data, done = text.encode(), 0
+        data, done, size = text.encode(), 0, None
+        with suppress(OSError, TypeError):  # a regular file: cut back to its size before
+            here = os.fstat(self.fd)
+            size = here.st_size if stat.S_ISREG(here.st_mode) else None
         try:
-            while done < len(data):
+            if self.stream is not None:
+                self.stream.write(text)
+                self.stream.flush()
+            while self.stream is None and done < len(data):
                 done += os.write(self.fd, data[done:])
+        except BrokenPipeError:
+            raise  # the reader went away (| head): the command's quiet exit
         except OSError as exc:
-            with suppress(OSError):
-                os.ftruncate(self.fd, self.size)
+            if size is not None:
+                with suppress(OSError):
+                    os.ftruncate(self.fd, size)
             raise OutputError(exc.errno, f"{self.target}: {exc.strerror} after {self.rows} "
-                              f"rows (the file keeps those whole rows, not a part of the "
+                              f"rows (a file keeps those whole rows, not a part of the "
                               f"next)") from None
-        self.size += len(data)
-        self.rows += 1  # the header goes with the first row
+        self.rows += 1  # a CSV's header goes with its first row
 
     def flush(self) -> None:
         pass
 
     def close(self) -> None:
-        os.close(self.fd)
+        if self.stream is None:
+            os.close(self.fd)
 
 
 def _cmd_reproduce(args) -> int:

@@ -32,6 +32,8 @@ G = 9.81
 def to_number(name: str, raw: object) -> float:
     """Convert ``raw`` (a number or a numeric string) to a finite float, or raise
     :class:`ParameterError` (booleans, NaN and infinity are not numbers here)."""
+    if type(raw).__name__ == "ndarray" and raw.shape == () and raw.dtype.kind in "iuf":
+        raw = raw.item()  # a 0-d NumPy array of a number
     if isinstance(raw, bool):
         raise ParameterError(name, raw, "a finite number", "got a boolean")
     if isinstance(raw, numbers.Real | decimal.Decimal):  # Python and NumPy numbers, fractions
@@ -122,6 +124,11 @@ def _descriptor(target: Path) -> int | None:
         return None
 
 
+def descriptor_of(target: Path) -> int | None:
+    """The open descriptor ``target`` names (``/dev/fd/3``, ``/dev/stdout``...), or None."""
+    return _descriptor(target)
+
+
 def writes_through(target: Path) -> bool:
     """Whether ``target`` is something to write through (a device, a pipe, a socket, an
     open descriptor: it exists and is not a regular file, or it names a descriptor)."""
@@ -152,6 +159,9 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
         raise VbiInputError(f"{option} {path!r}: give a file name (or - for standard output)")
     target = Path(path)
     try:
+        if path.endswith(os.sep) and target.exists() and not target.is_dir():
+            raise VbiInputError(f"{option} {path}: a name ending in / names a folder, and "
+                                f"{path.rstrip(os.sep)} is a file; give the file's name")
         if target.is_dir() or path.endswith(os.sep) or os.path.basename(path) in (".", ".."):
             raise VbiInputError(f"{option} {path}: is a folder; give a file name")
         folder = os.path.dirname(path) or "."  # by the file system: "nodir/.." is no folder
@@ -174,7 +184,13 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
             return target  # a device or a pipe: written through, never replaced
         real = _resolved(target, option)
         if not real.parent.is_dir():
-            raise VbiInputError(f"{option} {path}: the folder {target.parent}/ does not exist")
+            raise VbiInputError(f"{option} {path}: the folder {real.parent}/ does not exist"
+                                + (f" (the link {path} points into it)" if
+                                   target.is_symlink() else ""))
+        if Path(__file__).resolve().parent in real.parents:  # its data: the run's inputs
+            raise VbiInputError(f"{option} {path}: is inside the vbi package "
+                                f"({real.parent}), whose files every run reads; write the "
+                                f"output elsewhere")
         if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
             raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
         if real.exists() and not _may_replace(real):

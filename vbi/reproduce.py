@@ -10,6 +10,7 @@ from __future__ import annotations
 import asyncio
 import json
 import os
+import re
 import shutil
 import signal
 import sys
@@ -64,7 +65,8 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
                 client.execute(stderr=log)
             status = "ok"
         except CellExecutionError as exc:
-            status = "FAILED: " + str(exc).strip().splitlines()[-1][:200]
+            plain = re.sub(r"\x1b\[[0-9;]*[A-Za-z]", "", str(exc))  # no terminal colours
+            status = "FAILED: " + (plain.strip().splitlines() or [""])[-1][:200]
         except (asyncio.CancelledError, Exception) as exc:
             # nbclient takes Ctrl-C and SIGTERM while it runs (it stops the kernel), and
             # its event loop ends in its own errors: an interruption, not a failure

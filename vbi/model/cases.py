@@ -78,6 +78,9 @@ def _read(name: str) -> tuple[dict, tuple[Entry, ...], tuple[Entry, ...]]:
 
 def case_entries(name: str, *, include_derived: bool = False) -> list[Entry]:
     """The parameters of case ``name`` with units and sources, as written in its file."""
+    if not isinstance(include_derived, bool):
+        raise VbiInputError(f"include_derived must be True or False, not "
+                            f"{type(include_derived).__name__}")
     _, inputs, documentation = _read(name)
     return list(inputs) + (list(documentation) if include_derived else [])
 
@@ -124,6 +127,9 @@ def parse_assignments(items: list[str]) -> dict[str, str]:
         name = name.strip()
         if not sep or not name:
             raise VbiInputError(f"--set expects NAME=VALUE, got '{item}'")
+        if name in out and out[name] != value:
+            raise VbiInputError(f"--set {name}={out[name]} and --set {item}: {name} is given "
+                                f"twice; give it once")
         out[name] = value
     return out
 

@@ -246,6 +246,9 @@ def galerkin_system(model: str, n_modes: int, beam: BeamConstants | Beam, *,
         raise ParameterError("n_modes", n_modes, f"an integer from 1 to {MAX_MODES}")
     if isinstance(beam, Beam):
         beam = BeamConstants.from_beam(beam, c_d=c_d, zeta=zeta)
+    if not isinstance(beam, BeamConstants):
+        raise VbiInputError(f"beam must be a vbi.model.params.Beam or a BeamConstants, not "
+                            f"{type(beam).__name__}")
     return _build(model, int(n_modes), beam)
 
 

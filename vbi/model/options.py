@@ -89,6 +89,9 @@ def check_damping(damping: object, damping_ratio: object = None,
         modes = ()
     if len(modes) != 2:
         raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed)
+    if max(modes) > MAX_MODES:
+        raise ParameterError("rayleigh_modes", shown(rayleigh_modes, 60), f"two modes from 1 "
+                             f"to {MAX_MODES}")
     if min(modes) < 1 or modes[0] == modes[1]:
         raise ParameterError("rayleigh_modes", rayleigh_modes, modes_allowed,
                              "a Rayleigh fit needs two different modes")
@@ -167,7 +170,8 @@ class Scenario(_Settings):
         check_choice("initial conditions", self.ics, INITIAL_CONDITIONS)
         if self.road is not None:
             check_choice("road class", self.road, road_names())
-        self._convert("seed", to_integer, lambda v: v >= 0, "an integer >= 0")
+        self._convert("seed", to_integer, lambda v: 0 <= v < 10**4000,
+                      "an integer >= 0 of at most 4000 digits")
         if isinstance(self.unilateral, np.bool_):
             object.__setattr__(self, "unilateral", bool(self.unilateral))
         if not isinstance(self.unilateral, bool):

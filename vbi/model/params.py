@@ -84,6 +84,12 @@ class Parameters:
     def __post_init__(self) -> None:
         for f in fields(self):
             raw = getattr(self, f.name)
+            group = _group_type(f)
+            if group is not None and not isinstance(raw, group):  # Table2Case(beam="x")
+                hint = ("; a library vehicle goes to simulate(..., vehicles=[...])" if
+                        type(raw).__name__ == "Vehicle" else "")
+                raise ParameterError(f.name, raw, f"a {group.__name__} (vbi.model.params)",
+                                     f"got {type(raw).__name__}{hint}")
             if "rule" not in f.metadata or (raw is None and f.metadata["optional"]):
                 continue
             value = to_number(f.name, raw)

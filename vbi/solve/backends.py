@@ -284,7 +284,7 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
                 if os.path.isdir(name) and not os.path.islink(name):  # os.replace cannot
                     raise _NoKernel(f"{name} is a folder where the C kernel's cache keeps a "
                                     f"file: remove it, or set VBI_CACHE_DIR to another folder")
-            stale = os.path.lexists(path)
+            stale, recorded = os.path.lexists(path), os.path.lexists(record)
             try:
                 _build(path, cc)
             except _NoKernel as exc:  # one line: what was wrong and why it stays so
@@ -293,13 +293,26 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
                                     f"at its build, and rebuilding it failed: {exc}") from None
                 raise
             if stale:
-                warnings.warn(f"the cached C kernel {path} was not the library recorded at "
-                              f"its build (size and SHA-256 in {record.name}): rebuilt it",
-                              VbiWarning, stacklevel=4)
+                why = (f"was not the library recorded at its build (size and SHA-256 in "
+                       f"{record.name})" if recorded else "had no record of its build (a "
+                       "run found it would not load)")
+                warnings.warn(f"the cached C kernel {path} {why}: rebuilt it", VbiWarning,
+                              stacklevel=4)
+            built = True
+        else:
+            built = False
         try:
-            lib = ctypes.CDLL(str(path))
-            lib.run.restype = lib.static_crossing.restype = ctypes.c_int
-        except (OSError, AttributeError) as exc:  # a forged record, or a strange compiler
+            lib = _load(path)
+        except OSError as exc:  # a forged record over no library at all: rebuilt at once
+            if built:
+                raise _NoKernel(f"the C kernel {path} does not load ({exc})") from None
+            path.unlink(missing_ok=True)
+            record.unlink(missing_ok=True)
+            _build(path, cc)
+            lib = _load(path)
+            warnings.warn(f"the cached C kernel {path} did not load ({exc}): rebuilt it",
+                          VbiWarning, stacklevel=4)
+        except AttributeError as exc:  # another library loaded under the name: next run
             record.unlink(missing_ok=True)
             raise _NoKernel(f"the C kernel {path} does not load ({exc}); the next run "
                             f"rebuilds it") from None
@@ -308,6 +321,12 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
     lib.run.argtypes = [ctypes.POINTER(RunArgs), ctypes.POINTER(ctypes.c_double)]
     lib.static_crossing.argtypes = [ctypes.POINTER(RunArgs)]
     return lib, ""
+
+
+def _load(path: Path) -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(path))
+    lib.run.restype = lib.static_crossing.restype = ctypes.c_int
+    return lib
 
 
 def load():

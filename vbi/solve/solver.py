@@ -115,9 +115,9 @@ def build_problem(case: Parameters, scenario: Scenario | None = None,
     scenario = resolve_scenario(case, Scenario.coerce(scenario))
     options = SolverOptions.coerce(options)
     span = plan(case, options, approach=approach, t_end=t_end, traffic=traffic)
-    for name, given in (("--road", scenario.road not in (None, "none")),
-                        ("--unilateral", scenario.unilateral),
-                        ("--vehicles (library vehicles)", traffic is not None)):
+    for name, given in (("road (--road)", scenario.road not in (None, "none")),
+                        ("unilateral (--unilateral)", scenario.unilateral),
+                        ("vehicles (--vehicles)", traffic is not None)):
         if given and not case.on_road:
             raise VbiInputError(f"{name} applies to the table2 case only, not "
                                 f"'{case.case_name}'")

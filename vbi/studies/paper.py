@@ -114,6 +114,14 @@ def monte_carlo(speeds, n_roads: int, settings=MC_SETTINGS, models=("linear", "l
     if not settings:
         raise VbiInputError(f"settings: give at least one (road class, initial conditions) "
                             f"pair, e.g. {MC_SETTINGS[0]}")
+    if case is not None:
+        from vbi.solve.solver import as_case
+
+        rough = [road for road, _ in settings if road not in (None, "none")]
+        if rough and as_case(case).case_name == "moving-force":  # (the others: below)
+            raise VbiInputError(f"settings: case '{as_case(case).case_name}' has no road, so "
+                                f"no road class {rough[0]}; give settings=[('none', 'zero')] "
+                                f"(and 'static' for static initial conditions)")
     if not isinstance(models, str) and not list(models):
         raise VbiInputError(f"models: give a list of at least one beam model, e.g. "
                             f"('linear', 'local'), not {shown(models, 40)}")
