@@ -146,16 +146,17 @@ book: $(BOOK_STAMP)
 	  echo "make: no complete build/notebooks/ (make reproduce): the book renders the" \
 	    "committed notebooks with their stored outputs"; \
 	  cp notebooks/*.ipynb build/book-src/notebooks/; fi
-	cp docs/MODEL.md docs/instructor.md docs/troubleshooting.md build/book-src/docs/
+	cp docs/MODEL.md docs/instructor.md docs/troubleshooting.md docs/references.md build/book-src/docs/
 	$(BIN)/python -m sphinx -q -b html -W --keep-going -c docs/book build/book-src build/book
 	@echo "make: the book is in build/book/ (open build/book/index.html)"
 
 # The students' book: the student edition (make student) with MODEL.md and the
 # troubleshooting page, without the instructor's guide (it has the answers)
 student-book: student $(BOOK_STAMP)
-	rm -rf build/student-book-src && mkdir -p build/student-book-src/notebooks build/student-book-src/docs
+	rm -rf build/student-book-src && mkdir -p build/student-book-src/notebooks
 	cp build/student/*.ipynb build/student-book-src/notebooks/
-	cp docs/MODEL.md docs/troubleshooting.md build/student-book-src/docs/
+	mkdir -p build/student-book-src/notebooks/docs
+	cp build/student/docs/*.md build/student-book-src/notebooks/docs/
 	$(BIN)/python -m sphinx -q -b html -W --keep-going -c docs/book build/student-book-src build/student-book
 	@echo "make: the students' book is in build/student-book/ (open build/student-book/index.html)"
 

@@ -571,7 +571,16 @@ def test_the_students_book_has_no_guide_no_solution_and_no_cleared_output():
                           text=True, timeout=800)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     book = ROOT / "build" / "student-book"
-    assert not list(book.rglob("instructor*")) and (book / "docs" / "MODEL.html").is_file()
+    assert not list(book.rglob("instructor*"))
+    assert (book / "notebooks" / "docs" / "MODEL.html").is_file()
+    for page in book.glob("notebooks/**/*.html"):  # every link of a page lands
+        for target in re.findall(r'href="([^"#:?]*)(?:\?[^"#]*)?(?:#([^"]*))?"',
+                                 page.read_text()):
+            name, fragment = target
+            there = (page.parent / name).resolve() if name else page
+            assert there.exists(), (page, name)
+            if fragment and there.suffix == ".html":
+                assert f'id="{fragment}"' in there.read_text(), (page, name, fragment)
     for path in NOTEBOOKS:
         page = html.unescape((book / "notebooks" / f"{path.stem}.html").read_text())
         for line in _solution_texts(_cells(path)):
@@ -676,3 +685,57 @@ def test_every_exercise_is_an_nbgrader_cell_with_its_points(path):
         assert meta["grade_id"] == f"ex-{exercise.id.replace('.', '-')}"
         seen.add(exercise.id)
     assert seen == {e.id for e in ex.all_exercises() if e.id[:2] == path.stem[:2]}
+
+
+def _slug(heading: str) -> str:
+    """A heading's anchor, as GitHub, JupyterLab and MyST (myst_heading_anchors) make it."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower().replace(" ", "-"))
+
+
+def _anchors(path: pathlib.Path) -> set[str]:
+    if path.suffix == ".ipynb":
+        text = "\n".join(_src(c) for c in _cells(path) if c["cell_type"] == "markdown")
+    else:
+        text = path.read_text()
+    return {_slug(h) for h in re.findall(r"^#{1,6} (.+)$", text, re.M)}
+
+
+def _broken_links(folder: pathlib.Path) -> list[str]:
+    """Every relative link of the notebooks' Markdown in ``folder`` that does not land: a
+    missing file, or a #fragment that is no heading of its target."""
+    broken, checked = [], 0
+    for path in sorted(folder.glob("*.ipynb")):
+        for cell in _cells(path):
+            if cell["cell_type"] != "markdown":
+                continue
+            for target in re.findall(r"\]\(([^)\s]+)\)", _src(cell)):
+                if re.match(r"[a-z]+:", target):
+                    continue  # https:, mailto:
+                name, _, fragment = target.partition("#")
+                there = (path.parent / name).resolve() if name else path
+                checked += 1
+                if not there.is_file():
+                    broken.append(f"{path.name}: {target} (no such file)")
+                elif fragment and fragment not in _anchors(there):
+                    broken.append(f"{path.name}: {target} (no such heading)")
+    assert checked > 60, f"only {checked} links: the notebooks link to each other and docs/"
+    return broken
+
+
+def test_every_link_of_the_notebooks_lands_in_the_repository_and_the_student_edition(
+        student):
+    """Links between notebooks, to MODEL.md's sections and to the references, in the
+    repository and in the student edition (whose docs/ it carries beside its notebooks);
+    the books' links are followed by the book tests."""
+    assert _broken_links(ROOT / "notebooks") == []
+    assert _broken_links(student) == []
+    assert not (student / "docs" / "instructor.md").exists()
+
+
+def test_the_references_are_one_page_every_notebook_citation_names():
+    cited = set()
+    for path in NOTEBOOKS:
+        text = "\n".join(_src(c) for c in _cells(path))
+        cited |= set(re.findall(r"references\.md#([\w-]+)", text))
+    entries = _anchors(ROOT / "docs" / "references.md")
+    assert cited <= entries and len(cited) >= 6, (cited, entries)

@@ -48,7 +48,9 @@ PAGES = ["notebooks/01_derivation", "notebooks/02_validation_moving_mass",
          "notebooks/09_critical_reproduction", "notebooks/10_fe_crosscheck",
          "notebooks/11_monte_carlo",
          "notebooks/12_vehicle_library",
-         "docs/MODEL", "docs/instructor", "docs/troubleshooting"]
+         "docs/MODEL", "docs/references", "docs/instructor", "docs/troubleshooting",
+         # the students' book: the edition's own docs/, beside its notebooks
+         "notebooks/docs/MODEL", "notebooks/docs/references", "notebooks/docs/troubleshooting"]
 
 
 def _front_page_toc(app, docname, source):

@@ -49,6 +49,10 @@ def _preprocessors():
             ClearHiddenTests(enforce_metadata=True), LockCells(), ClearExerciseOutputs()]
 
 
+#: the documents of docs/ the notebooks link to that the student edition carries (in its
+#: own docs/ folder; the instructor's guide stays out)
+STUDENT_DOCS = ("MODEL.md", "references.md", "troubleshooting.md")
+
 #: the tag of a cell whose output states the answer of exercise ID (``answer:ID``)
 ANSWER_TAG = "answer:"
 
@@ -86,6 +90,11 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
         raise VbiInputError(f"--out {out}: cannot write there ({exc.strerror})") from None
     for path, text in zip(paths, editions, strict=True):
         write_output(out / path.name, lambda fh, text=text: fh.write(text))
+    docs = [notebooks.parent / "docs" / name for name in STUDENT_DOCS]
+    if all(d.is_file() for d in docs):  # the documents the notebooks link to, beside them
+        (out / "docs").mkdir(exist_ok=True)
+        for d in docs:
+            write_output(out / "docs" / d.name, lambda fh, d=d: fh.write(d.read_text()))
     return [out / path.name for path in paths]
 
 
@@ -113,6 +122,9 @@ def _edition(path: Path) -> str:
             nb, resources = pre.preprocess(nb, resources)
     except RuntimeError as exc:  # nbgrader: a BEGIN SOLUTION without its END, or nested
         raise VbiInputError(f"--notebooks: {path}: {exc}") from None
+    for cell in nb.cells:  # its docs/ sits beside the notebooks, not one folder up
+        if cell.cell_type == "markdown":
+            cell.source = cell.source.replace("](../docs/", "](docs/")
     text = nbformat.writes(nb)
     return text if text.endswith("\n") else text + "\n"  # as nbformat.write ends a file
 
