@@ -739,3 +739,39 @@ def test_the_references_are_one_page_every_notebook_citation_names():
         cited |= set(re.findall(r"references\.md#([\w-]+)", text))
     entries = _anchors(ROOT / "docs" / "references.md")
     assert cited <= entries and len(cited) >= 6, (cited, entries)
+
+
+def _minutes() -> dict[str, tuple[int, int]]:
+    """Each notebook's own statement of its time, the one source: ``(whole, in the 2-hour
+    lab)`` in minutes (the lab's: "about N min here", else the whole)."""
+    out = {}
+    for path in NOTEBOOKS:
+        text = _src(_cells(path)[0])
+        whole = int(re.search(r"\*\*Time\.\*\* about (\d+) min", text).group(1))
+        lab = re.search(r"2-hour lab \(?about (\d+) min here", text)
+        out[path.stem[:2]] = (whole, int(lab.group(1)) if lab else whole)
+    return out
+
+
+def test_the_times_of_the_paths_and_the_lab_plan_are_the_notebooks_own():
+    """Notebook 00's paths and the instructor's lab plan give each notebook the time the
+    notebook itself states (was: 1.5 h each for 01, 09, 10 against 90, 60, 40 min)."""
+    minutes = _minutes()
+    start = "\n".join(_src(c) for c in _cells(NOTEBOOKS[0]))
+    rows = re.findall(r"^\| \*\*(.+?)\*\* \| ([\d →,]+) \| (.+?) \|", start, re.M)
+    assert len(rows) == 3, rows
+    for row in rows:
+        label, notebooks, time = row
+        ids = re.findall(r"\d\d", notebooks)
+        if "+" in time:
+            stated = [int(x) for x in re.findall(r"\d+", time)]
+            lab = "lab" in label
+            assert stated == [minutes[i][1 if lab else 0] for i in ids], row
+        else:
+            hours = int(re.search(r"about (\d+) h", time).group(1))
+            assert all(minutes[i][0] == 60 * hours for i in ids), row
+    plan = (ROOT / "docs" / "instructor.md").read_text()
+    slots = re.findall(r"^\| (\d):(\d\d)–(\d):(\d\d) \| (\d\d) ", plan, re.M)
+    assert len(slots) >= 5, slots
+    for h0, m0, h1, m1, nb in slots:
+        assert 60 * int(h1) + int(m1) - 60 * int(h0) - int(m0) == minutes[nb][1], nb
