@@ -626,7 +626,9 @@ def test_nbgrader_grades_a_lab_with_its_own_gradebook(tmp_path, monkeypatch):
 
     student_edition(ROOT / "notebooks", tmp_path / "student")
     ours = _cells(tmp_path / "student" / f"{name}.ipynb")
-    assert [_src(c) for c in release["cells"]] == [_src(c) for c in ours]
+    # the same cells (ours link to the docs/ it carries beside the notebooks)
+    assert [_src(c) for c in release["cells"]] == [
+        _src(c).replace("](docs/", "](../docs/") for c in ours]
     assert "HIDDEN TESTS" not in json.dumps(release) and "graded(" not in json.dumps(release)
 
     solved = _cells(ROOT / "notebooks" / f"{name}.ipynb")

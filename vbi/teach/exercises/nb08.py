@@ -154,7 +154,7 @@ register(Exercise(
     ),
     coincidences="35 m/s is one of the nine speeds of the grids every table prints; the tables "
                  "also give other candidate speeds (eq. (46) with mode 2, 33 m/s; the maxima at "
-                 "37.5 m/s with a softer beam)",
+                 "37.5 m/s with a softer beam), and the lab's 35 minutes (cell 0)",
     discussion="The maximum with static initial conditions is at a much lower speed and "
                "is lower: the 55 m/s peak owes much to the drop onto the springs. Link to "
                "notebook 9, section 3.",
