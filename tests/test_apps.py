@@ -249,9 +249,10 @@ def test_vehicle_app_runs_every_choice_and_says_what_it_computed():
         count = app.redraws
         app.controls["vehicles"].value = choice
         assert app.redraws == count + 1 or choice == "half-car + half-car", choice
+        gap = 10.0 if len(names) > 1 else 0.0  # one vehicle has no gap (refused)
         r = simulate(case, vehicles=names, directions=directions, seed_offsets=lanes,
-                     spacing=10.0,
-                     t_end=vehicles_until_clear(case, names, 10.0, directions),
+                     spacing=gap,
+                     t_end=vehicles_until_clear(case, names, gap, directions),
                      model="local", ics="static", road="B")
         assert f"IP = {r.summary()['impact_factor']:.3f}" in app.summary, choice
         assert (", gap 10 m," in app.summary) == ("+" in choice)

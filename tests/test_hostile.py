@@ -1584,3 +1584,95 @@ def test_a_cached_file_that_does_not_load_is_rebuilt_in_the_same_run(tmp_path):
     assert "rebuilt it" in lines[0] and backends._verified(library)
     again = subprocess.run(run, capture_output=True, text=True, env=env, timeout=120)
     assert again.returncode == 0 and again.stderr == ""
+
+
+# ------------------------------------------------------ issue 24, the eighth round's findings
+@pytest.mark.parametrize("args", [
+    ["simulate", "table2", "--vehicle", "quarter-car", "--vehicles", "half-car"],
+    ["simulate", "table2", "--t-end", "0.1", "--t-end", "0.2"],
+    ["simulate", "table2", "--csv", "a.csv", "--csv", "b.csv"],
+    ["simulate", "table2", "--seed", "1", "--seed", "2"],
+    ["sweep", "table2", "--param", "V", "--values", "10", "--max-runs", "5", "--max-runs", "6"],
+    ["student", "--out", "o2", "--out", "o3"],
+])
+def test_an_option_given_twice_is_refused_not_the_last_kept(args, capsys, tmp_path,
+                                                              monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_:
+        main(args)
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "the option is given twice" in err, err
+    assert not list(tmp_path.iterdir())
+
+
+def test_outputs_onto_what_the_workbook_reads_are_refused(tmp_path, capsys):
+    """A new file in the vehicle library (it broke `vbi vehicles`), the cached kernel,
+    the student edition inside the package, standard output open on the run's vehicle."""
+    from vbi.common import data_dir
+    from vbi.solve.backends import library_path
+
+    for target in (data_dir() / "vehicles" / "zz-new.toml", library_path()):
+        out = _run("simulate", "table2", "--t-end", "0.05", "--csv", str(target))
+        assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert not (data_dir() / "vehicles" / "zz-new.toml").exists()
+    assert main(["student", "--notebooks", str(data_dir().parent / "notebooks"), "--out",
+                 str(data_dir().parent / "vbi" / "teach" / "stud")]) == 2
+    assert "inside the vbi package" in capsys.readouterr().err
+    own = tmp_path / "v.toml"
+    own.write_text((data_dir() / "vehicles" / "quarter-car.toml").read_text())
+    with open(own, "r+") as fh:
+        done = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--t-end",
+                               "0.05", "--vehicles", str(own), "--csv", "-"], stdout=fh,
+                              stderr=subprocess.PIPE, text=True, timeout=120)
+    assert done.returncode == 2 and "which this run reads" in done.stderr
+    assert own.read_text() == (data_dir() / "vehicles" / "quarter-car.toml").read_text()
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["sweep", "table2", "--param", "V", "--values", "10:11:5e-324"], "more than 10^300"),
+    (["sweep", "table2", "--param", "seed", "--values", "0.0:3.0:1"], "'seed' = '0.0'"),
+    (["simulate", "table2", "--vehicle", "quarter-car", "--spacing", "5"], "one vehicle"),
+])
+def test_the_eighth_rounds_command_lines_are_one_line(args, needle, capsys):
+    assert main([*args, "--t-end", "0.05"]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize(("call", "needle"), [
+    (lambda: sweep("table2", {"model": ["linear"]}, Scenario(model="local"), t_end=0.05,
+                   progress=False), "model is swept and the Scenario sets it"),
+    (lambda: sweep("table2", {"n_modes": [2]}, options=SolverOptions(n_modes=4),
+                   t_end=0.05, progress=False), "n_modes is swept"),
+    (lambda: sweep("table2", {"V": [10]}, progress="no"), "progress must be True or False"),
+    (lambda: vbi.case_entries(["table2"]), "case name must be a string"),
+])
+def test_the_eighth_rounds_api_findings_are_one_line(call, needle):
+    with pytest.raises(VbiInputError, match=needle):
+        call()
+
+
+def test_a_very_long_cache_folder_is_a_warning_not_an_internal_error(tmp_path):
+    env = {**os.environ, "VBI_CACHE_DIR": str(tmp_path / ("d/" * 2000))}
+    out = subprocess.run([sys.executable, "-m", "vbi", "simulate", "table2", "--t-end",
+                          "0.05"], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0 and "more than a path may be" in out.stderr, out.stderr
+
+
+@pytest.mark.timeout(120)
+def test_a_descriptor_on_a_pipe_nobody_reads_is_bounded_and_a_signal_acts(tmp_path):
+    """--csv /dev/fd/3 on a pipe whose reader sleeps: a SIGTERM ends the sweep (143, one
+    line) when the row's bounded write gives up (a row is written whole or not at all, so
+    the signal waits for it, at most PIPE_WAIT s), not when the reader wakes (was: 45 s)."""
+    read, write = os.pipe()
+    cmd = [sys.executable, "-m", "vbi", "sweep", "table2", "--t-end", "0.02", "--param", "V",
+           "--values", "10:80:0.25", "--csv", f"/dev/fd/{write}"]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, pass_fds=(write,))
+    os.close(write)
+    time.sleep(6)
+    start = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    err = proc.communicate(timeout=60)[1]
+    os.close(read)
+    assert proc.returncode == 143 and "interrupted" in err
+    assert time.monotonic() - start < common.PIPE_WAIT + 5

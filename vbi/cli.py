@@ -10,6 +10,7 @@ and a closed output pipe (``vbi sweep ... | head``) ends quietly with 141.
 from __future__ import annotations
 
 import argparse
+import errno
 import functools
 import io
 import json
@@ -18,6 +19,7 @@ import os
 import re
 import stat
 import sys
+import time
 import warnings
 from contextlib import suppress
 from pathlib import Path
@@ -52,11 +54,29 @@ class _Parser(argparse.ArgumentParser):
     only ``-2`` or ``-2.5``, so ``--accel -2,-2`` was "expected one argument")."""
 
     def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)  # --vehic is no --vehicles
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NUMBERS  # no option of ours looks like a number
 
+    def add_argument(self, *args, **kwargs):  # noqa: D102 (argparse API)
+        if args and args[0].startswith("-") and "action" not in kwargs:
+            kwargs["action"] = _Once  # an option given twice is refused, not the last kept
+        return super().add_argument(*args, **kwargs)
+
     def error(self, message: str):  # noqa: D102 (argparse API)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class _Once(argparse._StoreAction):
+    """An option's value, given once: ``--csv a --csv b`` wrote only b."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        seen = namespace.__dict__.setdefault("_given", {})
+        if self.dest in seen:
+            parser.error(f"{seen[self.dest]} {getattr(namespace, self.dest)} and "
+                         f"{option_string} {values}: the option is given twice; give it once")
+        seen[self.dest] = option_string
+        super().__call__(parser, namespace, values, option_string)
 
 
 def _case_options(p: argparse.ArgumentParser) -> None:
@@ -333,6 +353,10 @@ def _csv_target(args) -> tuple[Path | None, bool]:
     files = [v for v in _vehicle_list(getattr(args, "vehicles", None)) or ()
              if v.endswith(".toml")]  # the run reads them: not its output, nor the data's
     files += [str(f) for f in sorted(data_dir().rglob("*")) if f.is_file()]
+    from vbi.solve.backends import library_path  # the kernel cache: read by every run
+
+    if (library := library_path()) is not None:
+        files += [str(library), str(library.with_suffix(".sha256"))]
     target = check_output(args.csv, inputs=files) if args.csv is not None else None
     to_stdout = args.csv is not None and target is None
     if to_stdout and args.json:
@@ -427,6 +451,19 @@ def _cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+def _room(fd: int) -> None:
+    """Wait until ``fd`` takes a write of up to 4096 bytes (PIPE_BUF: a pipe takes it
+    whole), at most PIPE_WAIT s (then an OSError), a signal acting while it waits."""
+    import select
+
+    from vbi.common import PIPE_WAIT
+
+    deadline = time.monotonic() + PIPE_WAIT
+    while not select.select([], [fd], [], 0.2)[1]:
+        if time.monotonic() > deadline:
+            raise OSError(errno.EAGAIN, f"nothing reads it (no room for {PIPE_WAIT:g} s)")
+
+
 def _rows_to(target, to_stdout: bool):
     """Where a sweep's CSV rows go: standard output or an open descriptor (unbuffered, as
     a file), a device or a pipe by name (bounded waits), or a regular file."""
@@ -473,7 +510,10 @@ class _RowFile:
                 self.stream.write(text)
                 self.stream.flush()
             while self.stream is None and done < len(data):
-                done += os.write(self.fd, data[done:])
+                if size is None:  # a pipe or a device: no wait past the bound, signals act
+                    _room(self.fd)
+                done += os.write(self.fd, data[done:done + 4096] if size is None else
+                                 data[done:])
         except BrokenPipeError:
             raise  # the reader went away (| head): the command's quiet exit
         except OSError as exc:
@@ -571,8 +611,10 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command is None:
+    if args.command is None:  # the list on standard output, the error on standard error
         parser.print_help()
+        print("vbi: error: give a command (cases, vehicles, simulate, sweep, reproduce, "
+              "student); vbi COMMAND --help tells its options", file=sys.stderr)
         return EXIT_USAGE
     name = f"vbi {args.command}"
     if sys.stdout is None:  # started with standard output closed (`vbi ... >&-`)

@@ -151,6 +151,7 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
     none of the run's ``inputs`` (files it reads: a notebook, a vehicle description).
     A symbolic link stands for the file it names; a device or a pipe is written through."""
     if path == "-":
+        _not_an_input(1, option, path, inputs)
         return None
     if not isinstance(path, str | os.PathLike) or not isinstance(os.fspath(path), str):
         raise VbiInputError(f"{option} {path!r}: give a file name (a str or a path)")
@@ -171,6 +172,9 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
         fd = _descriptor(target)
         if fd is not None and fd != 1:
             _check_descriptor(fd, option, path)
+            _not_an_input(fd, option, path, inputs)
+            if _same_file(fd, 1):  # --csv /dev/fd/3 3>&1: standard output under a name
+                return None
         for given in inputs:
             if target.exists() and os.path.exists(given) and os.path.samefile(target, given):
                 raise VbiInputError(f"{option} {path}: is {given}, which this run reads; "
@@ -187,10 +191,7 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
             raise VbiInputError(f"{option} {path}: the folder {real.parent}/ does not exist"
                                 + (f" (the link {path} points into it)" if
                                    target.is_symlink() else ""))
-        if Path(__file__).resolve().parent in real.parents:  # its data: the run's inputs
-            raise VbiInputError(f"{option} {path}: is inside the vbi package "
-                                f"({real.parent}), whose files every run reads; write the "
-                                f"output elsewhere")
+        check_folder(real.parent, option, path)
         if len(os.fsencode(real.name)) > os.pathconf(real.parent, "PC_NAME_MAX"):
             raise OSError(errno.ENAMETOOLONG, os.strerror(errno.ENAMETOOLONG))
         if real.exists() and not _may_replace(real):
@@ -202,8 +203,45 @@ def check_output(path, option: str = "--csv", inputs=()) -> Path | None:
         os.close(fd)
         os.unlink(tmp)
     except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):  # a full disk is no bad input: exit 1
+            raise OutputError(exc.errno, f"{path}: {exc.strerror}") from None
         raise VbiInputError(f"{option} {path}: cannot write there ({exc.strerror})") from None
     return target
+
+
+def check_folder(folder, option: str, path=None) -> None:
+    """Refuse an output in (or at) a folder the workbook reads: the vbi package, or the
+    data's cases/ and vehicles/ (a new file there is read as a case or a vehicle)."""
+    real = Path(folder).resolve()
+    package = Path(__file__).resolve().parent
+    for kept, what in ((package, "the vbi package"),
+                       (data_dir().resolve() / "cases", "the workbook's cases"),
+                       (data_dir().resolve() / "vehicles", "the workbook's vehicle library")):
+        if real == kept or kept in real.parents:
+            raise VbiInputError(f"{option} {path or folder}: is inside {what} ({kept}), "
+                                f"whose files every run reads; write the output elsewhere")
+
+
+def _same_file(fd: int, other: int) -> bool:
+    try:
+        a, b = os.fstat(fd), os.fstat(other)
+        return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
+    except OSError:
+        return False
+
+
+def _not_an_input(fd: int, option: str, path: str, inputs) -> None:
+    """Refuse a descriptor (standard output: ``--csv - 1<>v.toml``) open on an input."""
+    try:
+        here = os.fstat(fd)
+    except OSError:
+        return
+    for given in inputs:
+        with suppress(OSError):
+            there = os.stat(given)
+            if (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino):
+                raise VbiInputError(f"{option} {path}: is {given}, which this run reads; "
+                                    f"write the output elsewhere")
 
 
 def _check_descriptor(fd: int, option: str, path: str) -> None:
@@ -348,7 +386,7 @@ def write_output(target: Path, write) -> None:
     except OutputError:
         raise
     except OSError as exc:
-        raise OutputError(exc.errno, exc.strerror or str(exc)) from None
+        raise OutputError(exc.errno, f"{target}: {exc.strerror or exc}") from None
 
 
 #: the signals the command line was asked to stop by, first first (vbi.__main__ records

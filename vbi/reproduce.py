@@ -28,7 +28,7 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
 
-    from vbi.common import SIGNALLED, check_output, interruption
+    from vbi.common import SIGNALLED, check_folder, check_output, interruption
     from vbi.errors import VbiInputError
 
     notebooks, build, figures = Path(notebooks), Path(build), Path(figures)
@@ -43,6 +43,8 @@ def reproduce(notebooks: str | Path = "notebooks", build: str | Path = "build",
 
     sources = [read_notebook(path) for path in paths]  # every one a notebook, before work
     _check_folders(notebooks, build, figures)
+    check_folder(build, "--build")
+    check_folder(figures, "--figures")
     rows_file = (build / "report_rows.jsonl").resolve()
     rows_file.unlink(missing_ok=True)
     os.environ.update(VBI_FIGURES_DIR=str(figures.resolve()), VBI_REPRODUCE="1",

@@ -78,6 +78,10 @@ def _read(name: str) -> tuple[dict, tuple[Entry, ...], tuple[Entry, ...]]:
 
 def case_entries(name: str, *, include_derived: bool = False) -> list[Entry]:
     """The parameters of case ``name`` with units and sources, as written in its file."""
+    if getattr(getattr(include_derived, "dtype", None), "kind", "") == "b":  # NumPy's bool
+        include_derived = bool(include_derived)
+    if not isinstance(name, str):
+        raise VbiInputError(f"case name must be a string, not {type(name).__name__}")
     if not isinstance(include_derived, bool):
         raise VbiInputError(f"include_derived must be True or False, not "
                             f"{type(include_derived).__name__}")

@@ -273,12 +273,15 @@ def parse_values(name: str, text: str) -> list:
         parts = text.split(":")
         if len(parts) != 3:
             raise VbiInputError(f"--values for '{name}': expected A:B:STEP, got '{text}'")
-        a, b, step = (to_number(name, p) for p in parts)
+        convert = to_integer if name in INTEGER_OPTIONS else to_number  # 0.0:3.0:1 no seeds
+        a, b, step = (convert(name, p) for p in parts)
         if step <= 0 or b < a:
             raise VbiInputError(f"--values for '{name}': need STEP > 0 and B >= A, got '{text}'")
-        count = math.floor((b - a) / step + 1e-9) + 1
+        span = (b - a) / step  # a tiny STEP: infinitely many values
+        count = math.floor(span + 1e-9) + 1 if span < MAX_RANGE_VALUES else MAX_RANGE_VALUES + 1
         if count > MAX_RANGE_VALUES:
-            raise VbiInputError(f"--values for '{name}': '{text}' gives {count:,} values, "
+            many = f"about {span:.3g}" if span < 1e300 else "more than 10^300"
+            raise VbiInputError(f"--values for '{name}': '{text}' gives {many} values, "
                                 f"more than the {MAX_RANGE_VALUES:,} a range may give; use a "
                                 f"larger STEP")
         values = [a + i * step for i in range(count)]

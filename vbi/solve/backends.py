@@ -162,6 +162,9 @@ def _compiler() -> list[str]:
 
 def _cache_dir() -> Path:
     if env := os.environ.get("VBI_CACHE_DIR"):
+        if len(os.fsencode(env)) > 3000:  # the system's path limit is 4096 bytes
+            raise _NoKernel(f"VBI_CACHE_DIR is {len(env):,} characters long, more than a "
+                            f"path may be; give a shorter folder")
         return Path(env).absolute()  # dlopen reads a bare name as a library to search for
     local = HERE / "__pycache__"
     try:
@@ -178,10 +181,11 @@ def library_path(cc: list[str] | None = None) -> Path | None:
     without a compiler."""
     try:
         cc = cc or _compiler()
+        folder = _cache_dir()
     except _NoKernel:
         return None
     digest = hashlib.sha256("\0".join([source(), *cc, *FLAGS]).encode()).hexdigest()[:16]
-    return _cache_dir() / f"vbi_kernel-{digest}.so"
+    return folder / f"vbi_kernel-{digest}.so"
 
 
 #: a library larger than this is not the kernel (it is about 30 kB)
@@ -277,6 +281,7 @@ def _kernel() -> tuple[ctypes.CDLL | None, str]:
     """The kernel, or ``None`` and why not. A cached file is loaded only if it matches its
     record; else (truncated, another library, random bytes, no record) it is rebuilt, once."""
     try:
+        _cache_dir()  # its own refusal, if any, said here
         path = library_path(cc := _compiler())
         record = path.with_suffix(".sha256")
         if not _verified(path):

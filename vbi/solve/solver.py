@@ -350,8 +350,11 @@ def traffic_of(case: Parameters, vehicles=None, *, spacing=0.0, accel=0.0, direc
                                 f"run has the case's one vehicle: give vehicles (--vehicles "
                                 f"a,b), or leave it out")
         return dataclasses.replace(Traffic.of(own, **how), own=True)
-    traffic = Traffic.of(vehicle_list(vehicles), **how,
-                         resolve=lambda v: run_vehicle(case, v, own))
+    listed = vehicle_list(vehicles)
+    if len(listed) == 1 and isinstance(spacing, int | float) and spacing:  # not ignored
+        raise VbiInputError(f"spacing = {spacing} m is the gap between vehicles, and this "
+                            f"run has one vehicle: give more (--vehicles a,b), or leave it out")
+    traffic = Traffic.of(listed, **how, resolve=lambda v: run_vehicle(case, v, own))
     base = _library(own.name).alias_values()
     changed = [k for k, x in own.alias_values().items() if x != base[k]]
     mine = own.alias_values()

@@ -9,6 +9,7 @@ import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence, Sized
 from concurrent.futures import Executor
+from dataclasses import fields
 
 from vbi.common import one_blas_thread, signals_held
 from vbi.errors import ParameterError, VbiInputError, WorkLimitError, shown
@@ -147,6 +148,20 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
 
     case = as_case(case)
     scenario, options = Scenario.coerce(scenario), SolverOptions.coerce(options)
+    if not isinstance(progress, bool):
+        raise VbiInputError(f"progress must be True or False, not {shown(progress, 40)}")
+    if isinstance(params, Mapping):  # a swept name the base also sets, to another value
+        for base, kind in ((scenario, Scenario), (options, SolverOptions)):
+            for f in fields(kind):
+                if f.name in ("damping", "damping_ratio", "rayleigh_modes"):
+                    continue  # the base must hold one for the damping model to be valid
+                mine = getattr(base, f.name)
+                values = params.get(f.name)
+                if values is not None and mine != getattr(kind(), f.name) and not any(
+                        _same(mine, v) for v in values):
+                    raise VbiInputError(
+                        f"{f.name} is swept and the {kind.__name__} sets it to "
+                        f"{shown(mine, 40)}; give it once (the sweep's values)")
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise VbiInputError(f"executor must be a concurrent.futures.Executor (or None: one "
                             f"process), not {type(executor).__name__} {shown(executor, 40)}")
@@ -163,6 +178,14 @@ def sweep(case: Parameters | str, params: Mapping[str, Sequence],
     groups = [list(range(g, len(jobs), n_per)) for g in range(n_per)] if seeds is not None \
         else [[i] for i in range(len(jobs))]
     return _execute(jobs, groups, executor, progress, on_row, case.case_name)
+
+
+def _same(given, value) -> bool:
+    """Whether a swept ``value`` is the base's ``given`` one (``"linear"``, ``0.02``)."""
+    try:
+        return given == value or float(given) == float(value)
+    except (TypeError, ValueError):
+        return False
 
 
 def _combinations(case, scenario, options, params, seeds, t_end_rule, max_runs,

@@ -402,10 +402,11 @@ def vehicle_app() -> FigureApp:
     def draw(vehicles, spacing, V, accel, road):
         names, directions, lanes = VEHICLE_CHOICES[vehicles]
         c = case.replace(V=V)
-        t_end = vehicles_until_clear(c, names, spacing, directions)
+        gap = spacing if len(names) > 1 else 0.0  # one vehicle: the gap slider says nothing
+        t_end = vehicles_until_clear(c, names, gap, directions)
         if accel < 0:  # a braking vehicle: long enough to stop and settle a little
             t_end = max(t_end, V / -accel + 2.0)
-        r = simulate(c, vehicles=names, spacing=spacing, accel=accel, t_end=t_end, road=road,
+        r = simulate(c, vehicles=names, spacing=gap, accel=accel, t_end=t_end, road=road,
                      directions=directions, seed_offsets=lanes, model="local", ics="static")
         fig, ax = plt.subplots(figsize=(8, 3.4), layout="constrained")
         ax.plot(r.t, 1000 * r.midspan, lw=1, label="dynamic")

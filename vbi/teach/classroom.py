@@ -16,7 +16,7 @@ import stat
 import tempfile
 from pathlib import Path
 
-from vbi.common import write_output
+from vbi.common import check_folder, write_output
 from vbi.errors import VbiInputError
 
 #: what replaces an exercise's solution code: its ``check`` then says "not answered yet",
@@ -71,6 +71,7 @@ def student_edition(notebooks: str | Path = "notebooks", out: str | Path = "buil
     if not paths:
         raise VbiInputError(f"--notebooks {notebooks}: no notebooks (*.ipynb) in it")
     source, target = _real(notebooks, "--notebooks"), _real(out, "--out")
+    check_folder(target, "--out", out)
     if target == source or source in target.parents or target in source.parents:
         raise VbiInputError(f"--out {out}: it is, holds or lies inside --notebooks "
                             f"{notebooks}, whose notebooks (the answer key) it would "
